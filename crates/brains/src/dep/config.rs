@@ -1,0 +1,303 @@
+//! DEP's configuration: the checked parameter struct and the scenario keys that build it.
+//!
+//! Time parameters are given in seconds in scenario files and rounded to control ticks here
+//! (dep.md: "every time parameter is given in ticks; convert with round(seconds / Δt)").
+//!
+//! Accepted aliases (dep.md §7, §11), with their meaning where it differs from ours:
+//! * `synboost` (LpzRobots): per-neuron gain `0.3·synboost` under `per_neuron_lpz`, so
+//!   `kappa = 0.3·synboost`; under `global` LpzRobots uses `synboost` itself as the gain.
+//! * `urate` (LpzRobots): EMA rate per tick, `tau = Δt / urate`.
+//! * `timedist` (LpzRobots) for `time_dist`: LpzRobots and DEP-RL count θ in ticks; here
+//!   both spellings are in seconds, like every time in a scenario file.
+//! * `epsh` (LpzRobots), `bias_rate` (DEP-RL): the bias rate ε_h, same formula (dep.md §6).
+//! * `indnorm` (LpzRobots): 1 → `per_neuron_lpz`, 0 → `global`, 2 → `none`.
+//! * `regularization` (both): gain regularizer ε = 10^−regularization.
+//! * `mode = "deprl"`: `tau` is DEP-RL's window length (in seconds here); DEP-RL's κ is applied twice and followed by an l2
+//!   normalisation of the motor pre-activations (dep.md §4.4): there, κ is an amplitude knob
+//!   and there is no rest regime. Never copy κ values between modes.
+
+use std::collections::BTreeMap;
+
+use somalab_core::{Error, ParamSpec, Params, Registry, Value};
+
+/// How `C` is turned into the acting matrix `Ĉ` (dep.md §4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Normalization {
+    /// §4.1 (paper, default): `Ĉ_i = κ C_i / (‖C_i‖ + ε)`.
+    PerNeuron,
+    /// §4.2 (LpzRobots `indnorm = 1`, DEP-RL `independent`): `Ĉ_i = κ C_i / (‖(C Mᵀ)_i‖ + ε)`.
+    PerNeuronLpz,
+    /// §4.3: `Ĉ = κ C / (‖C Mᵀ‖_F + ε)`.
+    Global,
+    /// §4.5: `Ĉ = κ C` (for tests).
+    None,
+}
+
+/// Optional normalisation of the velocities (dep.md §3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum VelocityNorm {
+    /// Canonical rule: no velocity normalisation.
+    None,
+    /// Paper form: `v ← v / (‖v‖² + r)`.
+    Paper {
+        /// Regularizer r.
+        r: f64,
+    },
+    /// LpzRobots DEPNormRule: `χ ← χ / (‖χ‖ + c)`.
+    Chi {
+        /// Regularizer c.
+        c: f64,
+    },
+}
+
+/// How `C` remembers the past (dep.md §2.2 and §2.3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Memory {
+    /// Exponential moving average with rate `1/τ` (paper, LpzRobots).
+    Ema,
+    /// DEP-RL's window sum of `min(t−θ, τ) − 2` products, rebuilt every tick.
+    Window,
+}
+
+/// Which learning rule forms the virtual motor velocity.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rule {
+    /// DEP: `μ = M χ` (extrinsic: from the sensors' response).
+    Dep,
+    /// Plain differential Hebbian learning: `μ = y_{t−1} − y_{t−2}` (intrinsic).
+    Dhl,
+}
+
+/// A checked DEP configuration; sizes and times in ticks.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DepConfig {
+    /// Raw sensor channels (before delay copies).
+    pub n_raw: usize,
+    /// Motor channels.
+    pub n_motors: usize,
+    /// Gain κ.
+    pub kappa: f64,
+    /// Memory τ in ticks (EMA rate `1/τ`, or window length).
+    pub tau: usize,
+    /// Time distance θ in ticks between `v` and `χ`.
+    pub theta: usize,
+    /// Delay-copy lag d in ticks; 0 = no delay copies.
+    pub delay: usize,
+    /// Normalisation of `Ĉ`.
+    pub normalization: Normalization,
+    /// Gain regularizer ε.
+    pub epsilon: f64,
+    /// Velocity normalisation.
+    pub velocity_norm: VelocityNorm,
+    /// Bias rate ε_h (0 = no bias).
+    pub bias_rate: f64,
+    /// Sensor smoothing length (1 = none).
+    pub s4avg: f64,
+    /// Memory form.
+    pub memory: Memory,
+    /// DEP-RL's l2 output normalisation with κ applied twice (compatibility mode).
+    pub output_l2: bool,
+    /// Learning rule.
+    pub rule: Rule,
+    /// Sign of the direct block of M (+1 for position targets, −1 for muscle activation).
+    pub m_sign: f64,
+    /// Initial `C = c0 · I` on the direct block.
+    pub c0: f64,
+    /// Learning on at start.
+    pub learning: bool,
+}
+
+/// Modes of the `mode` key.
+pub const MODES: &[&str] = &["paper", "deprl"];
+/// Normalisation names of the `normalization` key.
+pub const NORMALIZATIONS: &[&str] = &["per_neuron", "per_neuron_lpz", "global", "none"];
+
+/// The DEP parameter registry (canonical keys and same-meaning aliases).
+pub fn registry() -> Registry {
+    Registry::new("brain")
+        .with(ParamSpec::choice("kind", "dep", &["dep"], "brain kind"))
+        .with(ParamSpec::choice(
+            "mode",
+            "paper",
+            MODES,
+            "paper: EMA rule of dep.md §2.2; deprl: DEP-RL compatibility (window sum, κ twice, l2 output norm)",
+        ))
+        .with(ParamSpec::num("kappa", 0.5, 0.0, 1e4, "1", "feedback gain κ per motor neuron"))
+        .with(ParamSpec::num("tau", 1.0, 1e-3, 1e4, "s", "memory of C (EMA time constant, or DEP-RL window)"))
+        .with(ParamSpec::num("time_dist", 0.08, 0.0, 100.0, "s", "time distance θ between the two velocities"))
+        .with(ParamSpec::num("delay", 0.0, 0.0, 100.0, "s", "lag of the delay copies [s_t; s_{t−d}]; 0 = none"))
+        .with(ParamSpec::choice("normalization", "per_neuron", NORMALIZATIONS, "how Ĉ is normalised (dep.md §4)"))
+        .with(ParamSpec::num("epsilon", 1e-12, 0.0, 1.0, "1", "gain regularizer ε in κ/(‖·‖+ε)"))
+        .with(ParamSpec::choice("velocity_norm", "none", &["none", "paper", "chi"], "velocity normalisation (dep.md §3)"))
+        .with(ParamSpec::num("r", 1e-5, 0.0, 1.0, "1", "regularizer of the paper's v/(‖v‖²+r)"))
+        .with(ParamSpec::num("chi_c", 1e-3, 0.0, 1.0, "1", "regularizer of LpzRobots' χ/(‖χ‖+c)"))
+        .with(ParamSpec::num("bias_rate", 0.0, 0.0, 10.0, "1", "bias integrator rate ε_h (0 = no bias)"))
+        .with(ParamSpec::num("s4avg", 1.0, 1.0, 1000.0, "ticks", "sensor smoothing length (1 = none)"))
+        .with(ParamSpec::choice("rule", "dep", &["dep", "dhl"], "dep: μ = Mχ; dhl: μ = y_{t−1} − y_{t−2} (plain differential Hebbian)"))
+        .with(ParamSpec::int("motors", 0, 0, 100_000, "1", "motor count; 0 = one per raw sensor"))
+        .with(ParamSpec::num("m_sign", 1.0, -1.0, 1.0, "1", "sign of M's direct block: +1 position targets, −1 muscle activation"))
+        .with(ParamSpec::num("c0", 0.0, -10.0, 10.0, "1", "initial C = c0·I"))
+        .with(ParamSpec::flag("learning", true, "learning on at start"))
+        .alias("timedist", "time_dist", "LpzRobots spelling; here in seconds")
+        .alias("epsh", "bias_rate", "LpzRobots name, same formula")
+        .with(ParamSpec::num("synboost", 0.0, 0.0, 1e4, "1", "LpzRobots gain: κ = 0.3·synboost (per neuron) or synboost (global)"))
+        .with(ParamSpec::num("urate", 0.0, 0.0, 1.0, "1/tick", "LpzRobots EMA rate per tick: τ = Δt/urate"))
+        .with(ParamSpec::int("indnorm", -1, -1, 2, "1", "LpzRobots: 1 per_neuron_lpz, 0 global, 2 none"))
+        .with(ParamSpec::num("regularization", 0.0, 0.0, 64.0, "1", "LpzRobots/DEP-RL: ε = 10^−regularization"))
+}
+
+fn ticks(seconds: f64, dt: f64) -> usize {
+    (seconds / dt).round().max(0.0) as usize
+}
+
+impl DepConfig {
+    /// Reads a `[brain]` table for `n_raw` sensors at control period `dt`.
+    pub fn from_table(
+        given: &BTreeMap<String, Value>,
+        n_raw: usize,
+        dt: f64,
+    ) -> Result<Self, Error> {
+        let reg = registry();
+        let p = reg.resolve(given)?;
+        Self::from_params(&p, given, n_raw, dt)
+    }
+
+    fn from_params(
+        p: &Params,
+        given: &BTreeMap<String, Value>,
+        n_raw: usize,
+        dt: f64,
+    ) -> Result<Self, Error> {
+        let has = |k: &str| given.contains_key(k);
+        let conflict = |a: &str, b: &str| Error::BadValue {
+            key: format!("brain.{b}"),
+            value: p.values.get(b).map(|v| v.to_string()).unwrap_or_default(),
+            expected: format!("either `{a}` or `{b}`, not both: they set the same thing"),
+        };
+        let mut normalization = match p.text("normalization") {
+            "per_neuron_lpz" => Normalization::PerNeuronLpz,
+            "global" => Normalization::Global,
+            "none" => Normalization::None,
+            _ => Normalization::PerNeuron,
+        };
+        if has("indnorm") {
+            if has("normalization") {
+                return Err(conflict("normalization", "indnorm"));
+            }
+            normalization = match p.int("indnorm") {
+                0 => Normalization::Global,
+                2 => Normalization::None,
+                _ => Normalization::PerNeuronLpz,
+            };
+        }
+        let mut kappa = p.num("kappa");
+        if has("synboost") {
+            if has("kappa") {
+                return Err(conflict("kappa", "synboost"));
+            }
+            let s = p.num("synboost");
+            kappa = if normalization == Normalization::PerNeuronLpz
+                || normalization == Normalization::PerNeuron
+            {
+                0.3 * s
+            } else {
+                s
+            };
+        }
+        let mut tau_s = p.num("tau");
+        if has("urate") {
+            if has("tau") {
+                return Err(conflict("tau", "urate"));
+            }
+            let u = p.num("urate");
+            if u <= 0.0 {
+                return Err(p.invalid("urate", "a rate in (0, 1]"));
+            }
+            tau_s = dt / u;
+        }
+        let mut epsilon = p.num("epsilon");
+        if has("regularization") {
+            if has("epsilon") {
+                return Err(conflict("epsilon", "regularization"));
+            }
+            epsilon = 10f64.powf(-p.num("regularization"));
+        }
+        let tau = ticks(tau_s, dt).max(1);
+        let theta = ticks(p.num("time_dist"), dt);
+        let delay = ticks(p.num("delay"), dt);
+        let n_motors = match p.int("motors") {
+            0 => n_raw,
+            m => m as usize,
+        };
+        if n_motors > n_raw {
+            return Err(p.invalid(
+                "motors",
+                format!("at most the number of raw sensors ({n_raw}): DEP maps sensors to motors one to one"),
+            ));
+        }
+        if n_raw == 0 {
+            return Err(Error::Other("DEP needs at least one sensor channel".into()));
+        }
+        let deprl = p.text("mode") == "deprl";
+        let velocity_norm = match p.text("velocity_norm") {
+            "paper" => VelocityNorm::Paper { r: p.num("r") },
+            "chi" => VelocityNorm::Chi { c: p.num("chi_c") },
+            _ => VelocityNorm::None,
+        };
+        let m_sign = p.num("m_sign");
+        if m_sign == 0.0 {
+            return Err(p.invalid("m_sign", "+1 or −1 (0 would switch DEP off)"));
+        }
+        Ok(DepConfig {
+            n_raw,
+            n_motors,
+            kappa,
+            tau,
+            theta,
+            delay,
+            normalization,
+            epsilon,
+            velocity_norm,
+            bias_rate: p.num("bias_rate"),
+            s4avg: p.num("s4avg"),
+            memory: if deprl { Memory::Window } else { Memory::Ema },
+            output_l2: deprl,
+            rule: if p.text("rule") == "dhl" { Rule::Dhl } else { Rule::Dep },
+            m_sign,
+            c0: p.num("c0"),
+            learning: p.flag("learning"),
+        })
+    }
+
+    /// The canonical configuration of dep.md §2.2 for tests: EMA, per-neuron norm, no extras.
+    pub fn canonical(n: usize, kappa: f64, tau: usize, theta: usize) -> Self {
+        DepConfig {
+            n_raw: n,
+            n_motors: n,
+            kappa,
+            tau,
+            theta,
+            delay: 0,
+            normalization: Normalization::PerNeuron,
+            epsilon: 1e-12,
+            velocity_norm: VelocityNorm::None,
+            bias_rate: 0.0,
+            s4avg: 1.0,
+            memory: Memory::Ema,
+            output_l2: false,
+            rule: Rule::Dep,
+            m_sign: 1.0,
+            c0: 0.0,
+            learning: true,
+        }
+    }
+
+    /// Sensor inputs after delay copies.
+    pub fn n_inputs(&self) -> usize {
+        if self.delay > 0 {
+            2 * self.n_raw
+        } else {
+            self.n_raw
+        }
+    }
+}

@@ -1,0 +1,518 @@
+//! DEP, differential extrinsic plasticity (Der & Martius 2017, Front. Neurorobot. 11:8, Eqs. 1–9;
+//! implemented as `shared/spec/dep.md` §2.2, the LpzRobots tick order).
+//!
+//! One tick, with raw sensors `s_t`:
+//! 1. delay copies `x_t = [s_t; s_{t−d}]` (`s_0` before tick d);
+//! 2. optional smoothing `xs ← xs + (x − xs)/s4avg`;
+//! 3. learning, from tick θ+1 on: `χ = x_t − x_{t−1}`, `v = x_{t−θ} − x_{t−θ−1}`, `μ = M χ`,
+//!    `C ← C + (μ vᵀ − C)/τ`, then `Ĉ` from `C` by the chosen normalisation, then the bias;
+//! 4. action `y_t = tanh(Ĉ x_t + h)`.
+//!
+//! `M = [m_sign·I, −I]` on the channels that have a motor, zero columns elsewhere.
+
+mod config;
+
+pub use config::{
+    registry, DepConfig, Memory, Normalization, Rule, VelocityNorm, MODES, NORMALIZATIONS,
+};
+
+use std::collections::BTreeMap;
+
+use nalgebra::DMatrix;
+use somalab_core::snapshot::Array;
+use somalab_core::{Brain, Error, Inspect, Inspection, Snapshot, Value};
+
+/// Bias step clip and leak (dep.md §6).
+const BIAS_CLIP: f64 = 0.05;
+const BIAS_LEAK: f64 = 0.001;
+
+/// A ring buffer of fixed-length vectors, allocated once.
+#[derive(Debug, Clone)]
+struct History {
+    dim: usize,
+    cap: usize,
+    data: Vec<f64>,
+    /// Index of the newest entry.
+    head: usize,
+}
+
+impl History {
+    fn new(dim: usize, cap: usize) -> Self {
+        Self {
+            dim,
+            cap,
+            data: vec![0.0; dim * cap],
+            head: 0,
+        }
+    }
+
+    fn fill(&mut self, v: &[f64]) {
+        for k in 0..self.cap {
+            self.data[k * self.dim..(k + 1) * self.dim].copy_from_slice(v);
+        }
+        self.head = 0;
+    }
+
+    fn push(&mut self, v: &[f64]) {
+        self.head = (self.head + 1) % self.cap;
+        let h = self.head;
+        self.data[h * self.dim..(h + 1) * self.dim].copy_from_slice(v);
+    }
+
+    /// Entry `back` steps before the newest (0 = newest).
+    fn get(&self, back: usize) -> &[f64] {
+        debug_assert!(back < self.cap);
+        let i = (self.head + self.cap - back) % self.cap;
+        &self.data[i * self.dim..(i + 1) * self.dim]
+    }
+}
+
+/// The DEP controller.
+#[derive(Debug, Clone)]
+pub struct Dep {
+    cfg: DepConfig,
+    n_s: usize,
+    n_m: usize,
+    /// Averaged correlation matrix, `n_m × n_s` row-major.
+    c: Vec<f64>,
+    /// Acting matrix Ĉ.
+    c_hat: Vec<f64>,
+    /// Bias.
+    h: Vec<f64>,
+    /// Inverse model M, `n_m × n_s`.
+    m: Vec<f64>,
+    /// Smoothed input.
+    xs: Vec<f64>,
+    /// Raw input with delay copies.
+    x_raw: Vec<f64>,
+    /// History of smoothed inputs.
+    xhist: History,
+    /// History of raw sensors for the delay copies.
+    shist: History,
+    /// Last two outputs (for the bias and for DHL).
+    yhist: History,
+    chi: Vec<f64>,
+    v: Vec<f64>,
+    mu: Vec<f64>,
+    /// Ticks since start or restore.
+    t: usize,
+    learning: bool,
+}
+
+impl Dep {
+    /// A DEP controller with `C = c0·I`, zero bias and empty history.
+    pub fn new(cfg: DepConfig) -> Result<Self, Error> {
+        let n_s = cfg.n_inputs();
+        let n_m = cfg.n_motors;
+        if n_m == 0 || n_m > cfg.n_raw {
+            return Err(Error::Other(format!(
+                "DEP needs 1 to {} motors, got {n_m}",
+                cfg.n_raw
+            )));
+        }
+        let mut m = vec![0.0; n_m * n_s];
+        for i in 0..n_m {
+            m[i * n_s + i] = cfg.m_sign;
+            if cfg.delay > 0 {
+                m[i * n_s + cfg.n_raw + i] = -1.0;
+            }
+        }
+        let xcap = match cfg.memory {
+            Memory::Ema => cfg.theta + 2,
+            Memory::Window => cfg.tau + cfg.theta + 2,
+        };
+        let mut dep = Dep {
+            n_s,
+            n_m,
+            c: vec![0.0; n_m * n_s],
+            c_hat: vec![0.0; n_m * n_s],
+            h: vec![0.0; n_m],
+            m,
+            xs: vec![0.0; n_s],
+            x_raw: vec![0.0; n_s],
+            xhist: History::new(n_s, xcap),
+            shist: History::new(cfg.n_raw, cfg.delay + 1),
+            yhist: History::new(n_m, 2),
+            chi: vec![0.0; n_s],
+            v: vec![0.0; n_s],
+            mu: vec![0.0; n_m],
+            t: 0,
+            learning: cfg.learning,
+            cfg,
+        };
+        for i in 0..n_m {
+            dep.c[i * n_s + i] = dep.cfg.c0;
+        }
+        dep.normalize();
+        Ok(dep)
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &DepConfig {
+        &self.cfg
+    }
+
+    /// Averaged correlation matrix C, `n_m × n_s` row-major.
+    pub fn c(&self) -> &[f64] {
+        &self.c
+    }
+
+    /// Acting matrix Ĉ, `n_m × n_s` row-major.
+    pub fn c_hat(&self) -> &[f64] {
+        &self.c_hat
+    }
+
+    /// Inverse model M, `n_m × n_s` row-major.
+    pub fn m(&self) -> &[f64] {
+        &self.m
+    }
+
+    /// Bias h.
+    pub fn h(&self) -> &[f64] {
+        &self.h
+    }
+
+    /// Sets the acting gain κ.
+    pub fn set_kappa(&mut self, kappa: f64) {
+        self.cfg.kappa = kappa;
+        self.normalize();
+    }
+
+    /// `R = Ĉ Mᵀ` (`n_m × n_m`), the controller's linear response in motor space (dep.md §8.1).
+    pub fn response_matrix(&self) -> DMatrix<f64> {
+        response_matrix(&self.c_hat, &self.m, self.n_m, self.n_s)
+    }
+
+    /// Eigenvalues `(re, im)` of `R = Ĉ Mᵀ`, sorted by modulus, largest first.
+    pub fn eigenvalues(&self) -> Vec<(f64, f64)> {
+        eigenvalues(&self.response_matrix())
+    }
+
+    fn normalize(&mut self) {
+        let (n_m, n_s) = (self.n_m, self.n_s);
+        let kappa = self.cfg.kappa;
+        let eps = self.cfg.epsilon;
+        match self.cfg.normalization {
+            Normalization::PerNeuron => {
+                for i in 0..n_m {
+                    let row = &self.c[i * n_s..(i + 1) * n_s];
+                    let norm = row.iter().map(|x| x * x).sum::<f64>().sqrt();
+                    let g = kappa / (norm + eps);
+                    for j in 0..n_s {
+                        self.c_hat[i * n_s + j] = g * self.c[i * n_s + j];
+                    }
+                }
+            }
+            Normalization::PerNeuronLpz => {
+                for i in 0..n_m {
+                    let norm = self.row_response_norm(i);
+                    let g = kappa / (norm + eps);
+                    for j in 0..n_s {
+                        self.c_hat[i * n_s + j] = g * self.c[i * n_s + j];
+                    }
+                }
+            }
+            Normalization::Global => {
+                let mut f2 = 0.0;
+                for i in 0..n_m {
+                    let r = self.row_response_norm(i);
+                    f2 += r * r;
+                }
+                let g = kappa / (f2.sqrt() + eps);
+                for (ch, c) in self.c_hat.iter_mut().zip(&self.c) {
+                    *ch = g * c;
+                }
+            }
+            Normalization::None => {
+                for (ch, c) in self.c_hat.iter_mut().zip(&self.c) {
+                    *ch = kappa * c;
+                }
+            }
+        }
+    }
+
+    /// ‖(C Mᵀ)_i‖ without forming C Mᵀ.
+    fn row_response_norm(&self, i: usize) -> f64 {
+        let n_s = self.n_s;
+        let row = &self.c[i * n_s..(i + 1) * n_s];
+        let mut s = 0.0;
+        for k in 0..self.n_m {
+            let mk = &self.m[k * n_s..(k + 1) * n_s];
+            let r: f64 = row.iter().zip(mk).map(|(a, b)| a * b).sum();
+            s += r * r;
+        }
+        s.sqrt()
+    }
+
+    /// Velocities of the pair that ends `back` ticks before now: χ into `self.chi`, v into `self.v`.
+    fn velocities(&mut self, back: usize) {
+        let theta = self.cfg.theta;
+        for j in 0..self.n_s {
+            self.chi[j] = self.xhist.get(back)[j] - self.xhist.get(back + 1)[j];
+            self.v[j] = self.xhist.get(back + theta)[j] - self.xhist.get(back + theta + 1)[j];
+        }
+        match self.cfg.velocity_norm {
+            VelocityNorm::None => {}
+            VelocityNorm::Paper { r } => {
+                let n2: f64 = self.v.iter().map(|x| x * x).sum();
+                let f = 1.0 / (n2 + r);
+                self.v.iter_mut().for_each(|x| *x *= f);
+            }
+            VelocityNorm::Chi { c } => {
+                let n: f64 = self.chi.iter().map(|x| x * x).sum::<f64>().sqrt();
+                let f = 1.0 / (n + c);
+                self.chi.iter_mut().for_each(|x| *x *= f);
+            }
+        }
+    }
+
+    /// μ from the current χ (DEP) or from the last two outputs (DHL).
+    fn virtual_motor_velocity(&mut self) {
+        let n_s = self.n_s;
+        match self.cfg.rule {
+            Rule::Dep => {
+                for i in 0..self.n_m {
+                    let mi = &self.m[i * n_s..(i + 1) * n_s];
+                    self.mu[i] = mi.iter().zip(&self.chi).map(|(a, b)| a * b).sum();
+                }
+            }
+            Rule::Dhl => {
+                for i in 0..self.n_m {
+                    self.mu[i] = self.yhist.get(0)[i] - self.yhist.get(1)[i];
+                }
+            }
+        }
+    }
+
+    fn learn(&mut self) {
+        let (n_m, n_s) = (self.n_m, self.n_s);
+        let theta = self.cfg.theta;
+        match self.cfg.memory {
+            Memory::Ema => {
+                if self.t < theta + 1 {
+                    return;
+                }
+                self.velocities(0);
+                self.virtual_motor_velocity();
+                let u = 1.0 / self.cfg.tau as f64;
+                for i in 0..n_m {
+                    for j in 0..n_s {
+                        let c = &mut self.c[i * n_s + j];
+                        *c += u * (self.mu[i] * self.v[j] - *c);
+                    }
+                }
+            }
+            Memory::Window => {
+                // dep.md §2.3: W = min(t − θ, τ) − 2 products, the newest pair skipped.
+                let avail = self.t.saturating_sub(theta).min(self.cfg.tau);
+                if avail < 3 {
+                    return;
+                }
+                let w = avail - 2;
+                self.c.iter_mut().for_each(|c| *c = 0.0);
+                for k in 1..=w {
+                    self.velocities(k);
+                    self.virtual_motor_velocity();
+                    for i in 0..n_m {
+                        for j in 0..n_s {
+                            self.c[i * n_s + j] += self.mu[i] * self.v[j];
+                        }
+                    }
+                }
+            }
+        }
+        self.normalize();
+        if self.cfg.bias_rate > 0.0 {
+            let y_prev = self.yhist.get(0);
+            for i in 0..n_m {
+                let step = (self.cfg.bias_rate * y_prev[i]).clamp(-BIAS_CLIP, BIAS_CLIP);
+                self.h[i] -= step + BIAS_LEAK * self.h[i];
+            }
+        }
+    }
+
+    /// Pure DEP step; see the module documentation.
+    pub fn tick(&mut self, s: &[f64], y: &mut [f64]) {
+        let n_raw = self.cfg.n_raw;
+        let d = self.cfg.delay;
+        if self.t == 0 {
+            self.shist.fill(s);
+        } else {
+            self.shist.push(s);
+        }
+        self.x_raw[..n_raw].copy_from_slice(s);
+        if d > 0 {
+            // Before tick d the history holds s_0 (filled at t = 0).
+            let old = self.shist.get(d.min(self.t));
+            self.x_raw[n_raw..].copy_from_slice(old);
+        }
+        if self.cfg.s4avg > 1.0 && self.t > 0 {
+            for (xs, x) in self.xs.iter_mut().zip(&self.x_raw) {
+                *xs += (x - *xs) / self.cfg.s4avg;
+            }
+        } else {
+            self.xs.copy_from_slice(&self.x_raw);
+        }
+        if self.t == 0 {
+            self.xhist.fill(&self.xs);
+        } else {
+            self.xhist.push(&self.xs);
+        }
+        if self.learning {
+            self.learn();
+        }
+        let n_s = self.n_s;
+        for i in 0..self.n_m {
+            let row = &self.c_hat[i * n_s..(i + 1) * n_s];
+            self.mu[i] = row.iter().zip(&self.xs).map(|(a, b)| a * b).sum();
+        }
+        if self.cfg.output_l2 {
+            // DEP-RL: q̂ = q/(‖q‖+ε), y = tanh(κ q̂ + h); κ is applied a second time.
+            let n: f64 = self.mu.iter().map(|q| q * q).sum::<f64>().sqrt();
+            let g = self.cfg.kappa / (n + self.cfg.epsilon);
+            for i in 0..self.n_m {
+                y[i] = (g * self.mu[i] + self.h[i]).tanh();
+            }
+        } else {
+            for i in 0..self.n_m {
+                y[i] = (self.mu[i] + self.h[i]).tanh();
+            }
+        }
+        self.yhist.push(y);
+        self.t += 1;
+    }
+}
+
+/// `R = Ĉ Mᵀ` for row-major `Ĉ` and `M` of shape `n_m × n_s`.
+pub fn response_matrix(c_hat: &[f64], m: &[f64], n_m: usize, n_s: usize) -> DMatrix<f64> {
+    let ch = DMatrix::from_row_slice(n_m, n_s, c_hat);
+    let mm = DMatrix::from_row_slice(n_m, n_s, m);
+    ch * mm.transpose()
+}
+
+/// Eigenvalues `(re, im)` of a real square matrix, sorted by modulus, largest first.
+pub fn eigenvalues(r: &DMatrix<f64>) -> Vec<(f64, f64)> {
+    let mut ev: Vec<(f64, f64)> = r
+        .clone()
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| (z.re, z.im))
+        .collect();
+    ev.sort_by(|a, b| (b.0.hypot(b.1)).total_cmp(&a.0.hypot(a.1)).then(b.1.total_cmp(&a.1)));
+    ev
+}
+
+impl Inspect for Dep {
+    fn inspectables(&self) -> Vec<&'static str> {
+        vec!["C", "C_hat", "h", "M"]
+    }
+
+    fn inspect(&self, name: &str) -> Option<Inspection<'_>> {
+        let mat = |data| Inspection::Matrix {
+            rows: self.n_m,
+            cols: self.n_s,
+            data,
+        };
+        match name {
+            "C" => Some(mat(&self.c)),
+            "C_hat" => Some(mat(&self.c_hat)),
+            "M" => Some(mat(&self.m)),
+            "h" => Some(Inspection::Vector(&self.h)),
+            _ => None,
+        }
+    }
+}
+
+impl Brain for Dep {
+    fn kind(&self) -> &'static str {
+        "dep"
+    }
+
+    fn n_inputs(&self) -> usize {
+        self.cfg.n_raw
+    }
+
+    fn n_outputs(&self) -> usize {
+        self.n_m
+    }
+
+    fn step(&mut self, x: &[f64], y: &mut [f64]) {
+        self.tick(x, y);
+    }
+
+    fn set_learning(&mut self, on: bool) {
+        self.learning = on;
+    }
+
+    fn learning(&self) -> bool {
+        self.learning
+    }
+
+    fn set_param(&mut self, key: &str, value: &Value) -> Result<(), Error> {
+        let reg = registry();
+        let (canonical, v) = reg.check(key, value)?;
+        match (canonical, v) {
+            ("kappa", Value::Num(k)) => self.set_kappa(k),
+            ("bias_rate", Value::Num(b)) => self.cfg.bias_rate = b,
+            ("learning", Value::Bool(b)) => self.learning = b,
+            ("tau", Value::Num(_)) | ("time_dist", Value::Num(_)) | ("delay", Value::Num(_)) => {
+                return Err(Error::BadValue {
+                    key: format!("brain.{key}"),
+                    value: value.to_string(),
+                    expected: "a value set before the run: buffer sizes depend on it".into(),
+                })
+            }
+            _ => {
+                return Err(Error::BadValue {
+                    key: format!("brain.{key}"),
+                    value: value.to_string(),
+                    expected: "a run-time change of kappa, bias_rate or learning".into(),
+                })
+            }
+        }
+        Ok(())
+    }
+
+    fn snapshot(&self) -> Snapshot {
+        let arr = |rows, cols, data: &Vec<f64>| Array {
+            rows,
+            cols,
+            data: data.clone(),
+        };
+        let mut arrays = BTreeMap::new();
+        arrays.insert("C".into(), arr(self.n_m, self.n_s, &self.c));
+        arrays.insert("C_hat".into(), arr(self.n_m, self.n_s, &self.c_hat));
+        arrays.insert("M".into(), arr(self.n_m, self.n_s, &self.m));
+        arrays.insert("h".into(), arr(self.n_m, 1, &self.h));
+        let mut scalars = BTreeMap::new();
+        scalars.insert("kappa".into(), self.cfg.kappa);
+        scalars.insert("tau_ticks".into(), self.cfg.tau as f64);
+        scalars.insert("theta_ticks".into(), self.cfg.theta as f64);
+        scalars.insert("delay_ticks".into(), self.cfg.delay as f64);
+        scalars.insert("t".into(), self.t as f64);
+        Snapshot::new("dep", arrays, scalars)
+    }
+
+    fn restore(&mut self, s: &Snapshot) -> Result<(), Error> {
+        if s.brain != "dep" {
+            return Err(Error::BadFile {
+                file: "snapshot".into(),
+                reason: format!("it holds a `{}` brain, this is `dep`", s.brain),
+            });
+        }
+        let c = s.array("C", self.n_m, self.n_s)?.to_vec();
+        let c_hat = s.array("C_hat", self.n_m, self.n_s)?.to_vec();
+        let m = s.array("M", self.n_m, self.n_s)?.to_vec();
+        let h = s.array("h", self.n_m, 1)?.to_vec();
+        self.c = c;
+        self.c_hat = c_hat;
+        self.m = m;
+        self.h = h;
+        // LpzRobots restarts the tick count so the histories refill before learning resumes.
+        self.t = 0;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests;

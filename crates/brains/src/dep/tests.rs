@@ -1,0 +1,222 @@
+//! Open-loop tests with exact answers (dep.md §9.1).
+
+use super::*;
+
+fn run_open_loop(dep: &mut Dep, n: usize, mut x: impl FnMut(usize) -> Vec<f64>) -> Vec<f64> {
+    let mut y = vec![0.0; dep.n_outputs()];
+    for t in 0..n {
+        dep.step(&x(t), &mut y);
+    }
+    y
+}
+
+/// U1: circular input converges to Ĉ = κ R(ωθ), eigenvalues κ e^{±iωθ}.
+#[test]
+fn u1_circular_input_gives_rotation() {
+    let omega = 2.0 * std::f64::consts::PI / 100.0;
+    for theta in [1usize, 8, 25] {
+        let kappa = 0.7;
+        let mut dep = Dep::new(DepConfig::canonical(2, kappa, 1000, theta)).unwrap();
+        run_open_loop(&mut dep, 20_000, |t| {
+            let a = omega * t as f64;
+            vec![a.cos(), a.sin()]
+        });
+        let phi = omega * theta as f64;
+        let expect = [kappa * phi.cos(), -kappa * phi.sin(), kappa * phi.sin(), kappa * phi.cos()];
+        // χ vᵀ for x = (cos, sin) is 2 sin²(ω/2) R(ωθ) exactly per period; the EMA over τ = 1000
+        // ticks with a 100-tick period leaves a ripple of order 1/(2π·10) of the amplitude's
+        // harmonic, which the spec measured below 0.006.
+        for (a, b) in dep.c_hat().iter().zip(expect) {
+            assert!((a - b).abs() < 0.006, "theta {theta}: {:?} vs {expect:?}", dep.c_hat());
+        }
+        let c00 = dep.c()[0];
+        let predicted = 2.0 * (omega / 2.0).sin().powi(2) * phi.cos();
+        assert!((c00 - predicted).abs() < 0.01 * 2.0 * (omega / 2.0).sin().powi(2));
+        let ev = dep.eigenvalues();
+        assert!((ev[0].0.hypot(ev[0].1) - kappa).abs() < 0.006);
+        assert!((ev[0].1.abs().atan2(ev[0].0) - phi).abs() < 0.01);
+    }
+}
+
+/// U2: a 1-D sinusoid gives Ĉ = κ·sign(cos ωθ).
+#[test]
+fn u2_one_d_sinusoid_sign() {
+    let omega = 2.0 * std::f64::consts::PI / 100.0;
+    for (theta, sign) in [(10usize, 1.0), (40, -1.0)] {
+        let mut dep = Dep::new(DepConfig::canonical(1, 0.5, 500, theta)).unwrap();
+        run_open_loop(&mut dep, 5000, |t| vec![(omega * t as f64).sin()]);
+        assert!((dep.c_hat()[0] - 0.5 * sign).abs() < 1e-6, "{}", dep.c_hat()[0]);
+    }
+}
+
+/// U3: a delay pair with M = [1, −1] gives κ(1/√2, −1/√2) under per-neuron norm 4.1, and
+/// κ(½, −½) under 4.2.
+#[test]
+fn u3_delay_pair() {
+    let omega = 2.0 * std::f64::consts::PI / 100.0;
+    for (norm, a) in [
+        (Normalization::PerNeuron, std::f64::consts::FRAC_1_SQRT_2),
+        (Normalization::PerNeuronLpz, 0.5),
+    ] {
+        let mut cfg = DepConfig::canonical(1, 1.0, 1000, 8);
+        cfg.delay = 50;
+        cfg.normalization = norm;
+        let mut dep = Dep::new(cfg).unwrap();
+        assert_eq!(dep.m(), &[1.0, -1.0]);
+        run_open_loop(&mut dep, 20_000, |t| vec![(omega * t as f64).cos()]);
+        let ch = dep.c_hat();
+        assert!((ch[0] - a).abs() < 0.01 && (ch[1] + a).abs() < 0.01, "{norm:?}: {ch:?}");
+    }
+}
+
+/// U4: ramp input: first update at t = θ+1, then C₀₀ = 1 − (1−u)^{t−θ}.
+#[test]
+fn u4_start_and_latency() {
+    let theta = 5;
+    let tau = 10;
+    let u = 1.0 / tau as f64;
+    let mut dep = Dep::new(DepConfig::canonical(1, 1.0, tau, theta)).unwrap();
+    let mut y = [0.0];
+    for t in 0..30usize {
+        dep.step(&[t as f64], &mut y);
+        let expect = if t > theta {
+            1.0 - (1.0 - u).powi((t - theta) as i32)
+        } else {
+            0.0
+        };
+        assert!((dep.c()[0] - expect).abs() < 1e-12, "t {t}: {} vs {expect}", dep.c()[0]);
+    }
+}
+
+/// U5: constant input makes C decay as (1−u)^t, and Ĉ → 0 once ‖C‖ ≪ ε.
+#[test]
+fn u5_decay() {
+    let mut cfg = DepConfig::canonical(1, 1.0, 10, 0);
+    cfg.c0 = 1.0;
+    cfg.epsilon = 1e-6;
+    let mut dep = Dep::new(cfg).unwrap();
+    run_open_loop(&mut dep, 200, |_| vec![0.3]);
+    let expected = (0.9f64).powi(199);
+    assert!((dep.c()[0] - expected).abs() < 1e-15);
+    assert!(dep.c_hat()[0].abs() < 1e-3);
+}
+
+/// U6: with Ĉ fixed and y held at c, h steps by −clip(ε_h c, ±0.05) − 0.001 h and approaches
+/// −clip(ε_h c)/0.001 (dep.md §6).
+#[test]
+fn u6_bias_integrator() {
+    // τ of 10⁹ ticks keeps C at c0 = 1, so Ĉ = 1; the input is chosen so that y = c exactly.
+    let mut cfg = DepConfig::canonical(1, 1.0, 1_000_000_000, 0);
+    cfg.bias_rate = 0.05;
+    cfg.c0 = 1.0;
+    let mut dep = Dep::new(cfg).unwrap();
+    let c = 0.4f64;
+    let mut y = [0.0];
+    let mut y_prev = 0.0f64;
+    for t in 0..20_000 {
+        let h = dep.h()[0];
+        let h_next = if t >= 1 {
+            h - (0.05 * y_prev).clamp(-0.05, 0.05) - 0.001 * h
+        } else {
+            h
+        };
+        dep.step(&[c.atanh() - h_next], &mut y);
+        assert!((dep.h()[0] - h_next).abs() < 1e-12, "t {t}");
+        assert!((y[0] - c).abs() < 1e-9, "t {t}: y {}", y[0]);
+        y_prev = y[0];
+    }
+    let limit = -(0.05 * c) / 0.001;
+    assert!((dep.h()[0] - limit).abs() / limit.abs() < 1e-6, "{}", dep.h()[0]);
+}
+
+/// U7: after a passive kick, DEP develops C ≠ 0 while plain DHL stays at exactly 0 (y ≡ 0).
+#[test]
+fn u7_dep_versus_dhl() {
+    let kick = |t: usize| {
+        let a = if t < 200 { (t as f64 * 0.1).sin() * (-(t as f64) / 50.0).exp() } else { 0.0 };
+        vec![a, 0.5 * a]
+    };
+    let mut dep = Dep::new(DepConfig::canonical(2, 0.5, 100, 8)).unwrap();
+    run_open_loop(&mut dep, 300, kick);
+    assert!(dep.c().iter().any(|c| c.abs() > 1e-6));
+    let mut cfg = DepConfig::canonical(2, 0.5, 100, 8);
+    cfg.rule = Rule::Dhl;
+    let mut dhl = Dep::new(cfg).unwrap();
+    let y = run_open_loop(&mut dhl, 300, kick);
+    assert!(dhl.c().iter().all(|c| *c == 0.0));
+    assert!(y.iter().all(|v| *v == 0.0));
+}
+
+/// U8: scaling all sensors leaves Ĉ unchanged.
+#[test]
+fn u8_scale_invariance() {
+    let omega = 0.07;
+    let sig = |s: f64| move |t: usize| vec![s * (omega * t as f64).sin(), s * (1.3 * omega * t as f64).cos()];
+    let mut a = Dep::new(DepConfig::canonical(2, 0.8, 50, 3)).unwrap();
+    let mut b = Dep::new(DepConfig::canonical(2, 0.8, 50, 3)).unwrap();
+    run_open_loop(&mut a, 1000, sig(1.0));
+    run_open_loop(&mut b, 1000, sig(7.5));
+    for (p, q) in a.c_hat().iter().zip(b.c_hat()) {
+        assert!((p - q).abs() < 1e-9);
+    }
+}
+
+/// The per-neuron gain: every row of Ĉ has norm κ once C ≠ 0.
+#[test]
+fn rows_have_norm_kappa() {
+    let mut dep = Dep::new(DepConfig::canonical(3, 0.3, 20, 2)).unwrap();
+    run_open_loop(&mut dep, 500, |t| {
+        let a = t as f64 * 0.05;
+        vec![a.sin(), (2.0 * a).cos(), (0.5 * a).sin()]
+    });
+    for i in 0..3 {
+        let n: f64 = dep.c_hat()[i * 3..i * 3 + 3].iter().map(|x| x * x).sum::<f64>().sqrt();
+        assert!((n - 0.3).abs() < 1e-9);
+    }
+}
+
+/// DEP-RL compatibility: the output vector's pre-activation has norm κ (before tanh).
+#[test]
+fn deprl_mode_has_unit_q_norm() {
+    let mut cfg = DepConfig::canonical(2, 0.2, 40, 5);
+    cfg.memory = Memory::Window;
+    cfg.output_l2 = true;
+    cfg.normalization = Normalization::PerNeuronLpz;
+    let mut dep = Dep::new(cfg).unwrap();
+    let y = run_open_loop(&mut dep, 300, |t| {
+        let a = t as f64 * 0.06;
+        vec![a.sin(), a.cos()]
+    });
+    let q: f64 = y.iter().map(|v| v.atanh().powi(2)).sum::<f64>().sqrt();
+    assert!((q - 0.2).abs() < 1e-9, "{q}");
+}
+
+/// Snapshots restore the learned state exactly, and refuse other shapes.
+#[test]
+fn snapshot_roundtrip() {
+    let mut a = Dep::new(DepConfig::canonical(2, 0.5, 20, 2)).unwrap();
+    run_open_loop(&mut a, 200, |t| vec![(t as f64 * 0.1).sin(), (t as f64 * 0.1).cos()]);
+    let s = a.snapshot();
+    let text = s.to_json();
+    let back = Snapshot::from_json(&text, "s.json").unwrap();
+    let mut b = Dep::new(DepConfig::canonical(2, 0.5, 20, 2)).unwrap();
+    b.restore(&back).unwrap();
+    assert_eq!(a.c_hat(), b.c_hat());
+    let mut c = Dep::new(DepConfig::canonical(3, 0.5, 20, 2)).unwrap();
+    assert!(c.restore(&back).is_err());
+}
+
+/// Aliases: LpzRobots' synboost and urate translate as documented.
+#[test]
+fn lpz_aliases_translate() {
+    let mut g = BTreeMap::new();
+    g.insert("synboost".to_string(), Value::Num(5.0));
+    g.insert("urate".to_string(), Value::Num(0.05));
+    g.insert("indnorm".to_string(), Value::Num(1.0));
+    let cfg = DepConfig::from_table(&g, 4, 0.01).unwrap();
+    assert!((cfg.kappa - 1.5).abs() < 1e-12);
+    assert_eq!(cfg.tau, 20);
+    assert_eq!(cfg.normalization, Normalization::PerNeuronLpz);
+    g.insert("kappa".to_string(), Value::Num(1.0));
+    assert!(DepConfig::from_table(&g, 4, 0.01).is_err());
+}

@@ -1,0 +1,10 @@
+//! Learning rules for self-organizing sensorimotor control, as pure maths over `&[f64]`.
+//!
+//! No rule here knows of a physics engine: each implements [`somalab_core::Brain`], so the same
+//! code drives a simulated body or a real robot.
+
+pub mod dep;
+pub mod registry;
+
+pub use dep::{Dep, DepConfig};
+pub use registry::{brain_registry, build_brain, BRAIN_KINDS};

@@ -1,0 +1,38 @@
+//! The `Body` trait: anything with sensors and motors that time moves, simulated or real.
+
+use crate::channel::Channel;
+use crate::error::{Error, SimFailure};
+use crate::inspect::Inspect;
+use crate::param::Value;
+
+/// A robot body. Controllers never see what is behind it (a physics engine or a real robot).
+pub trait Body: Inspect + Send {
+    /// Sensor channels, in the order [`Body::read_sensors`] writes them.
+    fn sensors(&self) -> &[Channel];
+    /// Motor channels, in the order [`Body::set_motors`] reads them. Commands lie in [−1, 1].
+    fn motors(&self) -> &[Channel];
+    /// Extra recorded state that is no sensor (object positions, tendon tensions …).
+    fn probes(&self) -> &[Channel] {
+        &[]
+    }
+    /// Writes the current sensor values.
+    fn read_sensors(&self, out: &mut [f64]);
+    /// Writes the current probe values, in [`Body::probes`] order.
+    fn read_probes(&self, _out: &mut [f64]) {}
+    /// Sets the motor commands, held until the next call.
+    fn set_motors(&mut self, commands: &[f64]);
+    /// Advances the body by `dt` seconds (physics substeps inside).
+    fn step(&mut self, dt: f64) -> Result<(), SimFailure>;
+    /// Simulated (or wall) time in seconds since the start.
+    fn time(&self) -> f64;
+    /// Applies an external force `force` (N, world frame) to the named part for `duration` s.
+    fn push(&mut self, part: &str, _force: [f64; 3], _duration: f64) -> Result<(), Error> {
+        Err(Error::Other(format!("this body cannot be pushed (part `{part}`)")))
+    }
+    /// Changes a parameter while running.
+    fn set_param(&mut self, key: &str, _value: &Value) -> Result<(), Error> {
+        Err(Error::Other(format!(
+            "this body has no parameter `{key}` that can change during a run"
+        )))
+    }
+}

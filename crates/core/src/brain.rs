@@ -1,0 +1,29 @@
+//! The `Brain` trait: a learning controller from sensor values to motor values.
+
+use crate::error::Error;
+use crate::inspect::Inspect;
+use crate::param::Value;
+use crate::snapshot::Snapshot;
+
+/// A controller over plain slices, so the same brain drives a simulation or a real robot.
+pub trait Brain: Inspect + Send {
+    /// Short name of the rule (`dep`, …), also the snapshot's `brain` field.
+    fn kind(&self) -> &'static str;
+    /// Number of sensor values expected by [`Brain::step`].
+    fn n_inputs(&self) -> usize;
+    /// Number of motor values written by [`Brain::step`].
+    fn n_outputs(&self) -> usize;
+    /// One control tick: learn from the newest sensors `x` (if learning is on), then write `y`.
+    /// Must not allocate.
+    fn step(&mut self, x: &[f64], y: &mut [f64]);
+    /// Turns learning on or off (off: the acting weights are frozen).
+    fn set_learning(&mut self, on: bool);
+    /// Whether learning is on.
+    fn learning(&self) -> bool;
+    /// Changes a parameter while running.
+    fn set_param(&mut self, key: &str, value: &Value) -> Result<(), Error>;
+    /// The whole learned state, for store and recall.
+    fn snapshot(&self) -> Snapshot;
+    /// Restores a state from [`Brain::snapshot`]; shapes and kind must match.
+    fn restore(&mut self, snapshot: &Snapshot) -> Result<(), Error>;
+}

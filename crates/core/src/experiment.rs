@@ -1,0 +1,309 @@
+//! The experiment loop (DESIGN.md): at each control tick read the body's sensors, add sensor
+//! noise, let the brain learn and act, send its commands to the body, record, fire due events,
+//! and advance the body by one control period. Buffers are sized once; the tick allocates nothing
+//! (events and snapshots aside, which are rare and scheduled).
+
+use std::collections::BTreeMap;
+
+use crate::body::Body;
+use crate::brain::Brain;
+use crate::error::{Error, SimFailure};
+use crate::inspect::Inspection;
+use crate::record::{MatrixStream, Recording};
+use crate::rng::Rng;
+use crate::schedule::{Action, Schedule, Target};
+use crate::snapshot::Snapshot;
+
+/// What to record.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordSpec {
+    /// Record scalar channels every `decimate` ticks (1 = every tick).
+    pub decimate: usize,
+    /// Brain inspectable matrices to record (`C_hat` …).
+    pub matrices: Vec<String>,
+    /// Record matrices every `matrix_every` ticks.
+    pub matrix_every: usize,
+    /// Brain inspectables recorded once at the start (`M` …).
+    pub constants: Vec<String>,
+}
+
+impl Default for RecordSpec {
+    fn default() -> Self {
+        Self {
+            decimate: 1,
+            matrices: Vec::new(),
+            matrix_every: 10,
+            constants: Vec::new(),
+        }
+    }
+}
+
+/// One line of `events.csv`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoggedEvent {
+    /// Time in s.
+    pub t: f64,
+    /// Short name (`freeze`, `set`, `store` …).
+    pub what: String,
+    /// Details in words.
+    pub detail: String,
+}
+
+/// The result of a run: everything recorded up to its end or its failure.
+#[derive(Debug, Clone)]
+pub struct RunOutcome {
+    /// The recording.
+    pub recording: Recording,
+    /// Events that fired.
+    pub events: Vec<LoggedEvent>,
+    /// Stored snapshots by name.
+    pub snapshots: BTreeMap<String, Snapshot>,
+    /// Set when the simulation failed; the recording stops there.
+    pub failure: Option<SimFailure>,
+    /// Ticks executed.
+    pub ticks: u64,
+}
+
+/// A body, a brain and a schedule, wired at a control rate.
+pub struct Experiment {
+    body: Box<dyn Body>,
+    brain: Box<dyn Brain>,
+    control_dt: f64,
+    sensor_noise: f64,
+    rng: Rng,
+    schedule: Schedule,
+    record: RecordSpec,
+}
+
+impl Experiment {
+    /// Wires `brain` to `body`; their sizes must agree.
+    pub fn new(
+        body: Box<dyn Body>,
+        brain: Box<dyn Brain>,
+        control_hz: f64,
+        sensor_noise: f64,
+        seed: u64,
+        schedule: Schedule,
+        record: RecordSpec,
+    ) -> Result<Self, Error> {
+        if brain.n_inputs() != body.sensors().len() {
+            return Err(Error::Other(format!(
+                "the brain expects {} sensor values but the body has {} sensors",
+                brain.n_inputs(),
+                body.sensors().len()
+            )));
+        }
+        if brain.n_outputs() != body.motors().len() {
+            return Err(Error::Other(format!(
+                "the brain writes {} motor values but the body has {} motors; set brain.motors = {}",
+                brain.n_outputs(),
+                body.motors().len(),
+                body.motors().len()
+            )));
+        }
+        for name in record.matrices.iter().chain(&record.constants) {
+            if brain.inspect(name).is_none() {
+                return Err(Error::BadValue {
+                    key: "record.matrices".into(),
+                    value: format!("\"{name}\""),
+                    expected: format!("one of {}", brain.inspectables().join(", ")),
+                });
+            }
+        }
+        Ok(Self {
+            body,
+            brain,
+            control_dt: 1.0 / control_hz,
+            sensor_noise,
+            rng: Rng::derive(seed, 1),
+            schedule,
+            record,
+        })
+    }
+
+    /// The body.
+    pub fn body(&self) -> &dyn Body {
+        self.body.as_ref()
+    }
+
+    /// The brain.
+    pub fn brain(&self) -> &dyn Brain {
+        self.brain.as_ref()
+    }
+
+    fn fire(
+        &mut self,
+        action: &Action,
+        t: f64,
+        snapshots: &mut BTreeMap<String, Snapshot>,
+    ) -> Result<LoggedEvent, Error> {
+        let (what, detail) = match action {
+            Action::Freeze => {
+                self.brain.set_learning(false);
+                ("freeze", "learning off".to_string())
+            }
+            Action::Unfreeze => {
+                self.brain.set_learning(true);
+                ("unfreeze", "learning on".to_string())
+            }
+            Action::Set { target, key, value } => {
+                match target {
+                    Target::Brain => self.brain.set_param(key, value)?,
+                    Target::Body => self.body.set_param(key, value)?,
+                }
+                ("set", format!("{target:?}.{key} = {value}").to_lowercase())
+            }
+            Action::Push {
+                part,
+                force,
+                duration,
+            } => {
+                self.body.push(part, *force, *duration)?;
+                (
+                    "push",
+                    format!("{part}: ({}, {}, {}) N for {duration} s", force[0], force[1], force[2]),
+                )
+            }
+            Action::Store { name } => {
+                snapshots.insert(name.clone(), self.brain.snapshot());
+                ("store", name.clone())
+            }
+            Action::Recall { name } => {
+                let s = snapshots.get(name).ok_or_else(|| {
+                    Error::Other(format!(
+                        "recall of `{name}` at t = {t} s, but no snapshot of that name was stored before"
+                    ))
+                })?;
+                self.brain.restore(s)?;
+                ("recall", name.clone())
+            }
+        };
+        Ok(LoggedEvent {
+            t,
+            what: what.into(),
+            detail,
+        })
+    }
+
+    /// Runs for `duration` seconds; `progress` is called with the simulated time now and then.
+    /// A simulation failure ends the run early but keeps everything recorded until then.
+    pub fn run(
+        &mut self,
+        duration: f64,
+        progress: &mut dyn FnMut(f64),
+    ) -> Result<RunOutcome, Error> {
+        let n_s = self.body.sensors().len();
+        let n_m = self.body.motors().len();
+        let n_p = self.body.probes().len();
+        let ticks = (duration / self.control_dt).round() as u64;
+        let mut channels: Vec<String> = Vec::new();
+        channels.extend(self.body.sensors().iter().map(|c| c.name.clone()));
+        channels.extend(self.body.motors().iter().map(|c| c.name.clone()));
+        channels.extend(self.body.probes().iter().map(|c| c.name.clone()));
+        let mut recording = Recording::new(channels);
+        let decimate = self.record.decimate.max(1) as u64;
+        let matrix_every = self.record.matrix_every.max(1) as u64;
+        recording.reserve_rows((ticks / decimate + 1) as usize);
+        for name in &self.record.matrices {
+            if let Some(view) = self.brain.inspect(name) {
+                let (rows, cols) = view.shape();
+                let k = (ticks / matrix_every + 1) as usize;
+                recording.matrices.push(MatrixStream {
+                    name: name.clone(),
+                    rows,
+                    cols,
+                    times: Vec::with_capacity(k),
+                    data: Vec::with_capacity(k * rows * cols),
+                });
+            }
+        }
+        for name in &self.record.constants {
+            if let Some(view) = self.brain.inspect(name) {
+                let (rows, cols) = view.shape();
+                let mut data = vec![0.0; view.len()];
+                view.copy_to(&mut data);
+                recording.constants.push(MatrixStream {
+                    name: name.clone(),
+                    rows,
+                    cols,
+                    times: vec![0.0],
+                    data,
+                });
+            }
+        }
+
+        let mut x = vec![0.0; n_s];
+        let mut y = vec![0.0; n_m];
+        let mut row = vec![0.0; 1 + n_s + n_m + n_p];
+        let mut events = Vec::new();
+        let mut snapshots = BTreeMap::new();
+        let mut failure = None;
+        let progress_every = (1.0 / self.control_dt).round().max(1.0) as u64;
+        let mut done = 0;
+        for k in 0..ticks {
+            let t = k as f64 * self.control_dt;
+            while let Some(e) = self.schedule.pop_due(t, 0.5 * self.control_dt) {
+                let action = e.action.clone();
+                events.push(self.fire(&action, t, &mut snapshots)?);
+            }
+            self.body.read_sensors(&mut x);
+            if self.sensor_noise > 0.0 {
+                for v in x.iter_mut() {
+                    *v += self.sensor_noise * self.rng.normal();
+                }
+            }
+            if let Some(j) = x.iter().position(|v| !v.is_finite()) {
+                failure = Some(SimFailure {
+                    time: t,
+                    channel: self.body.sensors()[j].name.clone(),
+                    value: x[j],
+                    reason: "a sensor value is not finite".into(),
+                });
+                break;
+            }
+            self.brain.step(&x, &mut y);
+            if let Some(j) = y.iter().position(|v| !v.is_finite()) {
+                failure = Some(SimFailure {
+                    time: t,
+                    channel: self.body.motors()[j].name.clone(),
+                    value: y[j],
+                    reason: "the brain produced a non-finite command".into(),
+                });
+                break;
+            }
+            self.body.set_motors(&y);
+            if k % decimate == 0 {
+                row[0] = t;
+                row[1..1 + n_s].copy_from_slice(&x);
+                row[1 + n_s..1 + n_s + n_m].copy_from_slice(&y);
+                self.body.read_probes(&mut row[1 + n_s + n_m..]);
+                recording.push_row(&row);
+            }
+            if k % matrix_every == 0 {
+                for stream in recording.matrices.iter_mut() {
+                    if let Some(Inspection::Matrix { data, .. }) = self.brain.inspect(&stream.name) {
+                        stream.times.push(t);
+                        stream.data.extend_from_slice(data);
+                    }
+                }
+            }
+            if let Err(f) = self.body.step(self.control_dt) {
+                failure = Some(f);
+                done = k + 1;
+                break;
+            }
+            done = k + 1;
+            if k % progress_every == 0 {
+                progress(t);
+            }
+        }
+        progress(done as f64 * self.control_dt);
+        Ok(RunOutcome {
+            recording,
+            events,
+            snapshots,
+            failure,
+            ticks: done,
+        })
+    }
+}

@@ -1,0 +1,31 @@
+//! The vocabulary of the sensorimotor loop (DESIGN.md, "The idea in one picture").
+//!
+//! A [`Body`] produces sensor values, a [`Brain`] turns them into motor values while it learns,
+//! the [`Experiment`] loop ticks both at the control rate, fires scheduled [`Event`]s and keeps a
+//! [`Recording`]. Everything here is engine- and algorithm-free: a brain written against these
+//! traits runs unchanged on a real robot that implements [`Body`].
+
+pub mod body;
+pub mod brain;
+pub mod channel;
+pub mod error;
+pub mod experiment;
+pub mod inspect;
+pub mod param;
+pub mod record;
+pub mod rng;
+pub mod schedule;
+pub mod snapshot;
+pub mod suggest;
+
+pub use body::Body;
+pub use brain::Brain;
+pub use channel::Channel;
+pub use error::{Error, SimFailure};
+pub use experiment::{Experiment, RunOutcome};
+pub use inspect::{Inspect, Inspection};
+pub use param::{Kind, ParamSpec, Params, Registry, Value};
+pub use record::Recording;
+pub use rng::{Rng, RNG_ALGORITHM};
+pub use schedule::{Action, Event, Schedule, Target};
+pub use snapshot::Snapshot;

@@ -1,0 +1,396 @@
+//! The parameter registry: every configurable value has a name, a type with bounds, a default,
+//! a unit and a help text. Scenario files and `--set` both go through [`Registry::resolve`], so
+//! a wrong key or value is caught once, with a message that names the key, the bounds and the
+//! nearest valid key (the "configurables" of LpzRobots' selforg).
+
+use std::collections::BTreeMap;
+use std::fmt;
+
+use serde::Serialize;
+
+use crate::error::Error;
+use crate::suggest::nearest;
+
+/// A parameter value as written in a scenario file.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Value {
+    /// A number (integers are numbers too).
+    Num(f64),
+    /// A flag.
+    Bool(bool),
+    /// A word from a fixed set, or free text.
+    Text(String),
+}
+
+impl fmt::Display for Value {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Value::Num(x) => write!(f, "{x}"),
+            Value::Bool(b) => write!(f, "{b}"),
+            Value::Text(s) => write!(f, "\"{s}\""),
+        }
+    }
+}
+
+/// The type and bounds of a parameter.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Kind {
+    /// A real number in `[min, max]`.
+    Num {
+        /// Smallest accepted value.
+        min: f64,
+        /// Largest accepted value.
+        max: f64,
+    },
+    /// An integer in `[min, max]`.
+    Int {
+        /// Smallest accepted value.
+        min: i64,
+        /// Largest accepted value.
+        max: i64,
+    },
+    /// `true` or `false`.
+    Bool,
+    /// One of a fixed set of words.
+    Choice(&'static [&'static str]),
+}
+
+impl Kind {
+    fn describe(&self) -> String {
+        match self {
+            Kind::Num { min, max } => format!("a number in [{min}, {max}]"),
+            Kind::Int { min, max } => format!("an integer in [{min}, {max}]"),
+            Kind::Bool => "true or false".into(),
+            Kind::Choice(c) => format!("one of {}", c.join(", ")),
+        }
+    }
+
+    fn check(&self, key: &str, v: &Value) -> Result<Value, Error> {
+        let bad = || Error::BadValue {
+            key: key.to_string(),
+            value: v.to_string(),
+            expected: self.describe(),
+        };
+        match (self, v) {
+            (Kind::Num { min, max }, Value::Num(x)) if x.is_finite() && x >= min && x <= max => {
+                Ok(v.clone())
+            }
+            (Kind::Int { min, max }, Value::Num(x))
+                if x.fract() == 0.0 && *x >= *min as f64 && *x <= *max as f64 =>
+            {
+                Ok(v.clone())
+            }
+            (Kind::Bool, Value::Bool(_)) => Ok(v.clone()),
+            (Kind::Choice(c), Value::Text(s)) if c.contains(&s.as_str()) => Ok(v.clone()),
+            _ => Err(bad()),
+        }
+    }
+}
+
+/// One declared parameter.
+#[derive(Debug, Clone)]
+pub struct ParamSpec {
+    /// Key in the scenario table.
+    pub name: &'static str,
+    /// Type and bounds.
+    pub kind: Kind,
+    /// Value used when the key is absent.
+    pub default: Value,
+    /// SI unit, `"1"` if dimensionless, `""` for words and flags.
+    pub unit: &'static str,
+    /// One sentence for `somalab params`.
+    pub help: &'static str,
+}
+
+impl ParamSpec {
+    /// A real-valued parameter.
+    pub fn num(
+        name: &'static str,
+        default: f64,
+        min: f64,
+        max: f64,
+        unit: &'static str,
+        help: &'static str,
+    ) -> Self {
+        Self {
+            name,
+            kind: Kind::Num { min, max },
+            default: Value::Num(default),
+            unit,
+            help,
+        }
+    }
+
+    /// An integer parameter.
+    pub fn int(
+        name: &'static str,
+        default: i64,
+        min: i64,
+        max: i64,
+        unit: &'static str,
+        help: &'static str,
+    ) -> Self {
+        Self {
+            name,
+            kind: Kind::Int { min, max },
+            default: Value::Num(default as f64),
+            unit,
+            help,
+        }
+    }
+
+    /// A flag.
+    pub fn flag(name: &'static str, default: bool, help: &'static str) -> Self {
+        Self {
+            name,
+            kind: Kind::Bool,
+            default: Value::Bool(default),
+            unit: "",
+            help,
+        }
+    }
+
+    /// A choice among words; the first listed need not be the default.
+    pub fn choice(
+        name: &'static str,
+        default: &'static str,
+        choices: &'static [&'static str],
+        help: &'static str,
+    ) -> Self {
+        Self {
+            name,
+            kind: Kind::Choice(choices),
+            default: Value::Text(default.to_string()),
+            unit: "",
+            help,
+        }
+    }
+
+    /// How the bounds read in help and errors.
+    pub fn describe_kind(&self) -> String {
+        self.kind.describe()
+    }
+}
+
+/// An accepted alternative name for a parameter (DEP-RL's or LpzRobots' spelling).
+#[derive(Debug, Clone)]
+pub struct Alias {
+    /// The alternative key.
+    pub alias: &'static str,
+    /// The canonical key it stands for.
+    pub canonical: &'static str,
+    /// What differs in meaning, if anything.
+    pub note: &'static str,
+}
+
+/// The parameters of one body, brain or section.
+#[derive(Debug, Clone, Default)]
+pub struct Registry {
+    /// Section name used in messages (`brain`, `body` …).
+    pub section: String,
+    /// Declared parameters, in display order.
+    pub specs: Vec<ParamSpec>,
+    /// Accepted alternative names.
+    pub aliases: Vec<Alias>,
+}
+
+impl Registry {
+    /// An empty registry for a section.
+    pub fn new(section: impl Into<String>) -> Self {
+        Self {
+            section: section.into(),
+            specs: Vec::new(),
+            aliases: Vec::new(),
+        }
+    }
+
+    /// Adds a parameter.
+    pub fn with(mut self, spec: ParamSpec) -> Self {
+        self.specs.push(spec);
+        self
+    }
+
+    /// Adds an alias.
+    pub fn alias(mut self, alias: &'static str, canonical: &'static str, note: &'static str) -> Self {
+        self.aliases.push(Alias {
+            alias,
+            canonical,
+            note,
+        });
+        self
+    }
+
+    /// The spec of a key (canonical or alias).
+    pub fn spec(&self, key: &str) -> Option<&ParamSpec> {
+        let canonical = self
+            .aliases
+            .iter()
+            .find(|a| a.alias == key)
+            .map(|a| a.canonical)
+            .unwrap_or(key);
+        self.specs.iter().find(|s| s.name == canonical)
+    }
+
+    fn unknown(&self, key: &str) -> Error {
+        let names = self
+            .specs
+            .iter()
+            .map(|s| s.name)
+            .chain(self.aliases.iter().map(|a| a.alias));
+        Error::UnknownKey {
+            section: self.section.clone(),
+            key: key.to_string(),
+            suggestion: nearest(key, names),
+        }
+    }
+
+    /// Checks one key and value, returning the canonical key and the checked value.
+    pub fn check(&self, key: &str, value: &Value) -> Result<(&'static str, Value), Error> {
+        let spec = self.spec(key).ok_or_else(|| self.unknown(key))?;
+        let full = format!("{}.{}", self.section, key);
+        Ok((spec.name, spec.kind.check(&full, value)?))
+    }
+
+    /// Resolves the given values against the registry: every key checked, every default filled.
+    pub fn resolve(&self, given: &BTreeMap<String, Value>) -> Result<Params, Error> {
+        let mut values = BTreeMap::new();
+        for spec in &self.specs {
+            values.insert(spec.name.to_string(), spec.default.clone());
+        }
+        let mut seen: BTreeMap<&str, &str> = BTreeMap::new();
+        for (key, value) in given {
+            let (canonical, v) = self.check(key, value)?;
+            if let Some(first) = seen.insert(canonical, key) {
+                return Err(Error::BadValue {
+                    key: format!("{}.{}", self.section, key),
+                    value: value.to_string(),
+                    expected: format!("only one of `{first}` and `{key}` (they are the same parameter)"),
+                });
+            }
+            values.insert(canonical.to_string(), v);
+        }
+        Ok(Params {
+            section: self.section.clone(),
+            values,
+        })
+    }
+}
+
+/// Resolved parameter values; every declared key is present.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Params {
+    /// Section name, for messages.
+    #[serde(skip)]
+    pub section: String,
+    /// Canonical key → value.
+    #[serde(flatten)]
+    pub values: BTreeMap<String, Value>,
+}
+
+impl Params {
+    /// A number; `NaN` if the key is not a number (a programming error the tests catch).
+    pub fn num(&self, key: &str) -> f64 {
+        match self.values.get(key) {
+            Some(Value::Num(x)) => *x,
+            _ => f64::NAN,
+        }
+    }
+
+    /// An integer, truncated towards zero; 0 if absent.
+    pub fn int(&self, key: &str) -> i64 {
+        let x = self.num(key);
+        if x.is_finite() {
+            x as i64
+        } else {
+            0
+        }
+    }
+
+    /// A flag; false if absent.
+    pub fn flag(&self, key: &str) -> bool {
+        matches!(self.values.get(key), Some(Value::Bool(true)))
+    }
+
+    /// A word; empty if absent.
+    pub fn text(&self, key: &str) -> &str {
+        match self.values.get(key) {
+            Some(Value::Text(s)) => s,
+            _ => "",
+        }
+    }
+
+    /// A derived check failure for this section (e.g. two values that conflict).
+    pub fn invalid(&self, key: &str, expected: impl Into<String>) -> Error {
+        Error::BadValue {
+            key: format!("{}.{}", self.section, key),
+            value: self
+                .values
+                .get(key)
+                .map(|v| v.to_string())
+                .unwrap_or_default(),
+            expected: expected.into(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn reg() -> Registry {
+        Registry::new("brain")
+            .with(ParamSpec::num("kappa", 0.5, 0.0, 100.0, "1", "gain"))
+            .with(ParamSpec::int("tau_ticks", 100, 1, 100_000, "ticks", "memory"))
+            .with(ParamSpec::choice("normalization", "per_neuron", &["per_neuron", "global"], "norm"))
+            .alias("synboost", "kappa", "lpzrobots: gain is 0.3·synboost")
+    }
+
+    #[test]
+    fn defaults_fill_and_values_check() {
+        let mut g = BTreeMap::new();
+        g.insert("kappa".to_string(), Value::Num(0.3));
+        let p = reg().resolve(&g).unwrap();
+        assert_eq!(p.num("kappa"), 0.3);
+        assert_eq!(p.int("tau_ticks"), 100);
+        assert_eq!(p.text("normalization"), "per_neuron");
+    }
+
+    #[test]
+    fn unknown_key_names_nearest() {
+        let mut g = BTreeMap::new();
+        g.insert("kapa".to_string(), Value::Num(0.3));
+        let e = reg().resolve(&g).unwrap_err().to_string();
+        assert!(e.contains("`kapa`") && e.contains("`kappa`"), "{e}");
+    }
+
+    #[test]
+    fn out_of_range_names_bounds() {
+        let mut g = BTreeMap::new();
+        g.insert("kappa".to_string(), Value::Num(-1.0));
+        let e = reg().resolve(&g).unwrap_err().to_string();
+        assert!(e.contains("brain.kappa") && e.contains("[0, 100]"), "{e}");
+        g.insert("kappa".to_string(), Value::Num(f64::NAN));
+        assert!(reg().resolve(&g).is_err());
+    }
+
+    #[test]
+    fn alias_resolves_and_conflicts() {
+        let mut g = BTreeMap::new();
+        g.insert("synboost".to_string(), Value::Num(2.0));
+        assert_eq!(reg().resolve(&g).unwrap().num("kappa"), 2.0);
+        g.insert("kappa".to_string(), Value::Num(1.0));
+        assert!(reg().resolve(&g).is_err());
+    }
+
+    #[test]
+    fn int_rejects_fraction_and_choice_rejects_word() {
+        let mut g = BTreeMap::new();
+        g.insert("tau_ticks".to_string(), Value::Num(1.5));
+        assert!(reg().resolve(&g).is_err());
+        let mut g = BTreeMap::new();
+        g.insert("normalization".to_string(), Value::Text("l2".into()));
+        let e = reg().resolve(&g).unwrap_err().to_string();
+        assert!(e.contains("per_neuron, global"), "{e}");
+    }
+}

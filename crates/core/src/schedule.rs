@@ -1,0 +1,95 @@
+//! The event schedule: what happens when during a run (freeze learning, set a parameter, push
+//! the body, store or recall a brain snapshot).
+
+use serde::Serialize;
+
+use crate::param::Value;
+
+/// Which side of the loop a parameter change goes to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Target {
+    /// The brain.
+    Brain,
+    /// The body.
+    Body,
+}
+
+/// What an event does.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "action", rename_all = "snake_case")]
+pub enum Action {
+    /// Stop learning: the acting weights stay as they are.
+    Freeze,
+    /// Resume learning.
+    Unfreeze,
+    /// Change a parameter.
+    Set {
+        /// Brain or body.
+        target: Target,
+        /// Parameter key.
+        key: String,
+        /// New value.
+        value: Value,
+    },
+    /// Push a body part with a force for a while.
+    Push {
+        /// Part name (`tip`, `bob` …).
+        part: String,
+        /// Force in N, world frame.
+        force: [f64; 3],
+        /// Duration in s.
+        duration: f64,
+    },
+    /// Store the brain's state under a name (also written to `snapshots/NAME.json`).
+    Store {
+        /// Snapshot name.
+        name: String,
+    },
+    /// Restore a stored state.
+    Recall {
+        /// Snapshot name.
+        name: String,
+    },
+}
+
+/// One scheduled event.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Event {
+    /// Time in seconds.
+    pub at: f64,
+    /// What happens.
+    #[serde(flatten)]
+    pub action: Action,
+}
+
+/// Events in time order; fired by the experiment loop at the first tick at or after their time.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Schedule {
+    events: Vec<Event>,
+    next: usize,
+}
+
+impl Schedule {
+    /// A schedule from events in any order (ties keep their given order).
+    pub fn new(mut events: Vec<Event>) -> Self {
+        events.sort_by(|a, b| a.at.total_cmp(&b.at));
+        Self { events, next: 0 }
+    }
+
+    /// All events.
+    pub fn events(&self) -> &[Event] {
+        &self.events
+    }
+
+    /// The next due event at time `t` (with half a tick of slack `eps`), advancing the cursor.
+    pub fn pop_due(&mut self, t: f64, eps: f64) -> Option<&Event> {
+        let e = self.events.get(self.next)?;
+        if e.at <= t + eps {
+            self.next += 1;
+            Some(&self.events[self.next - 1])
+        } else {
+            None
+        }
+    }
+}
