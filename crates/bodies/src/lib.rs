@@ -1,1 +1,14 @@
-//! placeholder
+//! Simulated bodies for somalab: a muscle-tendon arm modelled on the Myorobotics arm of Der &
+//! Martius 2017 with attachable objects, and the damped servo-oscillators of dep.md §9 as a fast
+//! reference plant. The physics engine (rapier3d-f64) is hidden in [`backend`]; actuator and
+//! sensor physics ([`tendon`]) are engine-neutral.
+
+pub(crate) mod backend;
+pub mod muscle_arm;
+pub mod nnls;
+pub mod oscillators;
+pub mod registry;
+pub mod tendon;
+pub mod vec3;
+
+pub use registry::{body_registry, build_body, BODY_KINDS};

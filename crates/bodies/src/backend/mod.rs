@@ -1,0 +1,76 @@
+//! The physics backend behind a small, point-based interface (physics-engines.md §6). Bodies
+//! describe a kinematic tree in engine-neutral terms ([`ChainSpec`]); a backend builds it, moves
+//! it, and applies forces at points. Engine types never leave this module.
+
+pub(crate) mod rapier;
+
+use crate::vec3::V3;
+
+/// Index of a link in a [`ChainSpec`]; link 0 is the fixed base.
+pub type LinkId = usize;
+
+/// A joint between a link and its parent.
+#[derive(Debug, Clone, PartialEq)]
+pub enum JointSpec {
+    /// One rotational DOF about `axis` (unit, in both link frames, right-hand positive).
+    Revolute {
+        /// Rotation axis.
+        axis: V3,
+        /// Angle limits `[lo, hi]` in rad.
+        limits: Option<[f64; 2]>,
+    },
+    /// Three rotational DOFs (no limits; angles are not read from it).
+    Spherical,
+}
+
+/// One moving link.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinkSpec {
+    /// Parent link.
+    pub parent: LinkId,
+    /// Joint to the parent.
+    pub joint: JointSpec,
+    /// Joint anchor in the parent's frame.
+    pub anchor_parent: V3,
+    /// Joint anchor in this link's frame.
+    pub anchor_child: V3,
+    /// Mass, kg.
+    pub mass: f64,
+    /// Centre of mass in this link's frame.
+    pub com: V3,
+    /// Principal inertia about the centre of mass (link axes), kg·m².
+    pub inertia: V3,
+    /// Viscous damping on each joint DOF, N·m·s/rad.
+    pub damping: f64,
+    /// Initial joint angle (revolute only), rad.
+    pub initial_angle: f64,
+}
+
+/// A kinematic tree hanging from a fixed base at the world origin.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChainSpec {
+    /// Moving links; `links[i]` is link `i + 1`.
+    pub links: Vec<LinkSpec>,
+    /// Physics time step, s.
+    pub dt: f64,
+    /// Gravity along −Z, m/s².
+    pub gravity: f64,
+}
+
+/// What a body needs from a physics engine.
+pub trait Physics: Send {
+    /// World position of a point given in a link's frame.
+    fn point_world(&self, link: LinkId, local: V3) -> V3;
+    /// World velocity of a point given in a link's frame.
+    fn point_velocity(&self, link: LinkId, local: V3) -> V3;
+    /// Adds a world-frame force at a world point for the next step (ignored on the base).
+    fn add_force(&mut self, link: LinkId, point: V3, force: V3);
+    /// Clears the forces added so far.
+    fn clear_forces(&mut self);
+    /// One physics step of the spec's `dt`.
+    fn step(&mut self);
+    /// Angle and rate of a revolute link's joint.
+    fn joint_state(&self, link: LinkId) -> (f64, f64);
+    /// Every generalized coordinate and velocity, for state hashes and failure checks.
+    fn state(&self, out: &mut Vec<f64>);
+}

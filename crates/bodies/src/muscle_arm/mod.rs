@@ -1,0 +1,533 @@
+//! A muscle-tendon arm modelled on the Myorobotics arm–shoulder of Der & Martius 2017 (§3,
+//! Figs. 2–3; concretely `shared/spec/muscle-arm.md`): a 3-DOF shoulder built from three
+//! revolute joints, a hinged elbow, 11 series-elastic muscles (two shoulder muscles disconnected
+//! by default), position control of the tendon rest lengths, sensors `x_i = l_i + β f_i`
+//! (paper Eq. 9), gravity, and an optional pendulum hanging from the tip.
+
+pub mod geometry;
+
+use nalgebra::{DMatrix, DVector};
+use somalab_core::{Body, Channel, Error, Inspect, Inspection, ParamSpec, Params, Registry, SimFailure, Value};
+
+use crate::backend::rapier::RapierChain;
+use crate::backend::{ChainSpec, JointSpec, LinkSpec, Physics};
+use crate::nnls::nnls;
+use crate::tendon::{Tendon, TendonParams};
+use crate::vec3::{dot, norm, scale, sub, V3};
+use geometry::{link, muscles, FORE_LEN, JOINTS, UPPER_LEN};
+
+/// Parameters of the muscle arm.
+pub fn registry() -> Registry {
+    Registry::new("body")
+        .with(ParamSpec::choice("kind", "muscle_arm", &["muscle_arm"], "body kind"))
+        .with(ParamSpec::choice("object", "pendulum", &["none", "pendulum"], "what hangs from the tip"))
+        .with(ParamSpec::num("pendulum_length", 0.3, 0.05, 2.0, "m", "string length, tip to bob centre"))
+        .with(ParamSpec::num("pendulum_mass", 0.5, 0.01, 5.0, "kg", "bob mass"))
+        .with(ParamSpec::num("pendulum_damping", 0.002, 0.0, 1.0, "N·m·s/rad", "damping of the pendulum's joint"))
+        .with(ParamSpec::num("stiffness", 6000.0, 100.0, 1e6, "N/m", "tendon spring rate k"))
+        .with(ParamSpec::num("tendon_damping", 20.0, 0.0, 1e4, "N·s/m", "tendon spring damping c"))
+        .with(ParamSpec::num("travel", 0.03, 1e-3, 0.5, "m", "spring travel normaliser S"))
+        .with(ParamSpec::num("stroke", 0.03, 1e-3, 0.5, "m", "motor stroke Δℓ: target ℓ_ref + Δℓ·y"))
+        .with(ParamSpec::num("rho", 0.1, 0.0, 0.9, "1", "pretension share ρ: pretension force k ρ S"))
+        .with(ParamSpec::num("beta", 1.0, 0.0, 10.0, "1", "force weight β in x = l + β f"))
+        .with(ParamSpec::num("servo_tau", 0.02, 1e-3, 1.0, "s", "motor position servo time constant"))
+        .with(ParamSpec::num("servo_vmax", 0.3, 1e-3, 10.0, "m/s", "motor speed limit"))
+        .with(ParamSpec::num("stall", 300.0, 1.0, 1e5, "N", "motor stall force"))
+        .with(ParamSpec::num("joint_damping", 0.05, 0.0, 10.0, "N·m·s/rad", "bearing friction of each arm joint"))
+        .with(ParamSpec::num("elbow_rest", 90.0, 0.0, 137.0, "deg", "elbow angle of the rest pose"))
+        .with(ParamSpec::flag("connect_all", false, "connect the two shoulder muscles the paper disconnected"))
+        .with(ParamSpec::num("physics_dt", 0.001, 1e-4, 0.01, "s", "physics time step"))
+        .with(ParamSpec::num("gravity", 9.81, 0.0, 30.0, "m/s²", "gravity along −Z"))
+}
+
+/// A muscle in the simulation: its path and its tendon unit.
+#[derive(Debug, Clone)]
+struct Muscle {
+    name: &'static str,
+    path: Vec<(usize, V3)>,
+    tendon: Tendon,
+    /// Path length and rate at the last evaluation.
+    len: f64,
+    len_dot: f64,
+    /// Per-segment world points and unit vectors (at most 3 points).
+    points: [V3; 3],
+    units: [V3; 2],
+}
+
+/// An external push in progress.
+#[derive(Debug, Clone, Copy)]
+struct Push {
+    link: usize,
+    local: V3,
+    force: V3,
+    until: f64,
+}
+
+/// The muscle-tendon arm body.
+pub struct MuscleArm {
+    physics: Box<dyn Physics>,
+    tendon: TendonParams,
+    beta: f64,
+    muscles: Vec<Muscle>,
+    y: Vec<f64>,
+    substeps: usize,
+    physics_dt: f64,
+    t: f64,
+    has_bob: bool,
+    bob_local: V3,
+    pendulum_length: f64,
+    push: Option<Push>,
+    sensors: Vec<Channel>,
+    motors: Vec<Channel>,
+    probes: Vec<Channel>,
+    /// Tensions at the start-up equilibrium, N.
+    pub initial_tensions: Vec<f64>,
+    q: [f64; 4],
+    qd: [f64; 4],
+    tensions: Vec<f64>,
+}
+
+const TIP: V3 = [0.0, 0.0, -FORE_LEN];
+
+impl MuscleArm {
+    /// Builds the arm in its rest pose and tensions every tendon (muscle-arm.md §3.5).
+    pub fn new(p: &Params) -> Result<Self, Error> {
+        let q_rest = [0.0, 0.0, 0.0, p.num("elbow_rest").to_radians()];
+        let poses = geometry::forward_kinematics(&q_rest);
+        let has_bob = p.text("object") == "pendulum";
+        let pend_len = p.num("pendulum_length");
+        let pend_mass = p.num("pendulum_mass");
+        let hub = |parent, axis, limits| LinkSpec {
+            parent,
+            joint: JointSpec::Revolute { axis, limits: Some(limits) },
+            anchor_parent: [0.0; 3],
+            anchor_child: [0.0; 3],
+            mass: 0.02,
+            com: [0.0; 3],
+            inertia: [1e-5; 3],
+            damping: p.num("joint_damping"),
+            initial_angle: 0.0,
+        };
+        let mut links = vec![
+            hub(link::TORSO, JOINTS[0].0, JOINTS[0].1),
+            hub(link::HUB1, JOINTS[1].0, JOINTS[1].1),
+            LinkSpec {
+                // Upper arm: 1.6 kg capsule, 0.30 m × r 0.04 m, as a solid cylinder.
+                mass: 1.6,
+                com: [0.0, 0.0, -0.15],
+                inertia: [0.01264, 0.01264, 0.00128],
+                ..hub(link::HUB2, JOINTS[2].0, JOINTS[2].1)
+            },
+            LinkSpec {
+                // Forearm 1.0 kg (0.28 m × r 0.035 m) plus a 0.2 kg tip mount at the tip.
+                anchor_parent: [0.0, 0.0, -UPPER_LEN],
+                mass: 1.2,
+                com: [0.0, 0.0, -0.163_333],
+                inertia: [0.010_105, 0.010_105, 0.000_685],
+                initial_angle: q_rest[3],
+                ..hub(link::UPPER, JOINTS[3].0, JOINTS[3].1)
+            },
+        ];
+        // The bob hangs straight down in the rest pose: its anchor, seen from the bob, is the
+        // world vector (0, 0, L) expressed in the forearm frame (zero spherical coordinates).
+        let rf = poses[link::FORE].0;
+        let up_in_f = [
+            rf[2][0] * pend_len,
+            rf[2][1] * pend_len,
+            rf[2][2] * pend_len,
+        ];
+        if has_bob {
+            let r = 0.02f64;
+            let i = 0.4 * pend_mass * r * r;
+            links.push(LinkSpec {
+                parent: link::FORE,
+                joint: JointSpec::Spherical,
+                anchor_parent: TIP,
+                anchor_child: up_in_f,
+                mass: pend_mass,
+                com: [0.0; 3],
+                inertia: [i; 3],
+                damping: p.num("pendulum_damping"),
+                initial_angle: 0.0,
+            });
+        }
+        let spec = ChainSpec {
+            links,
+            dt: p.num("physics_dt"),
+            gravity: p.num("gravity"),
+        };
+        let physics = RapierChain::build(&spec).map_err(Error::Other)?;
+        let tendon = TendonParams {
+            stiffness: p.num("stiffness"),
+            damping: p.num("tendon_damping"),
+            travel: p.num("travel"),
+            stroke: p.num("stroke"),
+            rho: p.num("rho"),
+            servo_tau: p.num("servo_tau"),
+            servo_vmax: p.num("servo_vmax"),
+            stall: p.num("stall"),
+        };
+        let connect_all = p.flag("connect_all");
+        let specs: Vec<_> = muscles().into_iter().filter(|m| m.active || connect_all).collect();
+
+        // Start-up tensioning: every tendon at least at pretension, gravity balanced (NNLS).
+        let paths: Vec<&[(usize, V3)]> = specs.iter().map(|m| m.path.as_slice()).collect();
+        let arms = geometry::moment_arms(&q_rest, &paths);
+        let tau_g = gravity_torque(&q_rest, p.num("gravity"), if has_bob { pend_mass } else { 0.0 });
+        let n = specs.len();
+        let a = DMatrix::from_fn(4, n, |j, i| arms[i][j]);
+        let f_pre = tendon.stiffness * tendon.rho * tendon.travel;
+        let rhs = DVector::from_fn(4, |j, _| -tau_g[j]) - &a * DVector::from_element(n, f_pre);
+        let df = nnls(&a, &rhs, 100);
+        let residual = (&a * &df - &rhs).norm();
+        if residual > 1e-6 {
+            return Err(Error::Other(format!(
+                "the muscles cannot hold the rest pose against gravity (torque residual {residual:.3e} N·m); \
+                 use fewer or lighter objects, or set body.connect_all = true"
+            )));
+        }
+        let forces: Vec<f64> = (0..n).map(|i| f_pre + df[i]).collect();
+        let mut muscles_out = Vec::with_capacity(n);
+        for (i, m) in specs.iter().enumerate() {
+            let len = geometry::path_length(&q_rest, &m.path);
+            let ell = len - forces[i] / tendon.stiffness;
+            muscles_out.push(Muscle {
+                name: m.name,
+                path: m.path.clone(),
+                tendon: Tendon::new(ell),
+                len,
+                len_dot: 0.0,
+                points: [[0.0; 3]; 3],
+                units: [[0.0; 3]; 2],
+            });
+        }
+        let sensors = (0..n).map(|i| Channel::new(format!("x{i}"), "1", (-1.5, 1.5))).collect();
+        let motors = (0..n).map(|i| Channel::unit_range(format!("y{i}"))).collect();
+        let mut probes = Vec::new();
+        for i in 0..n {
+            probes.push(Channel::new(format!("f{i}"), "1", (-0.1, 1.0)));
+        }
+        for i in 0..n {
+            probes.push(Channel::new(format!("tension{i}"), "N", (0.0, 300.0)));
+        }
+        for (_, _, name) in JOINTS {
+            probes.push(Channel::new(name, "rad", (-3.2, 3.2)));
+        }
+        for c in ["tip_x", "tip_y", "tip_z"] {
+            probes.push(Channel::new(c, "m", (-1.0, 1.0)));
+        }
+        if has_bob {
+            for c in ["bob_x", "bob_y", "bob_z"] {
+                probes.push(Channel::new(c, "m", (-2.0, 2.0)));
+            }
+        }
+        probes.push(Channel::new("slack", "1", (0.0, n as f64)));
+        let physics_dt = p.num("physics_dt");
+        let mut arm = MuscleArm {
+            physics: Box::new(physics),
+            tendon,
+            beta: p.num("beta"),
+            muscles: muscles_out,
+            y: vec![0.0; n],
+            substeps: 1,
+            physics_dt,
+            t: 0.0,
+            has_bob,
+            bob_local: [0.0; 3],
+            pendulum_length: pend_len,
+            push: None,
+            sensors,
+            motors,
+            probes,
+            initial_tensions: forces,
+            q: q_rest,
+            qd: [0.0; 4],
+            tensions: vec![0.0; n],
+        };
+        arm.evaluate_paths();
+        for m in arm.muscles.iter_mut() {
+            m.tendon.force(&arm.tendon, m.len, m.len_dot);
+        }
+        arm.read_joints();
+        Ok(arm)
+    }
+
+    /// Names of the connected muscles, in sensor order.
+    pub fn muscle_names(&self) -> Vec<&'static str> {
+        self.muscles.iter().map(|m| m.name).collect()
+    }
+
+    /// Joint angles (flexion, abduction, rotation, elbow), rad.
+    pub fn joint_angles(&self) -> [f64; 4] {
+        self.q
+    }
+
+    /// World position of the forearm tip.
+    pub fn tip(&self) -> V3 {
+        self.physics.point_world(link::FORE, TIP)
+    }
+
+    /// World position of the bob, if a pendulum is attached.
+    pub fn bob(&self) -> Option<V3> {
+        self.has_bob.then(|| self.physics.point_world(link::BOB, self.bob_local))
+    }
+
+    /// World velocity of the bob, if a pendulum is attached.
+    pub fn bob_velocity(&self) -> Option<V3> {
+        self.has_bob.then(|| self.physics.point_velocity(link::BOB, self.bob_local))
+    }
+
+    /// Pendulum string length, m.
+    pub fn pendulum_length(&self) -> f64 {
+        self.pendulum_length
+    }
+
+    /// Current tendon tensions, N.
+    pub fn tensions(&self) -> Vec<f64> {
+        self.muscles.iter().map(|m| m.tendon.tension).collect()
+    }
+
+    /// A hash-friendly copy of the whole mechanical state.
+    pub fn state(&self) -> Vec<f64> {
+        let mut s = Vec::new();
+        self.physics.state(&mut s);
+        s.extend(self.muscles.iter().flat_map(|m| [m.tendon.ell, m.tendon.ell_dot]));
+        s
+    }
+
+    fn evaluate_paths(&mut self) {
+        for m in self.muscles.iter_mut() {
+            let n = m.path.len();
+            let mut len = 0.0;
+            let mut len_dot = 0.0;
+            let mut vel = [[0.0; 3]; 3];
+            for k in 0..n {
+                let (l, local) = m.path[k];
+                m.points[k] = self.physics.point_world(l, local);
+                vel[k] = self.physics.point_velocity(l, local);
+            }
+            for k in 0..n - 1 {
+                let d = sub(m.points[k + 1], m.points[k]);
+                let dl = norm(d);
+                let u = scale(d, 1.0 / dl.max(1e-12));
+                m.units[k] = u;
+                len += dl;
+                len_dot += dot(u, sub(vel[k + 1], vel[k]));
+            }
+            m.len = len;
+            m.len_dot = len_dot;
+        }
+    }
+
+    fn read_joints(&mut self) {
+        for j in 0..4 {
+            let (q, qd) = self.physics.joint_state(j + 1);
+            self.q[j] = q;
+            self.qd[j] = qd;
+        }
+    }
+
+    fn substep(&mut self) {
+        let h = self.physics_dt;
+        self.evaluate_paths();
+        self.physics.clear_forces();
+        for (i, m) in self.muscles.iter_mut().enumerate() {
+            m.tendon.servo(&self.tendon, self.y[i], h);
+            let f = m.tendon.force(&self.tendon, m.len, m.len_dot);
+            if f > 0.0 {
+                for k in 0..m.path.len() - 1 {
+                    let fu = scale(m.units[k], f);
+                    self.physics.add_force(m.path[k].0, m.points[k], fu);
+                    self.physics.add_force(m.path[k + 1].0, m.points[k + 1], scale(fu, -1.0));
+                }
+            }
+        }
+        if let Some(push) = self.push {
+            if self.t < push.until {
+                let at = self.physics.point_world(push.link, push.local);
+                self.physics.add_force(push.link, at, push.force);
+            } else {
+                self.push = None;
+            }
+        }
+        self.physics.step();
+        self.t += h;
+    }
+
+    fn check(&mut self) -> Result<(), SimFailure> {
+        let fail = |channel: String, value: f64, reason: &str| SimFailure {
+            time: self.t,
+            channel,
+            value,
+            reason: reason.into(),
+        };
+        for (j, (q, qd)) in self.q.iter().zip(&self.qd).enumerate() {
+            if !q.is_finite() || !qd.is_finite() || qd.abs() > 200.0 {
+                return Err(fail(JOINTS[j].2.into(), *qd, "joint state non-finite or faster than 200 rad/s"));
+            }
+        }
+        for m in &self.muscles {
+            if !m.tendon.tension.is_finite() || m.tendon.tension > 20.0 * self.tendon.stall {
+                return Err(fail(
+                    format!("tension of {}", m.name),
+                    m.tendon.tension,
+                    "tendon tension non-finite or beyond 20× the motor stall force",
+                ));
+            }
+        }
+        if let Some(v) = self.bob_velocity() {
+            let s = norm(v);
+            if !s.is_finite() || s > 50.0 {
+                return Err(fail("bob speed".into(), s, "pendulum faster than 50 m/s"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Generalised gravity force `−∂V/∂q` at `q` (N·m) for the arm plus a point load at the tip.
+fn gravity_torque(q: &[f64; 4], g: f64, tip_mass: f64) -> [f64; 4] {
+    let masses: [(usize, f64, V3); 3] = [
+        (link::UPPER, 1.6, [0.0, 0.0, -0.15]),
+        (link::FORE, 1.2, [0.0, 0.0, -0.163_333]),
+        (link::FORE, tip_mass, TIP),
+    ];
+    let potential = |q: &[f64; 4]| -> f64 {
+        masses
+            .iter()
+            .map(|(l, m, c)| m * g * geometry::point_at(q, *l, *c)[2])
+            .sum()
+    };
+    let h = 1e-6;
+    let mut tau = [0.0; 4];
+    for (j, t) in tau.iter_mut().enumerate() {
+        let mut qp = *q;
+        let mut qm = *q;
+        qp[j] += h;
+        qm[j] -= h;
+        *t = -(potential(&qp) - potential(&qm)) / (2.0 * h);
+    }
+    tau
+}
+
+impl Inspect for MuscleArm {
+    fn inspectables(&self) -> Vec<&'static str> {
+        vec!["q", "qdot", "tension"]
+    }
+
+    fn inspect(&self, name: &str) -> Option<Inspection<'_>> {
+        match name {
+            "q" => Some(Inspection::Vector(&self.q)),
+            "qdot" => Some(Inspection::Vector(&self.qd)),
+            "tension" => Some(Inspection::Vector(&self.tensions)),
+            _ => None,
+        }
+    }
+}
+
+impl Body for MuscleArm {
+    fn sensors(&self) -> &[Channel] {
+        &self.sensors
+    }
+
+    fn motors(&self) -> &[Channel] {
+        &self.motors
+    }
+
+    fn probes(&self) -> &[Channel] {
+        &self.probes
+    }
+
+    fn read_sensors(&self, out: &mut [f64]) {
+        for (o, m) in out.iter_mut().zip(&self.muscles) {
+            *o = m.tendon.sensor(&self.tendon, self.beta);
+        }
+    }
+
+    fn read_probes(&self, out: &mut [f64]) {
+        let n = self.muscles.len();
+        for (i, m) in self.muscles.iter().enumerate() {
+            out[i] = m.tendon.spring(&self.tendon);
+            out[n + i] = m.tendon.tension;
+        }
+        let mut k = 2 * n;
+        for q in self.q {
+            out[k] = q;
+            k += 1;
+        }
+        for c in self.tip() {
+            out[k] = c;
+            k += 1;
+        }
+        if let Some(b) = self.bob() {
+            for c in b {
+                out[k] = c;
+                k += 1;
+            }
+        }
+        out[k] = self.muscles.iter().filter(|m| m.tendon.tension == 0.0).count() as f64;
+    }
+
+    fn set_motors(&mut self, commands: &[f64]) {
+        for (y, c) in self.y.iter_mut().zip(commands) {
+            *y = c.clamp(-1.0, 1.0);
+        }
+    }
+
+    fn step(&mut self, dt: f64) -> Result<(), SimFailure> {
+        self.substeps = (dt / self.physics_dt).round().max(1.0) as usize;
+        for _ in 0..self.substeps {
+            self.substep();
+        }
+        // Sensors see the state after the last substep.
+        self.evaluate_paths();
+        for (m, t) in self.muscles.iter_mut().zip(self.tensions.iter_mut()) {
+            *t = m.tendon.force(&self.tendon, m.len, m.len_dot);
+        }
+        self.read_joints();
+        self.check()
+    }
+
+    fn time(&self) -> f64 {
+        self.t
+    }
+
+    fn push(&mut self, part: &str, force: [f64; 3], duration: f64) -> Result<(), Error> {
+        let (l, local) = match part {
+            "tip" => (link::FORE, TIP),
+            "elbow" => (link::FORE, [0.0; 3]),
+            "bob" if self.has_bob => (link::BOB, self.bob_local),
+            _ => {
+                return Err(Error::BadValue {
+                    key: "event.part".into(),
+                    value: format!("\"{part}\""),
+                    expected: if self.has_bob { "tip, elbow or bob" } else { "tip or elbow" }.into(),
+                })
+            }
+        };
+        self.push = Some(Push {
+            link: l,
+            local,
+            force,
+            until: self.t + duration,
+        });
+        Ok(())
+    }
+
+    fn set_param(&mut self, key: &str, value: &Value) -> Result<(), Error> {
+        match (key, value) {
+            ("beta", Value::Num(b)) if *b >= 0.0 => {
+                self.beta = *b;
+                Ok(())
+            }
+            _ => Err(Error::BadValue {
+                key: format!("body.{key}"),
+                value: value.to_string(),
+                expected: "a run-time change of `beta` (≥ 0); other arm parameters are fixed at build".into(),
+            }),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,107 @@
+//! Physics tests of the muscle arm against analytic results (muscle-arm.md §8).
+
+use std::collections::BTreeMap;
+
+use super::*;
+
+fn arm(extra: &[(&str, Value)]) -> MuscleArm {
+    let mut g = BTreeMap::new();
+    for (k, v) in extra {
+        g.insert(k.to_string(), v.clone());
+    }
+    MuscleArm::new(&registry().resolve(&g).unwrap()).unwrap()
+}
+
+#[test]
+fn rapier_pose_matches_analytic_kinematics() {
+    let a = arm(&[]);
+    let tip = a.tip();
+    for (x, e) in tip.iter().zip([0.28, 0.0, -0.30]) {
+        assert!((x - e).abs() < 1e-9, "{tip:?}");
+    }
+    let bob = a.bob().unwrap();
+    for (x, e) in bob.iter().zip([0.28, 0.0, -0.60]) {
+        assert!((x - e).abs() < 1e-9, "{bob:?}");
+    }
+    let q = a.joint_angles();
+    assert!((q[3] - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+}
+
+#[test]
+fn start_up_tensions_match_spec() {
+    // muscle-arm.md §3.5: 41.7, 18, 21.1, 18, 28.2, 18, 18, 18, 56.3 N with the 0.5 kg pendulum.
+    // Our inertia and mass layout is the spec's, so the statics agree to the table's rounding
+    // (0.1 N) plus the finite-difference error of the moment arms (< 0.01 N).
+    let a = arm(&[]);
+    let expect = [41.7, 18.0, 21.1, 18.0, 28.2, 18.0, 18.0, 18.0, 56.3];
+    for (f, e) in a.initial_tensions.iter().zip(expect) {
+        assert!(f >= &(18.0 - 1e-9), "below pretension: {f}");
+        assert!((f - e).abs() < 0.1, "{:?}", a.initial_tensions);
+    }
+}
+
+#[test]
+fn force_closure_of_active_set() {
+    // Every joint torque direction can be produced with all tendons at ≥ 1 N (positive null
+    // vector of the moment-arm matrix): NNLS finds F = 1 + G, G ≥ 0, with zero residual.
+    for q in [[0.0, 0.0, 0.0, 1.5708], [0.5, 0.3, 0.4, 1.0], [-0.4, -0.2, -0.5, 2.0]] {
+        let ms: Vec<_> = muscles().into_iter().filter(|m| m.active).collect();
+        let paths: Vec<&[(usize, V3)]> = ms.iter().map(|m| m.path.as_slice()).collect();
+        let r = geometry::moment_arms(&q, &paths);
+        let a = DMatrix::from_fn(4, 9, |j, i| r[i][j]);
+        for j in 0..4 {
+            for s in [-1.0, 1.0] {
+                let mut tau = DVector::zeros(4);
+                tau[j] = s;
+                let rhs = tau - &a * DVector::from_element(9, 1.0);
+                let g = nnls(&a, &rhs, 100);
+                assert!((&a * &g - &rhs).norm() < 1e-9, "q {q:?} dof {j} sign {s}");
+            }
+        }
+    }
+}
+
+#[test]
+fn static_tendon_equilibrium_holds() {
+    // With y = 0 after tensioning the arm must stay put: joints within 1e-3 rad over 1 s.
+    let mut a = arm(&[]);
+    let q0 = a.joint_angles();
+    a.set_motors(&[0.0; 9]);
+    for _ in 0..100 {
+        a.step(0.01).unwrap();
+    }
+    let q = a.joint_angles();
+    for j in 0..4 {
+        assert!((q[j] - q0[j]).abs() < 1e-3, "joint {j}: {} → {}", q0[j], q[j]);
+    }
+    // And the tensions stay near their start-up values.
+    for (f, f0) in a.tensions().iter().zip(&a.initial_tensions) {
+        assert!((f - f0).abs() < 2.0, "{f} vs {f0}");
+    }
+}
+
+#[test]
+fn bit_identical_reruns() {
+    let run = || {
+        let mut a = arm(&[]);
+        a.push("bob", [1.0, 0.5, 0.0], 0.1).unwrap();
+        for k in 0..200 {
+            let y: Vec<f64> = (0..9).map(|i| 0.3 * ((k + i) as f64 * 0.05).sin()).collect();
+            a.set_motors(&y);
+            a.step(0.01).unwrap();
+        }
+        a.state()
+    };
+    let (s1, s2) = (run(), run());
+    assert_eq!(s1.len(), s2.len());
+    for (a, b) in s1.iter().zip(&s2) {
+        assert_eq!(a.to_bits(), b.to_bits());
+    }
+}
+
+#[test]
+fn unknown_push_part_is_an_error() {
+    let mut a = arm(&[("object", Value::Text("none".into()))]);
+    let e = a.push("bob", [1.0, 0.0, 0.0], 0.1).unwrap_err().to_string();
+    assert!(e.contains("tip or elbow"), "{e}");
+}
