@@ -181,3 +181,93 @@ impl Physics for RapierChain {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 0.5 kg bob on a 0.3 m spherical joint below the fixed base, undamped.
+    fn pendulum(dt: f64) -> RapierChain {
+        let r = 0.02f64;
+        let spec = ChainSpec {
+            links: vec![super::super::LinkSpec {
+                parent: 0,
+                joint: JointSpec::Spherical,
+                anchor_parent: [0.0; 3],
+                anchor_child: [0.0, 0.0, 0.3],
+                mass: 0.5,
+                com: [0.0; 3],
+                inertia: [0.4 * 0.5 * r * r; 3],
+                damping: 0.0,
+                initial_angle: 0.0,
+            }],
+            dt,
+            gravity: 9.81,
+        };
+        RapierChain::build(&spec).unwrap()
+    }
+
+    fn energy(p: &RapierChain) -> f64 {
+        let x = p.point_world(1, [0.0; 3]);
+        let v = p.point_velocity(1, [0.0; 3]);
+        let w = p.rb(1).unwrap().angvel();
+        let i = 0.4 * 0.5 * 0.02f64.powi(2);
+        0.5 * 0.5 * crate::vec3::dot(v, v) + 0.5 * i * w.dot(w) + 0.5 * 9.81 * x[2]
+    }
+
+    #[test]
+    fn small_angle_period_within_one_percent() {
+        let mut p = pendulum(0.001);
+        // A 5 ms push of 2 N gives 0.02 m/s: an amplitude of 3.5 mm (0.012 rad).
+        let mut crossings = Vec::new();
+        let mut prev = 0.0;
+        for k in 0..20_000 {
+            p.clear_forces();
+            if k < 5 {
+                let at = p.point_world(1, [0.0; 3]);
+                p.add_force(1, at, [2.0, 0.0, 0.0]);
+            }
+            p.step();
+            let x = p.point_world(1, [0.0; 3])[0];
+            if k > 10 && prev < 0.0 && x >= 0.0 {
+                // Linear interpolation of the upward zero crossing.
+                crossings.push((k as f64 - x / (x - prev)) * 0.001);
+            }
+            prev = x;
+        }
+        let periods = (crossings.len() - 1) as f64;
+        let measured = (crossings[crossings.len() - 1] - crossings[0]) / periods;
+        let ideal = 2.0 * std::f64::consts::PI * (0.3f64 / 9.81).sqrt();
+        assert!((measured / ideal - 1.0).abs() < 0.01, "{measured} vs {ideal}");
+    }
+
+    #[test]
+    fn undamped_energy_bounded_over_60_s() {
+        let mut p = pendulum(0.001);
+        // A 0.1 s sideways-and-forward push starts a 3-D swing of about 0.3 rad.
+        for k in 0..60_000 {
+            p.clear_forces();
+            if k < 100 {
+                let at = p.point_world(1, [0.0; 3]);
+                p.add_force(1, at, [4.0, 2.0, 0.0]);
+            }
+            p.step();
+            if k == 1000 {
+                break;
+            }
+        }
+        let e0 = energy(&p);
+        let swing = e0 - energy_at_rest();
+        let mut worst: f64 = 0.0;
+        for _ in 0..59_000 {
+            p.step();
+            worst = worst.max((energy(&p) - e0).abs());
+        }
+        // physics-engines.md measured a bounded 0.25 % wobble at 1 ms; allow 1 % of the swing.
+        assert!(worst < 0.01 * swing, "worst {worst} of swing {swing}");
+    }
+
+    fn energy_at_rest() -> f64 {
+        0.5 * 9.81 * -0.3
+    }
+}

@@ -1,0 +1,266 @@
+//! Figure builders (plotters, bitmap backend, bundled DejaVu font: no system fonts or display).
+//! Each figure is drawn to a temporary name and renamed when complete.
+
+use std::path::Path;
+use std::sync::Once;
+
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+static FONT: Once = Once::new();
+
+fn ensure_font() {
+    FONT.call_once(|| {
+        // The bundled font is valid TrueType; a failure here would only leave text out.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
+    });
+}
+
+/// A named series of `(x, y)` points.
+pub type Series = (String, Vec<(f64, f64)>);
+
+/// One panel of a stacked plot: y label and its series.
+pub type Panel = (String, Vec<Series>);
+
+const PALETTE: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+
+fn finish(tmp: &Path, path: &Path) -> Result<(), String> {
+    std::fs::rename(tmp, path).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+fn tmp_path(path: &Path) -> std::path::PathBuf {
+    let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("figure");
+    path.with_file_name(format!(".{stem}.partial.png"))
+}
+
+fn bounds(series: &[Series]) -> ((f64, f64), (f64, f64)) {
+    let mut x = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut y = (f64::INFINITY, f64::NEG_INFINITY);
+    for (_, s) in series {
+        for &(a, b) in s {
+            if a.is_finite() && b.is_finite() {
+                x = (x.0.min(a), x.1.max(a));
+                y = (y.0.min(b), y.1.max(b));
+            }
+        }
+    }
+    let pad = |r: (f64, f64)| {
+        if !r.0.is_finite() {
+            (0.0, 1.0)
+        } else if r.1 - r.0 < 1e-12 {
+            (r.0 - 0.5, r.1 + 0.5)
+        } else {
+            let d = 0.05 * (r.1 - r.0);
+            (r.0 - d, r.1 + d)
+        }
+    };
+    (pad(x), pad(y))
+}
+
+fn err<E: std::fmt::Display>(e: E) -> String {
+    e.to_string()
+}
+
+/// Vertically stacked panels sharing the x axis (time series).
+pub fn stacked(path: &Path, title: &str, xlabel: &str, panels: &[Panel]) -> Result<(), String> {
+    ensure_font();
+    let tmp = tmp_path(path);
+    {
+        let h = 60 + 260 * panels.len() as u32;
+        let root = BitMapBackend::new(&tmp, (1100, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let root = root.titled(title, ("sans-serif", 22)).map_err(err)?;
+        let areas = root.split_evenly((panels.len().max(1), 1));
+        for (area, (ylabel, series)) in areas.iter().zip(panels) {
+            let ((x0, x1), (y0, y1)) = bounds(series);
+            let mut chart = ChartBuilder::on(area)
+                .margin(8)
+                .x_label_area_size(36)
+                .y_label_area_size(60)
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(err)?;
+            chart
+                .configure_mesh()
+                .x_desc(xlabel)
+                .y_desc(ylabel.as_str())
+                .label_style(("sans-serif", 13))
+                .draw()
+                .map_err(err)?;
+            for (i, (name, s)) in series.iter().enumerate() {
+                let color = PALETTE[i % PALETTE.len()];
+                chart
+                    .draw_series(LineSeries::new(s.iter().copied(), color.stroke_width(1)))
+                    .map_err(err)?
+                    .label(name.as_str())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color));
+            }
+            if series.len() > 1 && series.len() <= 12 {
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.8))
+                    .border_style(BLACK)
+                    .label_font(("sans-serif", 12))
+                    .position(SeriesLabelPosition::UpperRight)
+                    .draw()
+                    .map_err(err)?;
+            }
+        }
+        root.present().map_err(err)?;
+    }
+    finish(&tmp, path)
+}
+
+/// One panel of lines.
+pub fn lines(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Series]) -> Result<(), String> {
+    stacked(path, title, xlabel, &[(ylabel.to_string(), series.to_vec())])
+}
+
+/// A path in the plane with equal axis scales (the bob seen from above, parametric plots).
+pub fn path2d(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Series]) -> Result<(), String> {
+    ensure_font();
+    let tmp = tmp_path(path);
+    {
+        let root = BitMapBackend::new(&tmp, (720, 720)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let ((x0, x1), (y0, y1)) = bounds(series);
+        let half = 0.5 * (x1 - x0).max(y1 - y0);
+        let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d(cx - half..cx + half, cy - half..cy + half)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc(xlabel)
+            .y_desc(ylabel)
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(err)?;
+        for (i, (name, s)) in series.iter().enumerate() {
+            let color = PALETTE[i % PALETTE.len()];
+            chart
+                .draw_series(LineSeries::new(s.iter().copied(), color.stroke_width(1)))
+                .map_err(err)?
+                .label(name.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color));
+        }
+        if series.len() > 1 {
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 12))
+                .draw()
+                .map_err(err)?;
+        }
+        root.present().map_err(err)?;
+    }
+    finish(&tmp, path)
+}
+
+/// A labelled matrix for [`heatmaps`].
+pub struct Heat<'a> {
+    /// Caption (e.g. the time of the snapshot).
+    pub label: String,
+    /// Rows.
+    pub rows: usize,
+    /// Columns.
+    pub cols: usize,
+    /// Row-major values.
+    pub data: &'a [f64],
+}
+
+fn diverging(v: f64, scale: f64) -> RGBColor {
+    let s = (v / scale).clamp(-1.0, 1.0);
+    let mix = |a: f64, b: f64, t: f64| (a + (b - a) * t).round() as u8;
+    if s >= 0.0 {
+        RGBColor(mix(255.0, 178.0, s), mix(255.0, 24.0, s), mix(255.0, 43.0, s))
+    } else {
+        let t = -s;
+        RGBColor(mix(255.0, 33.0, t), mix(255.0, 102.0, t), mix(255.0, 172.0, t))
+    }
+}
+
+/// Matrices side by side on one symmetric blue–white–red scale (paper Fig. 6C).
+pub fn heatmaps(path: &Path, title: &str, mats: &[Heat<'_>]) -> Result<(), String> {
+    ensure_font();
+    let tmp = tmp_path(path);
+    {
+        let n = mats.len().max(1) as u32;
+        let root = BitMapBackend::new(&tmp, (300 * n + 40, 420)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let scale = mats
+            .iter()
+            .flat_map(|m| m.data.iter())
+            .fold(0.0f64, |a, v| a.max(v.abs()))
+            .max(1e-12);
+        let root = root
+            .titled(&format!("{title}  (colour scale ±{scale:.3})"), ("sans-serif", 18))
+            .map_err(err)?;
+        let areas = root.split_evenly((1, mats.len().max(1)));
+        for (area, m) in areas.iter().zip(mats) {
+            let mut chart = ChartBuilder::on(area)
+                .caption(&m.label, ("sans-serif", 14))
+                .margin(10)
+                .x_label_area_size(24)
+                .y_label_area_size(30)
+                .build_cartesian_2d(0..m.cols, 0..m.rows)
+                .map_err(err)?;
+            chart
+                .configure_mesh()
+                .disable_mesh()
+                .x_desc("sensor")
+                .y_desc("motor")
+                .label_style(("sans-serif", 11))
+                .draw()
+                .map_err(err)?;
+            chart
+                .draw_series((0..m.rows).flat_map(|r| {
+                    (0..m.cols).map(move |c| {
+                        let v = m.data[r * m.cols + c];
+                        // Row 0 at the top, as matrices are read.
+                        let y = m.rows - 1 - r;
+                        Rectangle::new([(c, y), (c + 1, y + 1)], diverging(v, scale).filled())
+                    })
+                }))
+                .map_err(err)?;
+        }
+        root.present().map_err(err)?;
+    }
+    finish(&tmp, path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn draws_png_files_atomically() {
+        let dir = std::env::temp_dir().join(format!("somalab-fig-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let s: Vec<(f64, f64)> = (0..100).map(|k| (k as f64, (k as f64 * 0.1).sin())).collect();
+        let p = dir.join("lines.png");
+        lines(&p, "test", "t [s]", "y", &[("sin".into(), s.clone())]).unwrap();
+        let bytes = std::fs::read(&p).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG");
+        assert!(!dir.join(".lines.partial.png").exists());
+        let m = [0.1, -0.2, 0.3, 0.0];
+        heatmaps(&dir.join("h.png"), "C", &[Heat { label: "t = 1 s".into(), rows: 2, cols: 2, data: &m }]).unwrap();
+        path2d(&dir.join("p.png"), "path", "x", "y", &[("bob".into(), s)]).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

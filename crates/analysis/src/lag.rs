@@ -1,0 +1,64 @@
+//! Windowed time lag between spring force and motor command (dep.md §8.5, paper Fig. 6A):
+//! over a window of W seconds ending at t, for lags ℓ in [−L, L],
+//! `ρ(ℓ) = corr(f[t−W+1 … t], −y[t−W+1−ℓ … t−ℓ])`, averaged over channels, and
+//! `lag(t) = Δt · argmax ρ`. Positive: the force follows the command.
+
+use crate::stats::pearson;
+
+/// Lag series `(t, lag in s, peak correlation)` with a window every `step` samples.
+pub fn force_motor_lag(
+    force: &[Vec<f64>],
+    motor: &[Vec<f64>],
+    dt: f64,
+    window_s: f64,
+    max_lag_s: f64,
+    step: usize,
+) -> Vec<(f64, f64, f64)> {
+    let w = (window_s / dt).round() as usize;
+    let lmax = (max_lag_s / dt).round() as isize;
+    let n = force.first().map_or(0, |f| f.len());
+    let mut out = Vec::new();
+    if w < 3 || n < w + 2 * lmax as usize + 1 {
+        return out;
+    }
+    let neg: Vec<Vec<f64>> = motor.iter().map(|y| y.iter().map(|v| -v).collect()).collect();
+    let mut end = w - 1 + lmax as usize;
+    while end + (lmax as usize) < n {
+        let mut best = (f64::NEG_INFINITY, 0isize);
+        for l in -lmax..=lmax {
+            let mut rho = 0.0;
+            for (f, y) in force.iter().zip(&neg) {
+                let fs = &f[end + 1 - w..=end];
+                let a = (end as isize + 1 - w as isize - l) as usize;
+                let ys = &y[a..a + w];
+                rho += pearson(fs, ys);
+            }
+            rho /= force.len() as f64;
+            if rho > best.0 {
+                best = (rho, l);
+            }
+        }
+        out.push((end as f64 * dt, best.1 as f64 * dt, best.0));
+        end += step.max(1);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn recovers_known_delay_with_inverted_sign() {
+        let dt = 0.01;
+        let d = 17; // force follows the command by 0.17 s, with opposite sign
+        let y: Vec<f64> = (0..3000).map(|k| (k as f64 * 0.05).sin() + 0.3 * (k as f64 * 0.013).cos()).collect();
+        let f: Vec<f64> = (0..3000).map(|k| if k >= d { -y[k - d] } else { 0.0 }).collect();
+        let lags = force_motor_lag(&[f], &[y], dt, 2.0, 1.0, 100);
+        assert!(!lags.is_empty());
+        for (_, lag, rho) in lags {
+            assert!((lag - 0.17).abs() < 1e-9, "{lag}");
+            assert!(rho > 0.999);
+        }
+    }
+}

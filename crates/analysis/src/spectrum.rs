@@ -1,0 +1,192 @@
+//! Eigen-spectra of the controller's linear response `R = Ĉ Mᵀ` (dep.md §8.1–§8.3). Its nonzero
+//! eigenvalues are those of the paper's `L = Mᵀ Ĉ`; local Lyapunov exponents are `ln|λ|`.
+
+use nalgebra::DMatrix;
+use somalab_core::record::MatrixStream;
+
+/// Eigenvalues `(re, im)` of a square row-major matrix of size n, sorted by modulus (largest
+/// first), conjugate pairs kept together (positive imaginary part first).
+pub fn eigenvalues(data: &[f64], n: usize) -> Vec<(f64, f64)> {
+    let m = DMatrix::from_row_slice(n, n, data);
+    let mut ev: Vec<(f64, f64)> = m.complex_eigenvalues().iter().map(|z| (z.re, z.im)).collect();
+    ev.sort_by(|a, b| {
+        let (ma, mb) = (a.0.hypot(a.1), b.0.hypot(b.1));
+        // Moduli within rounding count as equal so that pairs stay adjacent.
+        if (ma - mb).abs() > 1e-12 * ma.max(mb) {
+            mb.total_cmp(&ma)
+        } else {
+            b.1.total_cmp(&a.1)
+        }
+    });
+    ev
+}
+
+/// `R = Ĉ Mᵀ` for row-major `Ĉ` and `M` of shape `n_m × n_s`; returns `n_m × n_m` row-major.
+pub fn response(c_hat: &[f64], m: &[f64], n_m: usize, n_s: usize) -> Vec<f64> {
+    let mut r = vec![0.0; n_m * n_m];
+    for i in 0..n_m {
+        for k in 0..n_m {
+            r[i * n_m + k] = (0..n_s).map(|j| c_hat[i * n_s + j] * m[k * n_s + j]).sum();
+        }
+    }
+    r
+}
+
+/// Eigenvalues of R for every snapshot of a `C_hat` stream: `(t, eigenvalues)`.
+pub fn spectrum_over_time(c_hat: &MatrixStream, m: &MatrixStream) -> Vec<(f64, Vec<(f64, f64)>)> {
+    (0..c_hat.len())
+        .map(|k| {
+            let r = response(c_hat.at(k), &m.data, c_hat.rows, c_hat.cols);
+            (c_hat.times[k], eigenvalues(&r, c_hat.rows))
+        })
+        .collect()
+}
+
+/// Groups a time series into consecutive windows of `width` seconds and averages the
+/// per-snapshot vectors produced by `f`: `(window centre, mean vector)`.
+pub fn window_means(
+    spectra: &[(f64, Vec<(f64, f64)>)],
+    width: f64,
+    f: impl Fn(&[(f64, f64)]) -> Vec<f64>,
+) -> Vec<(f64, Vec<f64>)> {
+    let mut out: Vec<(f64, Vec<f64>)> = Vec::new();
+    let Some(t0) = spectra.first().map(|s| s.0) else {
+        return out;
+    };
+    let mut current: Option<(usize, Vec<f64>, usize)> = None;
+    for (t, ev) in spectra {
+        let w = ((t - t0) / width).floor() as usize;
+        let v = f(ev);
+        match &mut current {
+            Some((cw, sum, count)) if *cw == w => {
+                for (s, x) in sum.iter_mut().zip(&v) {
+                    *s += x;
+                }
+                *count += 1;
+            }
+            _ => {
+                if let Some((cw, sum, count)) = current.take() {
+                    out.push((t0 + (cw as f64 + 0.5) * width, sum.iter().map(|s| s / count as f64).collect()));
+                }
+                current = Some((w, v, 1));
+            }
+        }
+    }
+    if let Some((cw, sum, count)) = current {
+        out.push((t0 + (cw as f64 + 0.5) * width, sum.iter().map(|s| s / count as f64).collect()));
+    }
+    out
+}
+
+/// `|Im λ_k|` sorted descending (paper Fig. 6B's ingredients).
+pub fn abs_imag_sorted(ev: &[(f64, f64)]) -> Vec<f64> {
+    let mut v: Vec<f64> = ev.iter().map(|e| e.1.abs()).collect();
+    v.sort_by(|a, b| b.total_cmp(a));
+    v
+}
+
+/// Cumulative sums `S_m = Σ_{k ≤ m} |Im λ_k|` of a sorted vector.
+pub fn cumulative(v: &[f64]) -> Vec<f64> {
+    v.iter()
+        .scan(0.0, |s, x| {
+            *s += x;
+            Some(*s)
+        })
+        .collect()
+}
+
+/// Share of `Σ|Im λ|` held by the largest complex pair, `S_2 / S_n` (0 when all are real).
+pub fn dominant_pair_share(ev: &[(f64, f64)]) -> f64 {
+    let v = abs_imag_sorted(ev);
+    let total: f64 = v.iter().sum();
+    if total <= 1e-12 {
+        0.0
+    } else {
+        v.iter().take(2).sum::<f64>() / total
+    }
+}
+
+/// Local Lyapunov exponents `ln|λ_k|` per tick, sorted descending.
+pub fn lyapunov(ev: &[(f64, f64)]) -> Vec<f64> {
+    let mut v: Vec<f64> = ev.iter().map(|e| e.0.hypot(e.1).max(1e-300).ln()).collect();
+    v.sort_by(|a, b| b.total_cmp(a));
+    v
+}
+
+/// `‖Ĉ(t) − Ĉ(t − T)‖_F` sampled every `period` seconds: `(t, norm)` (paper Fig. 8B).
+pub fn delta_c(c_hat: &MatrixStream, period: f64) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let Some(&t0) = c_hat.times.first() else {
+        return out;
+    };
+    let mut last = 0usize;
+    let mut next = t0 + period;
+    for k in 0..c_hat.len() {
+        if c_hat.times[k] + 1e-9 >= next {
+            let d: f64 = c_hat
+                .at(k)
+                .iter()
+                .zip(c_hat.at(last))
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+                .sqrt();
+            out.push((c_hat.times[k], d));
+            last = k;
+            next += period;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rotation_eigenvalues_and_share() {
+        let (k, phi) = (0.5f64, 0.8f64);
+        let r = [k * phi.cos(), -k * phi.sin(), k * phi.sin(), k * phi.cos()];
+        let ev = eigenvalues(&r, 2);
+        assert!((ev[0].0 - k * phi.cos()).abs() < 1e-12 && (ev[0].1 - k * phi.sin()).abs() < 1e-12);
+        assert!((ev[1].1 + k * phi.sin()).abs() < 1e-12);
+        assert!((dominant_pair_share(&ev) - 1.0).abs() < 1e-12);
+        let l = lyapunov(&ev);
+        assert!((l[0] - k.ln()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn response_with_delay_model() {
+        // Ĉ = [a, b] and M = [1, −1] give R = a − b.
+        let r = response(&[0.3, -0.2], &[1.0, -1.0], 1, 2);
+        assert!((r[0] - 0.5).abs() < 1e-15);
+    }
+
+    #[test]
+    fn share_of_two_pairs() {
+        let ev = vec![(0.0, 3.0), (0.0, -3.0), (0.0, 1.0), (0.0, -1.0), (0.5, 0.0)];
+        assert!((dominant_pair_share(&ev) - 0.75).abs() < 1e-12);
+        assert_eq!(cumulative(&abs_imag_sorted(&ev)), vec![3.0, 6.0, 7.0, 8.0, 8.0]);
+    }
+
+    #[test]
+    fn delta_c_of_linear_drift() {
+        let mut m = MatrixStream { name: "C_hat".into(), rows: 1, cols: 1, times: vec![], data: vec![] };
+        for k in 0..=50 {
+            m.times.push(k as f64 * 0.1);
+            m.data.push(k as f64 * 0.1 * 2.0); // grows 2 per second
+        }
+        let d = delta_c(&m, 1.0);
+        assert_eq!(d.len(), 5);
+        for (_, v) in d {
+            assert!((v - 2.0).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn window_means_average() {
+        let s: Vec<(f64, Vec<(f64, f64)>)> = (0..20).map(|k| (k as f64 * 0.1, vec![(k as f64, 0.0)])).collect();
+        let w = window_means(&s, 1.0, |ev| vec![ev[0].0]);
+        assert_eq!(w.len(), 2);
+        assert!((w[0].1[0] - 4.5).abs() < 1e-12);
+    }
+}
