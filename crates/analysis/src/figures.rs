@@ -12,7 +12,11 @@ static FONT: Once = Once::new();
 fn ensure_font() {
     FONT.call_once(|| {
         // The bundled font is valid TrueType; a failure here would only leave text out.
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            dejavu::sans::regular(),
+        );
     });
 }
 
@@ -40,7 +44,10 @@ fn finish(tmp: &Path, path: &Path) -> Result<(), String> {
 }
 
 fn tmp_path(path: &Path) -> std::path::PathBuf {
-    let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("figure");
+    let stem = path
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("figure");
     path.with_file_name(format!(".{stem}.partial.png"))
 }
 
@@ -122,12 +129,29 @@ pub fn stacked(path: &Path, title: &str, xlabel: &str, panels: &[Panel]) -> Resu
 }
 
 /// One panel of lines.
-pub fn lines(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Series]) -> Result<(), String> {
-    stacked(path, title, xlabel, &[(ylabel.to_string(), series.to_vec())])
+pub fn lines(
+    path: &Path,
+    title: &str,
+    xlabel: &str,
+    ylabel: &str,
+    series: &[Series],
+) -> Result<(), String> {
+    stacked(
+        path,
+        title,
+        xlabel,
+        &[(ylabel.to_string(), series.to_vec())],
+    )
 }
 
 /// A path in the plane with equal axis scales (the bob seen from above, parametric plots).
-pub fn path2d(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Series]) -> Result<(), String> {
+pub fn path2d(
+    path: &Path,
+    title: &str,
+    xlabel: &str,
+    ylabel: &str,
+    series: &[Series],
+) -> Result<(), String> {
     ensure_font();
     let tmp = tmp_path(path);
     {
@@ -188,10 +212,18 @@ fn diverging(v: f64, scale: f64) -> RGBColor {
     let s = (v / scale).clamp(-1.0, 1.0);
     let mix = |a: f64, b: f64, t: f64| (a + (b - a) * t).round() as u8;
     if s >= 0.0 {
-        RGBColor(mix(255.0, 178.0, s), mix(255.0, 24.0, s), mix(255.0, 43.0, s))
+        RGBColor(
+            mix(255.0, 178.0, s),
+            mix(255.0, 24.0, s),
+            mix(255.0, 43.0, s),
+        )
     } else {
         let t = -s;
-        RGBColor(mix(255.0, 33.0, t), mix(255.0, 102.0, t), mix(255.0, 172.0, t))
+        RGBColor(
+            mix(255.0, 33.0, t),
+            mix(255.0, 102.0, t),
+            mix(255.0, 172.0, t),
+        )
     }
 }
 
@@ -209,7 +241,10 @@ pub fn heatmaps(path: &Path, title: &str, mats: &[Heat<'_>]) -> Result<(), Strin
             .fold(0.0f64, |a, v| a.max(v.abs()))
             .max(1e-12);
         let root = root
-            .titled(&format!("{title}  (colour scale ±{scale:.3})"), ("sans-serif", 18))
+            .titled(
+                &format!("{title}  (colour scale ±{scale:.3})"),
+                ("sans-serif", 18),
+            )
             .map_err(err)?;
         let areas = root.split_evenly((1, mats.len().max(1)));
         for (area, m) in areas.iter().zip(mats) {
@@ -252,14 +287,26 @@ mod tests {
     fn draws_png_files_atomically() {
         let dir = std::env::temp_dir().join(format!("somalab-fig-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let s: Vec<(f64, f64)> = (0..100).map(|k| (k as f64, (k as f64 * 0.1).sin())).collect();
+        let s: Vec<(f64, f64)> = (0..100)
+            .map(|k| (k as f64, (k as f64 * 0.1).sin()))
+            .collect();
         let p = dir.join("lines.png");
         lines(&p, "test", "t [s]", "y", &[("sin".into(), s.clone())]).unwrap();
         let bytes = std::fs::read(&p).unwrap();
         assert_eq!(&bytes[1..4], b"PNG");
         assert!(!dir.join(".lines.partial.png").exists());
         let m = [0.1, -0.2, 0.3, 0.0];
-        heatmaps(&dir.join("h.png"), "C", &[Heat { label: "t = 1 s".into(), rows: 2, cols: 2, data: &m }]).unwrap();
+        heatmaps(
+            &dir.join("h.png"),
+            "C",
+            &[Heat {
+                label: "t = 1 s".into(),
+                rows: 2,
+                cols: 2,
+                data: &m,
+            }],
+        )
+        .unwrap();
         path2d(&dir.join("p.png"), "path", "x", "y", &[("bob".into(), s)]).unwrap();
         std::fs::remove_dir_all(&dir).unwrap();
     }

@@ -49,9 +49,17 @@ pub fn dominant_frequency(channels: &[Vec<f64>], dt: f64, f_min: f64, f_max: f64
     if total[k] <= 0.0 {
         return None;
     }
-    let (a, b, c) = (total[k - 1].max(1e-300).ln(), total[k].ln(), total[k + 1].max(1e-300).ln());
+    let (a, b, c) = (
+        total[k - 1].max(1e-300).ln(),
+        total[k].ln(),
+        total[k + 1].max(1e-300).ln(),
+    );
     let denom = a - 2.0 * b + c;
-    let shift = if denom.abs() > 1e-12 { 0.5 * (a - c) / denom } else { 0.0 };
+    let shift = if denom.abs() > 1e-12 {
+        0.5 * (a - c) / denom
+    } else {
+        0.0
+    };
     let df = freqs[1] - freqs[0];
     Some(freqs[k] + shift.clamp(-0.5, 0.5) * df)
 }
@@ -64,7 +72,9 @@ mod tests {
     fn finds_sine_frequency_between_bins() {
         let dt = 0.01;
         let f = 0.913;
-        let x: Vec<f64> = (0..3000).map(|k| (std::f64::consts::TAU * f * k as f64 * dt).sin()).collect();
+        let x: Vec<f64> = (0..3000)
+            .map(|k| (std::f64::consts::TAU * f * k as f64 * dt).sin())
+            .collect();
         let got = dominant_frequency(&[x], dt, 0.1, 10.0).unwrap();
         // Bin width is 1/30 Hz; Hann + parabolic interpolation is good to a few % of a bin.
         assert!((got - f).abs() < 0.003, "{got}");

@@ -1,9 +1,29 @@
 //! Windowed time lag between spring force and motor command (dep.md §8.5, paper Fig. 6A):
 //! over a window of W seconds ending at t, for lags ℓ in [−L, L],
-//! `ρ(ℓ) = corr(f[t−W+1 … t], −y[t−W+1−ℓ … t−ℓ])`, averaged over channels, and
-//! `lag(t) = Δt · argmax ρ`. Positive: the force follows the command.
+//! `ρ(ℓ) = corr(f[t−W+1 … t], −y[t−W+1−ℓ … t−ℓ])`, pooled over channels (covariances summed
+//! before normalising, so that channels that barely move do not add noise), and
+//! `lag(t) = Δt · argmax ρ`. Positive: the force follows the command. Keep the lag range below
+//! half the period of the motion, or the argmax can jump by a whole period.
 
-use crate::stats::pearson;
+/// Pearson correlation pooled over channels: Σ cov / √(Σ var_a · Σ var_b).
+fn pooled(pairs: &[(&[f64], &[f64])]) -> f64 {
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (a, b) in pairs {
+        let n = a.len() as f64;
+        let ma = a.iter().sum::<f64>() / n;
+        let mb = b.iter().sum::<f64>() / n;
+        for (x, y) in a.iter().zip(b.iter()) {
+            sab += (x - ma) * (y - mb);
+            saa += (x - ma) * (x - ma);
+            sbb += (y - mb) * (y - mb);
+        }
+    }
+    if saa <= 0.0 || sbb <= 0.0 {
+        0.0
+    } else {
+        sab / (saa * sbb).sqrt()
+    }
+}
 
 /// Lag series `(t, lag in s, peak correlation)` with a window every `step` samples.
 pub fn force_motor_lag(
@@ -21,19 +41,21 @@ pub fn force_motor_lag(
     if w < 3 || n < w + 2 * lmax as usize + 1 {
         return out;
     }
-    let neg: Vec<Vec<f64>> = motor.iter().map(|y| y.iter().map(|v| -v).collect()).collect();
+    let neg: Vec<Vec<f64>> = motor
+        .iter()
+        .map(|y| y.iter().map(|v| -v).collect())
+        .collect();
     let mut end = w - 1 + lmax as usize;
     while end + (lmax as usize) < n {
         let mut best = (f64::NEG_INFINITY, 0isize);
         for l in -lmax..=lmax {
-            let mut rho = 0.0;
-            for (f, y) in force.iter().zip(&neg) {
-                let fs = &f[end + 1 - w..=end];
-                let a = (end as isize + 1 - w as isize - l) as usize;
-                let ys = &y[a..a + w];
-                rho += pearson(fs, ys);
-            }
-            rho /= force.len() as f64;
+            let a = (end as isize + 1 - w as isize - l) as usize;
+            let pairs: Vec<(&[f64], &[f64])> = force
+                .iter()
+                .zip(&neg)
+                .map(|(f, y)| (&f[end + 1 - w..=end], &y[a..a + w]))
+                .collect();
+            let rho = pooled(&pairs);
             if rho > best.0 {
                 best = (rho, l);
             }
@@ -52,8 +74,12 @@ mod tests {
     fn recovers_known_delay_with_inverted_sign() {
         let dt = 0.01;
         let d = 17; // force follows the command by 0.17 s, with opposite sign
-        let y: Vec<f64> = (0..3000).map(|k| (k as f64 * 0.05).sin() + 0.3 * (k as f64 * 0.013).cos()).collect();
-        let f: Vec<f64> = (0..3000).map(|k| if k >= d { -y[k - d] } else { 0.0 }).collect();
+        let y: Vec<f64> = (0..3000)
+            .map(|k| (k as f64 * 0.05).sin() + 0.3 * (k as f64 * 0.013).cos())
+            .collect();
+        let f: Vec<f64> = (0..3000)
+            .map(|k| if k >= d { -y[k - d] } else { 0.0 })
+            .collect();
         let lags = force_motor_lag(&[f], &[y], dt, 2.0, 1.0, 100);
         assert!(!lags.is_empty());
         for (_, lag, rho) in lags {

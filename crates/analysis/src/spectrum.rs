@@ -8,7 +8,11 @@ use somalab_core::record::MatrixStream;
 /// first), conjugate pairs kept together (positive imaginary part first).
 pub fn eigenvalues(data: &[f64], n: usize) -> Vec<(f64, f64)> {
     let m = DMatrix::from_row_slice(n, n, data);
-    let mut ev: Vec<(f64, f64)> = m.complex_eigenvalues().iter().map(|z| (z.re, z.im)).collect();
+    let mut ev: Vec<(f64, f64)> = m
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| (z.re, z.im))
+        .collect();
     ev.sort_by(|a, b| {
         let (ma, mb) = (a.0.hypot(a.1), b.0.hypot(b.1));
         // Moduli within rounding count as equal so that pairs stay adjacent.
@@ -66,14 +70,20 @@ pub fn window_means(
             }
             _ => {
                 if let Some((cw, sum, count)) = current.take() {
-                    out.push((t0 + (cw as f64 + 0.5) * width, sum.iter().map(|s| s / count as f64).collect()));
+                    out.push((
+                        t0 + (cw as f64 + 0.5) * width,
+                        sum.iter().map(|s| s / count as f64).collect(),
+                    ));
                 }
                 current = Some((w, v, 1));
             }
         }
     }
     if let Some((cw, sum, count)) = current {
-        out.push((t0 + (cw as f64 + 0.5) * width, sum.iter().map(|s| s / count as f64).collect()));
+        out.push((
+            t0 + (cw as f64 + 0.5) * width,
+            sum.iter().map(|s| s / count as f64).collect(),
+        ));
     }
     out
 }
@@ -95,15 +105,26 @@ pub fn cumulative(v: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// Share of `Σ|Im λ|` held by the largest complex pair, `S_2 / S_n` (0 when all are real).
+/// Imaginary parts below this share of `Σ|λ|` count as rounding, not as rotation.
+pub const REAL_TOLERANCE: f64 = 1e-3;
+
+/// Share of `Σ|Im λ|` held by the largest complex pair, `S_2 / S_n`. It is 0 when the spectrum
+/// is real to within [`REAL_TOLERANCE`] of `Σ|λ|` (a standing mode has no rotating pair).
 pub fn dominant_pair_share(ev: &[(f64, f64)]) -> f64 {
     let v = abs_imag_sorted(ev);
     let total: f64 = v.iter().sum();
-    if total <= 1e-12 {
+    let modulus: f64 = ev.iter().map(|e| e.0.hypot(e.1)).sum();
+    if total <= REAL_TOLERANCE * modulus || total <= 1e-300 {
         0.0
     } else {
         v.iter().take(2).sum::<f64>() / total
     }
+}
+
+/// True when the eigenvalue of largest modulus has a non-negligible imaginary part.
+pub fn leading_is_complex(ev: &[(f64, f64)]) -> bool {
+    ev.first()
+        .is_some_and(|e| e.1.abs() > REAL_TOLERANCE * e.0.hypot(e.1))
 }
 
 /// Local Lyapunov exponents `ln|λ_k|` per tick, sorted descending.
@@ -165,12 +186,25 @@ mod tests {
     fn share_of_two_pairs() {
         let ev = vec![(0.0, 3.0), (0.0, -3.0), (0.0, 1.0), (0.0, -1.0), (0.5, 0.0)];
         assert!((dominant_pair_share(&ev) - 0.75).abs() < 1e-12);
-        assert_eq!(cumulative(&abs_imag_sorted(&ev)), vec![3.0, 6.0, 7.0, 8.0, 8.0]);
+        assert!(leading_is_complex(&ev));
+        let real = vec![(0.8, 1e-7), (0.8, -1e-7), (0.05, 0.0)];
+        assert_eq!(dominant_pair_share(&real), 0.0);
+        assert!(!leading_is_complex(&real));
+        assert_eq!(
+            cumulative(&abs_imag_sorted(&ev)),
+            vec![3.0, 6.0, 7.0, 8.0, 8.0]
+        );
     }
 
     #[test]
     fn delta_c_of_linear_drift() {
-        let mut m = MatrixStream { name: "C_hat".into(), rows: 1, cols: 1, times: vec![], data: vec![] };
+        let mut m = MatrixStream {
+            name: "C_hat".into(),
+            rows: 1,
+            cols: 1,
+            times: vec![],
+            data: vec![],
+        };
         for k in 0..=50 {
             m.times.push(k as f64 * 0.1);
             m.data.push(k as f64 * 0.1 * 2.0); // grows 2 per second
@@ -184,7 +218,9 @@ mod tests {
 
     #[test]
     fn window_means_average() {
-        let s: Vec<(f64, Vec<(f64, f64)>)> = (0..20).map(|k| (k as f64 * 0.1, vec![(k as f64, 0.0)])).collect();
+        let s: Vec<(f64, Vec<(f64, f64)>)> = (0..20)
+            .map(|k| (k as f64 * 0.1, vec![(k as f64, 0.0)]))
+            .collect();
         let w = window_means(&s, 1.0, |ev| vec![ev[0].0]);
         assert_eq!(w.len(), 2);
         assert!((w[0].1[0] - 4.5).abs() < 1e-12);

@@ -8,21 +8,91 @@
 //! `κ_c = √((γΩ/ω²)² + (1 − Ω²/ω²)²)` at the Ω solving `tan(Ω(θΔt − δ)) = γΩ/(ω² − Ω²)`
 //! ([`critical_gain`]).
 
-use somalab_core::{Body, Channel, Error, Inspect, Inspection, ParamSpec, Params, Registry, Rng, SimFailure};
+use somalab_core::{
+    Body, Channel, Error, Inspect, Inspection, ParamSpec, Params, Registry, Rng, SimFailure,
+};
 
 /// Parameters of the oscillator bank.
 pub fn registry() -> Registry {
     Registry::new("body")
-        .with(ParamSpec::choice("kind", "oscillators", &["oscillators"], "body kind"))
-        .with(ParamSpec::int("n", 2, 1, 1000, "1", "number of oscillators"))
-        .with(ParamSpec::num("frequency", 1.0, 1e-3, 100.0, "Hz", "natural frequency ω/2π of each servo"))
-        .with(ParamSpec::num("detune", 0.0, 0.0, 0.5, "1", "ω_i = ω(1 ± detune), signs drawn once from the seed"))
-        .with(ParamSpec::num("gamma", 2.0, 0.0, 1000.0, "1/s", "velocity damping γ"))
-        .with(ParamSpec::num("coupling", 0.0, 0.0, 1e4, "1/s²", "ring spring constant k of K = k(2I − P − Pᵀ)"))
-        .with(ParamSpec::int("substeps", 10, 1, 1000, "1", "integration substeps per control tick"))
-        .with(ParamSpec::num("kick", 20.0, 0.0, 1e4, "1/s²", "start kick: acceleration per channel, uniform in ±kick"))
-        .with(ParamSpec::num("kick_duration", 0.1, 0.0, 100.0, "s", "how long the start kick lasts"))
-        .with(ParamSpec::num("limit", 1e3, 1.0, 1e9, "1", "|q| beyond this is an explosion"))
+        .with(ParamSpec::choice(
+            "kind",
+            "oscillators",
+            &["oscillators"],
+            "body kind",
+        ))
+        .with(ParamSpec::int(
+            "n",
+            2,
+            1,
+            1000,
+            "1",
+            "number of oscillators",
+        ))
+        .with(ParamSpec::num(
+            "frequency",
+            1.0,
+            1e-3,
+            100.0,
+            "Hz",
+            "natural frequency ω/2π of each servo",
+        ))
+        .with(ParamSpec::num(
+            "detune",
+            0.0,
+            0.0,
+            0.5,
+            "1",
+            "ω_i = ω(1 ± detune), signs drawn once from the seed",
+        ))
+        .with(ParamSpec::num(
+            "gamma",
+            2.0,
+            0.0,
+            1000.0,
+            "1/s",
+            "velocity damping γ",
+        ))
+        .with(ParamSpec::num(
+            "coupling",
+            0.0,
+            0.0,
+            1e4,
+            "1/s²",
+            "ring spring constant k of K = k(2I − P − Pᵀ)",
+        ))
+        .with(ParamSpec::int(
+            "substeps",
+            10,
+            1,
+            1000,
+            "1",
+            "integration substeps per control tick",
+        ))
+        .with(ParamSpec::num(
+            "kick",
+            20.0,
+            0.0,
+            1e4,
+            "1/s²",
+            "start kick: acceleration per channel, uniform in ±kick",
+        ))
+        .with(ParamSpec::num(
+            "kick_duration",
+            0.1,
+            0.0,
+            100.0,
+            "s",
+            "how long the start kick lasts",
+        ))
+        .with(ParamSpec::num(
+            "limit",
+            1e3,
+            1.0,
+            1e9,
+            "1",
+            "|q| beyond this is an explosion",
+        ))
 }
 
 /// A bank of damped servo-oscillators.
@@ -59,7 +129,9 @@ impl Oscillators {
                 (omega * (1.0 + s * detune)).powi(2)
             })
             .collect();
-        let kick = (0..n).map(|_| p.num("kick") * (2.0 * rng.uniform() - 1.0)).collect();
+        let kick = (0..n)
+            .map(|_| p.num("kick") * (2.0 * rng.uniform() - 1.0))
+            .collect();
         Ok(Self {
             omega2,
             gamma: p.num("gamma"),
@@ -75,9 +147,15 @@ impl Oscillators {
             push_acc: vec![0.0; n],
             push_until: 0.0,
             t: 0.0,
-            sensors: (0..n).map(|i| Channel::new(format!("x{i}"), "1", (-1.0, 1.0))).collect(),
-            motors: (0..n).map(|i| Channel::unit_range(format!("y{i}"))).collect(),
-            probes: (0..n).map(|i| Channel::new(format!("qdot{i}"), "1/s", (-10.0, 10.0))).collect(),
+            sensors: (0..n)
+                .map(|i| Channel::new(format!("x{i}"), "1", (-1.0, 1.0)))
+                .collect(),
+            motors: (0..n)
+                .map(|i| Channel::unit_range(format!("y{i}")))
+                .collect(),
+            probes: (0..n)
+                .map(|i| Channel::new(format!("qdot{i}"), "1/s", (-10.0, 10.0)))
+                .collect(),
         })
     }
 
@@ -152,7 +230,11 @@ impl Body for Oscillators {
             }
             self.t += h;
         }
-        if let Some(i) = self.q.iter().position(|q| !q.is_finite() || q.abs() > self.limit) {
+        if let Some(i) = self
+            .q
+            .iter()
+            .position(|q| !q.is_finite() || q.abs() > self.limit)
+        {
             return Err(SimFailure {
                 time: self.t,
                 channel: format!("x{i}"),
@@ -180,7 +262,10 @@ impl Body for Oscillators {
                 *a = force[i.min(2)];
             }
         } else {
-            let i: usize = part.strip_prefix('q').and_then(|s| s.parse().ok()).ok_or_else(bad)?;
+            let i: usize = part
+                .strip_prefix('q')
+                .and_then(|s| s.parse().ok())
+                .ok_or_else(bad)?;
             if i >= n {
                 return Err(bad());
             }
@@ -190,7 +275,6 @@ impl Body for Oscillators {
         Ok(())
     }
 }
-
 
 /// Linear-theory threshold of two servo-oscillators under a learned rotation with one tick of
 /// latency: returns `(Ω, κ_c)` for natural angular frequency `omega`, damping `gamma`, time

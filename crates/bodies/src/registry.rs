@@ -33,13 +33,21 @@ fn unknown_kind(kind: &str) -> Error {
         value: format!("\"{kind}\""),
         expected: format!(
             "one of {}",
-            BODY_KINDS.iter().map(|k| k.0).collect::<Vec<_>>().join(", ")
+            BODY_KINDS
+                .iter()
+                .map(|k| k.0)
+                .collect::<Vec<_>>()
+                .join(", ")
         ),
     }
 }
 
 /// Builds a body of `kind` from its `[body]` table and the run seed.
-pub fn build_body(kind: &str, given: &BTreeMap<String, Value>, seed: u64) -> Result<Box<dyn Body>, Error> {
+pub fn build_body(
+    kind: &str,
+    given: &BTreeMap<String, Value>,
+    seed: u64,
+) -> Result<Box<dyn Body>, Error> {
     let reg = body_registry(kind)?;
     let p = reg.resolve(given)?;
     match kind {

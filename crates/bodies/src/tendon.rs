@@ -30,7 +30,7 @@ impl Default for TendonParams {
     fn default() -> Self {
         Self {
             stiffness: 6000.0,
-            damping: 20.0,
+            damping: 300.0,
             travel: 0.03,
             stroke: 0.03,
             rho: 0.1,

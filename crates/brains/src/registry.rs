@@ -26,7 +26,11 @@ fn unknown_kind(kind: &str) -> Error {
         value: format!("\"{kind}\""),
         expected: format!(
             "one of {}",
-            BRAIN_KINDS.iter().map(|k| k.0).collect::<Vec<_>>().join(", ")
+            BRAIN_KINDS
+                .iter()
+                .map(|k| k.0)
+                .collect::<Vec<_>>()
+                .join(", ")
         ),
     }
 }

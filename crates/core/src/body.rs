@@ -27,7 +27,9 @@ pub trait Body: Inspect + Send {
     fn time(&self) -> f64;
     /// Applies an external force `force` (N, world frame) to the named part for `duration` s.
     fn push(&mut self, part: &str, _force: [f64; 3], _duration: f64) -> Result<(), Error> {
-        Err(Error::Other(format!("this body cannot be pushed (part `{part}`)")))
+        Err(Error::Other(format!(
+            "this body cannot be pushed (part `{part}`)"
+        )))
     }
     /// Changes a parameter while running.
     fn set_param(&mut self, key: &str, _value: &Value) -> Result<(), Error> {

@@ -161,7 +161,10 @@ impl Experiment {
                 self.body.push(part, *force, *duration)?;
                 (
                     "push",
-                    format!("{part}: ({}, {}, {}) N for {duration} s", force[0], force[1], force[2]),
+                    format!(
+                        "{part}: ({}, {}, {}) N for {duration} s",
+                        force[0], force[1], force[2]
+                    ),
                 )
             }
             Action::Store { name } => {
@@ -281,7 +284,8 @@ impl Experiment {
             }
             if k % matrix_every == 0 {
                 for stream in recording.matrices.iter_mut() {
-                    if let Some(Inspection::Matrix { data, .. }) = self.brain.inspect(&stream.name) {
+                    if let Some(Inspection::Matrix { data, .. }) = self.brain.inspect(&stream.name)
+                    {
                         stream.times.push(t);
                         stream.data.extend_from_slice(data);
                     }

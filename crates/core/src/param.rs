@@ -101,6 +101,9 @@ pub struct ParamSpec {
     pub unit: &'static str,
     /// One sentence for `somalab params`.
     pub help: &'static str,
+    /// A compatibility key translated into canonical ones: it has no default and appears in
+    /// resolved parameters only when given.
+    pub translated: bool,
 }
 
 impl ParamSpec {
@@ -119,6 +122,7 @@ impl ParamSpec {
             default: Value::Num(default),
             unit,
             help,
+            translated: false,
         }
     }
 
@@ -137,6 +141,7 @@ impl ParamSpec {
             default: Value::Num(default as f64),
             unit,
             help,
+            translated: false,
         }
     }
 
@@ -148,6 +153,7 @@ impl ParamSpec {
             default: Value::Bool(default),
             unit: "",
             help,
+            translated: false,
         }
     }
 
@@ -164,7 +170,14 @@ impl ParamSpec {
             default: Value::Text(default.to_string()),
             unit: "",
             help,
+            translated: false,
         }
+    }
+
+    /// Marks the parameter as a translated compatibility key (see [`ParamSpec::translated`]).
+    pub fn translated(mut self) -> Self {
+        self.translated = true;
+        self
     }
 
     /// How the bounds read in help and errors.
@@ -212,7 +225,12 @@ impl Registry {
     }
 
     /// Adds an alias.
-    pub fn alias(mut self, alias: &'static str, canonical: &'static str, note: &'static str) -> Self {
+    pub fn alias(
+        mut self,
+        alias: &'static str,
+        canonical: &'static str,
+        note: &'static str,
+    ) -> Self {
         self.aliases.push(Alias {
             alias,
             canonical,
@@ -255,7 +273,7 @@ impl Registry {
     /// Resolves the given values against the registry: every key checked, every default filled.
     pub fn resolve(&self, given: &BTreeMap<String, Value>) -> Result<Params, Error> {
         let mut values = BTreeMap::new();
-        for spec in &self.specs {
+        for spec in self.specs.iter().filter(|s| !s.translated) {
             values.insert(spec.name.to_string(), spec.default.clone());
         }
         let mut seen: BTreeMap<&str, &str> = BTreeMap::new();
@@ -265,7 +283,9 @@ impl Registry {
                 return Err(Error::BadValue {
                     key: format!("{}.{}", self.section, key),
                     value: value.to_string(),
-                    expected: format!("only one of `{first}` and `{key}` (they are the same parameter)"),
+                    expected: format!(
+                        "only one of `{first}` and `{key}` (they are the same parameter)"
+                    ),
                 });
             }
             values.insert(canonical.to_string(), v);
@@ -341,8 +361,20 @@ mod tests {
     fn reg() -> Registry {
         Registry::new("brain")
             .with(ParamSpec::num("kappa", 0.5, 0.0, 100.0, "1", "gain"))
-            .with(ParamSpec::int("tau_ticks", 100, 1, 100_000, "ticks", "memory"))
-            .with(ParamSpec::choice("normalization", "per_neuron", &["per_neuron", "global"], "norm"))
+            .with(ParamSpec::int(
+                "tau_ticks",
+                100,
+                1,
+                100_000,
+                "ticks",
+                "memory",
+            ))
+            .with(ParamSpec::choice(
+                "normalization",
+                "per_neuron",
+                &["per_neuron", "global"],
+                "norm",
+            ))
             .alias("synboost", "kappa", "lpzrobots: gain is 0.3·synboost")
     }
 

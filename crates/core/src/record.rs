@@ -209,7 +209,11 @@ impl Recording {
     }
 
     /// Parses CSV written by [`Recording::matrix_csv`].
-    pub fn matrix_from_csv(name: &str, text: &str, file: &str) -> Result<MatrixStream, crate::Error> {
+    pub fn matrix_from_csv(
+        name: &str,
+        text: &str,
+        file: &str,
+    ) -> Result<MatrixStream, crate::Error> {
         let (columns, data) = parse_csv(text, file)?;
         let (mut rows, mut cols) = (0, 0);
         if let Some(last) = columns.last() {
@@ -247,7 +251,10 @@ pub fn parse_csv(text: &str, file: &str) -> Result<(Vec<String>, Vec<f64>), crat
         file: file.to_string(),
         reason,
     };
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty());
     let (_, header) = lines
         .next()
         .ok_or_else(|| bad("empty file; expected a header line of column names".into()))?;
@@ -304,8 +311,13 @@ mod tests {
 
     #[test]
     fn nan_in_csv_names_line_and_column() {
-        let e = parse_csv("a,b\n1,2\n3,NaN\n", "in.csv").unwrap_err().to_string();
-        assert!(e.contains("in.csv") && e.contains("line 3") && e.contains("`b`"), "{e}");
+        let e = parse_csv("a,b\n1,2\n3,NaN\n", "in.csv")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("in.csv") && e.contains("line 3") && e.contains("`b`"),
+            "{e}"
+        );
     }
 
     #[test]

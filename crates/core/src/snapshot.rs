@@ -184,10 +184,14 @@ mod tests {
     #[test]
     fn corruption_is_detected() {
         let text = sample().to_json().replace("-1.5", "-1.25");
-        let e = Snapshot::from_json(&text, "x.json").unwrap_err().to_string();
+        let e = Snapshot::from_json(&text, "x.json")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("checksum"), "{e}");
         let truncated = &sample().to_json()[..40];
-        let e = Snapshot::from_json(truncated, "x.json").unwrap_err().to_string();
+        let e = Snapshot::from_json(truncated, "x.json")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("x.json") && e.contains("not a readable"), "{e}");
     }
 

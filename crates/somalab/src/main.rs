@@ -1,1 +1,249 @@
-fn main() {}
+//! The `somalab` command line. Exit codes: 0 ok, 1 run failed (the message says why), 2 bad input.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use somalab::run::{RunOptions, VERSION};
+use somalab::scenario::Scenario;
+use somalab::{bench, brain_cmd, catalog, run};
+use somalab_core::Error;
+
+#[derive(Parser)]
+#[command(name = "somalab", version = VERSION, about = "Self-organizing, model-free sensorimotor control of robot bodies")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// List the scenario catalog.
+    List,
+    /// Run a scenario (catalog name or .toml file) and write a run directory.
+    Run {
+        /// Catalog name or path to a scenario file.
+        scenario: String,
+        /// Override a key: --set brain.kappa=0.3 (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Seed of the ChaCha8 generator (overrides run.seed).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Run directory (default runs/NAME-TIMESTAMP).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// No progress bar and no summary.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Check a scenario and print it with every default filled in, without running it.
+    Check {
+        /// Catalog name or path to a scenario file.
+        scenario: String,
+        /// Override a key (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Redraw metrics and figures of a run directory from its recording.
+    Report {
+        /// The run directory.
+        dir: PathBuf,
+    },
+    /// Parameters of a body or brain kind.
+    Params {
+        /// `body` or `brain`.
+        section: String,
+        /// The kind, e.g. dep or muscle_arm.
+        kind: String,
+    },
+    /// Run a brain open loop over recorded sensor data.
+    Brain {
+        #[command(subcommand)]
+        command: BrainCommand,
+    },
+    /// Performance: medians and ratios against references measured in the same run.
+    Bench {
+        /// Repetitions per measurement (the median is reported).
+        #[arg(long, default_value_t = 7)]
+        reps: usize,
+    },
+}
+
+#[derive(Subcommand)]
+enum BrainCommand {
+    /// Row t of SENSORS → row t of OUT (header y0,y1,…).
+    Run {
+        /// TOML with [run] control_hz and a [brain] table.
+        #[arg(long)]
+        brain: PathBuf,
+        /// Input CSV: header line, one column per raw sensor, one row per tick.
+        #[arg(long)]
+        sensors: PathBuf,
+        /// Output CSV of motor commands.
+        #[arg(long)]
+        out: PathBuf,
+        /// Start from a stored brain snapshot.
+        #[arg(long)]
+        restore: Option<PathBuf>,
+        /// Store the final brain state here.
+        #[arg(long)]
+        save: Option<PathBuf>,
+    },
+}
+
+fn load(name: &str, sets: &[String], seed: Option<u64>) -> Result<Scenario, Error> {
+    let (text, file) = catalog::load(name)?;
+    let mut sets = sets.to_vec();
+    if let Some(s) = seed {
+        sets.push(format!("run.seed={s}"));
+    }
+    Scenario::parse(&text, &file, &sets)
+}
+
+fn main_inner(cli: Cli) -> Result<(), Error> {
+    match cli.command {
+        Command::List => {
+            let entries = catalog::list();
+            let w = entries.iter().map(|e| e.0.len()).max().unwrap_or(0);
+            for (name, desc) in entries {
+                println!("{name:w$}  {desc}");
+            }
+            Ok(())
+        }
+        Command::Check { scenario, set } => {
+            let sc = load(&scenario, &set, None)?;
+            print!("{}", sc.resolved_toml);
+            Ok(())
+        }
+        Command::Run {
+            scenario,
+            set,
+            seed,
+            out,
+            quiet,
+        } => {
+            let sc = load(&scenario, &set, seed)?;
+            let line = std::env::args().collect::<Vec<_>>().join(" ");
+            let s = run::run(
+                &sc,
+                &RunOptions {
+                    out,
+                    progress: true,
+                    quiet,
+                },
+                &line,
+            )?;
+            if let Some(f) = &s.failure {
+                return Err(Error::Other(format!(
+                    "{f}; the record up to then is in {} (manifest says complete: false)",
+                    s.dir.display()
+                )));
+            }
+            if !quiet {
+                println!(
+                    "{}: {:.0} s simulated in {:.1} s ({:.1}× real time) → {}",
+                    sc.name,
+                    s.sim_s,
+                    s.wall_s,
+                    s.sim_s / s.wall_s.max(1e-9),
+                    s.dir.display()
+                );
+                print_metrics(&s.metrics.to_json(), "");
+            }
+            Ok(())
+        }
+        Command::Report { dir } => {
+            let (m, figs) = run::report(&dir)?;
+            print_metrics(&m.to_json(), "");
+            println!(
+                "{} figures redrawn in {}",
+                figs.len(),
+                dir.join("figures").display()
+            );
+            Ok(())
+        }
+        Command::Params { section, kind } => {
+            let reg = match section.as_str() {
+                "brain" => somalab_brains::brain_registry(&kind)?,
+                "body" => somalab_bodies::body_registry(&kind)?,
+                other => {
+                    return Err(Error::BadValue {
+                        key: "section".into(),
+                        value: other.into(),
+                        expected: "body or brain".into(),
+                    })
+                }
+            };
+            for s in &reg.specs {
+                let def = if s.translated {
+                    "(compat)".to_string()
+                } else {
+                    s.default.to_string()
+                };
+                println!(
+                    "{:16} {:>12} {:10} {}  [{}]",
+                    s.name,
+                    def,
+                    s.unit,
+                    s.help,
+                    s.describe_kind()
+                );
+            }
+            for a in &reg.aliases {
+                println!("{:16} alias of `{}`: {}", a.alias, a.canonical, a.note);
+            }
+            Ok(())
+        }
+        Command::Brain {
+            command:
+                BrainCommand::Run {
+                    brain,
+                    sensors,
+                    out,
+                    restore,
+                    save,
+                },
+        } => {
+            let n = brain_cmd::run(&brain, &sensors, &out, restore.as_deref(), save.as_deref())?;
+            eprintln!("{n} ticks → {}", out.display());
+            Ok(())
+        }
+        Command::Bench { reps } => {
+            bench::run(reps.max(1));
+            Ok(())
+        }
+    }
+}
+
+fn print_metrics(v: &serde_json::Value, prefix: &str) {
+    if let Some(o) = v.as_object() {
+        if let Some(val) = o.get("value") {
+            let unit = o.get("unit").and_then(|u| u.as_str()).unwrap_or("");
+            match val.as_f64() {
+                Some(x) => println!("  {prefix} = {x:.4} {unit}"),
+                None => println!("  {prefix} = (undefined)"),
+            }
+            return;
+        }
+        for (k, child) in o {
+            let p = if prefix.is_empty() {
+                k.clone()
+            } else {
+                format!("{prefix}.{k}")
+            };
+            print_metrics(child, &p);
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match main_inner(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(if e.is_input_error() { 2 } else { 1 })
+        }
+    }
+}

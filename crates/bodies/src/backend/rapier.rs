@@ -90,8 +90,12 @@ impl RapierChain {
             disp = vec![0.0; n];
             damping = vec![0.0; n];
             for (i, l) in spec.links.iter().enumerate() {
-                let Some(jh) = self.joints[i + 1] else { continue };
-                let Some((_, id)) = self.world.multibody_joints.get(jh) else { continue };
+                let Some(jh) = self.joints[i + 1] else {
+                    continue;
+                };
+                let Some((_, id)) = self.world.multibody_joints.get(jh) else {
+                    continue;
+                };
                 let Some(link) = mb.link(id) else { continue };
                 let start = link.assembly_id();
                 let ndofs = link.joint().ndofs();
@@ -238,7 +242,10 @@ mod tests {
         let periods = (crossings.len() - 1) as f64;
         let measured = (crossings[crossings.len() - 1] - crossings[0]) / periods;
         let ideal = 2.0 * std::f64::consts::PI * (0.3f64 / 9.81).sqrt();
-        assert!((measured / ideal - 1.0).abs() < 0.01, "{measured} vs {ideal}");
+        assert!(
+            (measured / ideal - 1.0).abs() < 0.01,
+            "{measured} vs {ideal}"
+        );
     }
 
     #[test]

@@ -4,7 +4,7 @@
 //! Frames: Z up, X forward, Y left; a right arm. Shoulder: flexion about −Y, then abduction about
 //! −X, then humeral rotation about +Z; elbow flexion about −Y of the upper arm.
 
-use crate::vec3::{add, apply, mul, rot, M3, V3, IDENTITY};
+use crate::vec3::{add, apply, mul, rot, IDENTITY, M3, V3};
 
 /// Upper-arm length (shoulder to elbow), m.
 pub const UPPER_LEN: f64 = 0.30;
@@ -51,19 +51,66 @@ pub fn muscles() -> Vec<MuscleSpec> {
     use link::{FORE, TORSO, UPPER};
     let m = |name, path: Vec<(usize, V3)>, active| MuscleSpec { name, path, active };
     vec![
-        m("anterior_deltoid", vec![(TORSO, [0.06, -0.02, 0.05]), (UPPER, [0.03, -0.01, -0.13])], true),
-        m("posterior_deltoid", vec![(TORSO, [-0.06, -0.02, 0.05]), (UPPER, [-0.03, -0.01, -0.13])], true),
-        m("lateral_deltoid", vec![(TORSO, [0.0, -0.06, 0.05]), (UPPER, [0.0, -0.03, -0.13])], true),
-        m("adductor", vec![(TORSO, [-0.01, 0.12, -0.12]), (UPPER, [0.0, 0.03, -0.08])], true),
-        m("internal_rotator", vec![(TORSO, [0.04, 0.10, -0.02]), (UPPER, [0.03, 0.0, -0.04])], true),
-        m("external_rotator", vec![(TORSO, [-0.04, 0.10, -0.02]), (UPPER, [-0.03, 0.0, -0.04])], true),
-        m("supraspinatus", vec![(TORSO, [0.0, 0.05, 0.06]), (UPPER, [0.0, -0.035, -0.02])], false),
-        m("pectoralis", vec![(TORSO, [0.08, 0.12, -0.05]), (UPPER, [0.02, 0.0, -0.10])], false),
-        m("brachialis", vec![(UPPER, [0.02, 0.0, -0.15]), (FORE, [0.02, 0.0, -0.04])], true),
-        m("triceps", vec![(UPPER, [-0.02, 0.0, -0.10]), (FORE, [-0.025, 0.0, 0.02])], true),
+        m(
+            "anterior_deltoid",
+            vec![(TORSO, [0.06, -0.02, 0.05]), (UPPER, [0.03, -0.01, -0.13])],
+            true,
+        ),
+        m(
+            "posterior_deltoid",
+            vec![
+                (TORSO, [-0.06, -0.02, 0.05]),
+                (UPPER, [-0.03, -0.01, -0.13]),
+            ],
+            true,
+        ),
+        m(
+            "lateral_deltoid",
+            vec![(TORSO, [0.0, -0.06, 0.05]), (UPPER, [0.0, -0.03, -0.13])],
+            true,
+        ),
+        m(
+            "adductor",
+            vec![(TORSO, [-0.01, 0.12, -0.12]), (UPPER, [0.0, 0.03, -0.08])],
+            true,
+        ),
+        m(
+            "internal_rotator",
+            vec![(TORSO, [0.04, 0.10, -0.02]), (UPPER, [0.03, 0.0, -0.04])],
+            true,
+        ),
+        m(
+            "external_rotator",
+            vec![(TORSO, [-0.04, 0.10, -0.02]), (UPPER, [-0.03, 0.0, -0.04])],
+            true,
+        ),
+        m(
+            "supraspinatus",
+            vec![(TORSO, [0.0, 0.05, 0.06]), (UPPER, [0.0, -0.035, -0.02])],
+            false,
+        ),
+        m(
+            "pectoralis",
+            vec![(TORSO, [0.08, 0.12, -0.05]), (UPPER, [0.02, 0.0, -0.10])],
+            false,
+        ),
+        m(
+            "brachialis",
+            vec![(UPPER, [0.02, 0.0, -0.15]), (FORE, [0.02, 0.0, -0.04])],
+            true,
+        ),
+        m(
+            "triceps",
+            vec![(UPPER, [-0.02, 0.0, -0.10]), (FORE, [-0.025, 0.0, 0.02])],
+            true,
+        ),
         m(
             "biceps",
-            vec![(TORSO, [0.04, -0.02, 0.03]), (UPPER, [0.035, 0.0, -0.08]), (FORE, [0.02, 0.0, -0.05])],
+            vec![
+                (TORSO, [0.04, -0.02, 0.03]),
+                (UPPER, [0.035, 0.0, -0.08]),
+                (FORE, [0.02, 0.0, -0.05]),
+            ],
             true,
         ),
     ]

@@ -7,7 +7,9 @@
 pub mod geometry;
 
 use nalgebra::{DMatrix, DVector};
-use somalab_core::{Body, Channel, Error, Inspect, Inspection, ParamSpec, Params, Registry, SimFailure, Value};
+use somalab_core::{
+    Body, Channel, Error, Inspect, Inspection, ParamSpec, Params, Registry, SimFailure, Value,
+};
 
 use crate::backend::rapier::RapierChain;
 use crate::backend::{ChainSpec, JointSpec, LinkSpec, Physics};
@@ -19,25 +21,151 @@ use geometry::{link, muscles, FORE_LEN, JOINTS, UPPER_LEN};
 /// Parameters of the muscle arm.
 pub fn registry() -> Registry {
     Registry::new("body")
-        .with(ParamSpec::choice("kind", "muscle_arm", &["muscle_arm"], "body kind"))
-        .with(ParamSpec::choice("object", "pendulum", &["none", "pendulum"], "what hangs from the tip"))
-        .with(ParamSpec::num("pendulum_length", 0.3, 0.05, 2.0, "m", "string length, tip to bob centre"))
-        .with(ParamSpec::num("pendulum_mass", 0.5, 0.01, 5.0, "kg", "bob mass"))
-        .with(ParamSpec::num("pendulum_damping", 0.002, 0.0, 1.0, "N·m·s/rad", "damping of the pendulum's joint"))
-        .with(ParamSpec::num("stiffness", 6000.0, 100.0, 1e6, "N/m", "tendon spring rate k"))
-        .with(ParamSpec::num("tendon_damping", 20.0, 0.0, 1e4, "N·s/m", "tendon spring damping c"))
-        .with(ParamSpec::num("travel", 0.03, 1e-3, 0.5, "m", "spring travel normaliser S"))
-        .with(ParamSpec::num("stroke", 0.03, 1e-3, 0.5, "m", "motor stroke Δℓ: target ℓ_ref + Δℓ·y"))
-        .with(ParamSpec::num("rho", 0.1, 0.0, 0.9, "1", "pretension share ρ: pretension force k ρ S"))
-        .with(ParamSpec::num("beta", 1.0, 0.0, 10.0, "1", "force weight β in x = l + β f"))
-        .with(ParamSpec::num("servo_tau", 0.02, 1e-3, 1.0, "s", "motor position servo time constant"))
-        .with(ParamSpec::num("servo_vmax", 0.3, 1e-3, 10.0, "m/s", "motor speed limit"))
-        .with(ParamSpec::num("stall", 300.0, 1.0, 1e5, "N", "motor stall force"))
-        .with(ParamSpec::num("joint_damping", 0.05, 0.0, 10.0, "N·m·s/rad", "bearing friction of each arm joint"))
-        .with(ParamSpec::num("elbow_rest", 90.0, 0.0, 137.0, "deg", "elbow angle of the rest pose"))
-        .with(ParamSpec::flag("connect_all", false, "connect the two shoulder muscles the paper disconnected"))
-        .with(ParamSpec::num("physics_dt", 0.001, 1e-4, 0.01, "s", "physics time step"))
-        .with(ParamSpec::num("gravity", 9.81, 0.0, 30.0, "m/s²", "gravity along −Z"))
+        .with(ParamSpec::choice(
+            "kind",
+            "muscle_arm",
+            &["muscle_arm"],
+            "body kind",
+        ))
+        .with(ParamSpec::choice(
+            "object",
+            "pendulum",
+            &["none", "pendulum"],
+            "what hangs from the tip",
+        ))
+        .with(ParamSpec::num(
+            "pendulum_length",
+            0.3,
+            0.05,
+            2.0,
+            "m",
+            "string length, tip to bob centre",
+        ))
+        .with(ParamSpec::num(
+            "pendulum_mass",
+            0.5,
+            0.01,
+            5.0,
+            "kg",
+            "bob mass",
+        ))
+        .with(ParamSpec::num(
+            "pendulum_damping",
+            0.002,
+            0.0,
+            1.0,
+            "N·m·s/rad",
+            "damping of the pendulum's joint",
+        ))
+        .with(ParamSpec::num(
+            "stiffness",
+            6000.0,
+            100.0,
+            1e6,
+            "N/m",
+            "tendon spring rate k",
+        ))
+        .with(ParamSpec::num(
+            "tendon_damping",
+            300.0,
+            0.0,
+            1e4,
+            "N·s/m",
+            "tendon damping c (spring, cable and backdriven gear); see docs/dep-pendulum.md",
+        ))
+        .with(ParamSpec::num(
+            "travel",
+            0.03,
+            1e-3,
+            0.5,
+            "m",
+            "spring travel normaliser S",
+        ))
+        .with(ParamSpec::num(
+            "stroke",
+            0.03,
+            1e-3,
+            0.5,
+            "m",
+            "motor stroke Δℓ: target ℓ_ref + Δℓ·y",
+        ))
+        .with(ParamSpec::num(
+            "rho",
+            0.1,
+            0.0,
+            0.9,
+            "1",
+            "pretension share ρ: pretension force k ρ S",
+        ))
+        .with(ParamSpec::num(
+            "beta",
+            1.0,
+            0.0,
+            10.0,
+            "1",
+            "force weight β in x = l + β f",
+        ))
+        .with(ParamSpec::num(
+            "servo_tau",
+            0.02,
+            1e-3,
+            1.0,
+            "s",
+            "motor position servo time constant",
+        ))
+        .with(ParamSpec::num(
+            "servo_vmax",
+            0.3,
+            1e-3,
+            10.0,
+            "m/s",
+            "motor speed limit",
+        ))
+        .with(ParamSpec::num(
+            "stall",
+            300.0,
+            1.0,
+            1e5,
+            "N",
+            "motor stall force",
+        ))
+        .with(ParamSpec::num(
+            "joint_damping",
+            0.05,
+            0.0,
+            10.0,
+            "N·m·s/rad",
+            "bearing friction of each arm joint",
+        ))
+        .with(ParamSpec::num(
+            "elbow_rest",
+            90.0,
+            0.0,
+            137.0,
+            "deg",
+            "elbow angle of the rest pose",
+        ))
+        .with(ParamSpec::flag(
+            "connect_all",
+            false,
+            "connect the two shoulder muscles the paper disconnected",
+        ))
+        .with(ParamSpec::num(
+            "physics_dt",
+            0.001,
+            1e-4,
+            0.01,
+            "s",
+            "physics time step",
+        ))
+        .with(ParamSpec::num(
+            "gravity",
+            9.81,
+            0.0,
+            30.0,
+            "m/s²",
+            "gravity along −Z",
+        ))
 }
 
 /// A muscle in the simulation: its path and its tendon unit.
@@ -99,7 +227,10 @@ impl MuscleArm {
         let pend_mass = p.num("pendulum_mass");
         let hub = |parent, axis, limits| LinkSpec {
             parent,
-            joint: JointSpec::Revolute { axis, limits: Some(limits) },
+            joint: JointSpec::Revolute {
+                axis,
+                limits: Some(limits),
+            },
             anchor_parent: [0.0; 3],
             anchor_child: [0.0; 3],
             mass: 0.02,
@@ -168,12 +299,19 @@ impl MuscleArm {
             stall: p.num("stall"),
         };
         let connect_all = p.flag("connect_all");
-        let specs: Vec<_> = muscles().into_iter().filter(|m| m.active || connect_all).collect();
+        let specs: Vec<_> = muscles()
+            .into_iter()
+            .filter(|m| m.active || connect_all)
+            .collect();
 
         // Start-up tensioning: every tendon at least at pretension, gravity balanced (NNLS).
         let paths: Vec<&[(usize, V3)]> = specs.iter().map(|m| m.path.as_slice()).collect();
         let arms = geometry::moment_arms(&q_rest, &paths);
-        let tau_g = gravity_torque(&q_rest, p.num("gravity"), if has_bob { pend_mass } else { 0.0 });
+        let tau_g = gravity_torque(
+            &q_rest,
+            p.num("gravity"),
+            if has_bob { pend_mass } else { 0.0 },
+        );
         let n = specs.len();
         let a = DMatrix::from_fn(4, n, |j, i| arms[i][j]);
         let f_pre = tendon.stiffness * tendon.rho * tendon.travel;
@@ -201,8 +339,12 @@ impl MuscleArm {
                 units: [[0.0; 3]; 2],
             });
         }
-        let sensors = (0..n).map(|i| Channel::new(format!("x{i}"), "1", (-1.5, 1.5))).collect();
-        let motors = (0..n).map(|i| Channel::unit_range(format!("y{i}"))).collect();
+        let sensors = (0..n)
+            .map(|i| Channel::new(format!("x{i}"), "1", (-1.5, 1.5)))
+            .collect();
+        let motors = (0..n)
+            .map(|i| Channel::unit_range(format!("y{i}")))
+            .collect();
         let mut probes = Vec::new();
         for i in 0..n {
             probes.push(Channel::new(format!("f{i}"), "1", (-0.1, 1.0)));
@@ -269,12 +411,14 @@ impl MuscleArm {
 
     /// World position of the bob, if a pendulum is attached.
     pub fn bob(&self) -> Option<V3> {
-        self.has_bob.then(|| self.physics.point_world(link::BOB, self.bob_local))
+        self.has_bob
+            .then(|| self.physics.point_world(link::BOB, self.bob_local))
     }
 
     /// World velocity of the bob, if a pendulum is attached.
     pub fn bob_velocity(&self) -> Option<V3> {
-        self.has_bob.then(|| self.physics.point_velocity(link::BOB, self.bob_local))
+        self.has_bob
+            .then(|| self.physics.point_velocity(link::BOB, self.bob_local))
     }
 
     /// Pendulum string length, m.
@@ -291,7 +435,11 @@ impl MuscleArm {
     pub fn state(&self) -> Vec<f64> {
         let mut s = Vec::new();
         self.physics.state(&mut s);
-        s.extend(self.muscles.iter().flat_map(|m| [m.tendon.ell, m.tendon.ell_dot]));
+        s.extend(
+            self.muscles
+                .iter()
+                .flat_map(|m| [m.tendon.ell, m.tendon.ell_dot]),
+        );
         s
     }
 
@@ -338,7 +486,8 @@ impl MuscleArm {
                 for k in 0..m.path.len() - 1 {
                     let fu = scale(m.units[k], f);
                     self.physics.add_force(m.path[k].0, m.points[k], fu);
-                    self.physics.add_force(m.path[k + 1].0, m.points[k + 1], scale(fu, -1.0));
+                    self.physics
+                        .add_force(m.path[k + 1].0, m.points[k + 1], scale(fu, -1.0));
                 }
             }
         }
@@ -363,7 +512,11 @@ impl MuscleArm {
         };
         for (j, (q, qd)) in self.q.iter().zip(&self.qd).enumerate() {
             if !q.is_finite() || !qd.is_finite() || qd.abs() > 200.0 {
-                return Err(fail(JOINTS[j].2.into(), *qd, "joint state non-finite or faster than 200 rad/s"));
+                return Err(fail(
+                    JOINTS[j].2.into(),
+                    *qd,
+                    "joint state non-finite or faster than 200 rad/s",
+                ));
             }
         }
         for m in &self.muscles {
@@ -465,7 +618,11 @@ impl Body for MuscleArm {
                 k += 1;
             }
         }
-        out[k] = self.muscles.iter().filter(|m| m.tendon.tension == 0.0).count() as f64;
+        out[k] = self
+            .muscles
+            .iter()
+            .filter(|m| m.tendon.tension == 0.0)
+            .count() as f64;
     }
 
     fn set_motors(&mut self, commands: &[f64]) {
@@ -501,7 +658,12 @@ impl Body for MuscleArm {
                 return Err(Error::BadValue {
                     key: "event.part".into(),
                     value: format!("\"{part}\""),
-                    expected: if self.has_bob { "tip, elbow or bob" } else { "tip or elbow" }.into(),
+                    expected: if self.has_bob {
+                        "tip, elbow or bob"
+                    } else {
+                        "tip or elbow"
+                    }
+                    .into(),
                 })
             }
         };
@@ -523,7 +685,9 @@ impl Body for MuscleArm {
             _ => Err(Error::BadValue {
                 key: format!("body.{key}"),
                 value: value.to_string(),
-                expected: "a run-time change of `beta` (≥ 0); other arm parameters are fixed at build".into(),
+                expected:
+                    "a run-time change of `beta` (≥ 0); other arm parameters are fixed at build"
+                        .into(),
             }),
         }
     }

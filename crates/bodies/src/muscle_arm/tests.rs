@@ -44,7 +44,11 @@ fn start_up_tensions_match_spec() {
 fn force_closure_of_active_set() {
     // Every joint torque direction can be produced with all tendons at ≥ 1 N (positive null
     // vector of the moment-arm matrix): NNLS finds F = 1 + G, G ≥ 0, with zero residual.
-    for q in [[0.0, 0.0, 0.0, 1.5708], [0.5, 0.3, 0.4, 1.0], [-0.4, -0.2, -0.5, 2.0]] {
+    for q in [
+        [0.0, 0.0, 0.0, 1.5708],
+        [0.5, 0.3, 0.4, 1.0],
+        [-0.4, -0.2, -0.5, 2.0],
+    ] {
         let ms: Vec<_> = muscles().into_iter().filter(|m| m.active).collect();
         let paths: Vec<&[(usize, V3)]> = ms.iter().map(|m| m.path.as_slice()).collect();
         let r = geometry::moment_arms(&q, &paths);
@@ -72,7 +76,12 @@ fn static_tendon_equilibrium_holds() {
     }
     let q = a.joint_angles();
     for j in 0..4 {
-        assert!((q[j] - q0[j]).abs() < 1e-3, "joint {j}: {} → {}", q0[j], q[j]);
+        assert!(
+            (q[j] - q0[j]).abs() < 1e-3,
+            "joint {j}: {} → {}",
+            q0[j],
+            q[j]
+        );
     }
     // And the tensions stay near their start-up values.
     for (f, f0) in a.tensions().iter().zip(&a.initial_tensions) {
@@ -86,7 +95,9 @@ fn bit_identical_reruns() {
         let mut a = arm(&[]);
         a.push("bob", [1.0, 0.5, 0.0], 0.1).unwrap();
         for k in 0..200 {
-            let y: Vec<f64> = (0..9).map(|i| 0.3 * ((k + i) as f64 * 0.05).sin()).collect();
+            let y: Vec<f64> = (0..9)
+                .map(|i| 0.3 * ((k + i) as f64 * 0.05).sin())
+                .collect();
             a.set_motors(&y);
             a.step(0.01).unwrap();
         }

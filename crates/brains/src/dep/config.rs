@@ -140,10 +140,10 @@ pub fn registry() -> Registry {
         .with(ParamSpec::flag("learning", true, "learning on at start"))
         .alias("timedist", "time_dist", "LpzRobots spelling; here in seconds")
         .alias("epsh", "bias_rate", "LpzRobots name, same formula")
-        .with(ParamSpec::num("synboost", 0.0, 0.0, 1e4, "1", "LpzRobots gain: κ = 0.3·synboost (per neuron) or synboost (global)"))
-        .with(ParamSpec::num("urate", 0.0, 0.0, 1.0, "1/tick", "LpzRobots EMA rate per tick: τ = Δt/urate"))
-        .with(ParamSpec::int("indnorm", -1, -1, 2, "1", "LpzRobots: 1 per_neuron_lpz, 0 global, 2 none"))
-        .with(ParamSpec::num("regularization", 0.0, 0.0, 64.0, "1", "LpzRobots/DEP-RL: ε = 10^−regularization"))
+        .with(ParamSpec::num("synboost", 0.0, 0.0, 1e4, "1", "LpzRobots gain: κ = 0.3·synboost (per neuron) or synboost (global)").translated())
+        .with(ParamSpec::num("urate", 0.0, 0.0, 1.0, "1/tick", "LpzRobots EMA rate per tick: τ = Δt/urate").translated())
+        .with(ParamSpec::int("indnorm", -1, -1, 2, "1", "LpzRobots: 1 per_neuron_lpz, 0 global, 2 none").translated())
+        .with(ParamSpec::num("regularization", 0.0, 0.0, 64.0, "1", "LpzRobots/DEP-RL: ε = 10^−regularization").translated())
 }
 
 fn ticks(seconds: f64, dt: f64) -> usize {
@@ -262,7 +262,11 @@ impl DepConfig {
             s4avg: p.num("s4avg"),
             memory: if deprl { Memory::Window } else { Memory::Ema },
             output_l2: deprl,
-            rule: if p.text("rule") == "dhl" { Rule::Dhl } else { Rule::Dep },
+            rule: if p.text("rule") == "dhl" {
+                Rule::Dhl
+            } else {
+                Rule::Dep
+            },
             m_sign,
             c0: p.num("c0"),
             learning: p.flag("learning"),

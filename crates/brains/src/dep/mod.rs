@@ -398,7 +398,11 @@ pub fn eigenvalues(r: &DMatrix<f64>) -> Vec<(f64, f64)> {
         .iter()
         .map(|z| (z.re, z.im))
         .collect();
-    ev.sort_by(|a, b| (b.0.hypot(b.1)).total_cmp(&a.0.hypot(a.1)).then(b.1.total_cmp(&a.1)));
+    ev.sort_by(|a, b| {
+        (b.0.hypot(b.1))
+            .total_cmp(&a.0.hypot(a.1))
+            .then(b.1.total_cmp(&a.1))
+    });
     ev
 }
 

@@ -22,12 +22,21 @@ fn u1_circular_input_gives_rotation() {
             vec![a.cos(), a.sin()]
         });
         let phi = omega * theta as f64;
-        let expect = [kappa * phi.cos(), -kappa * phi.sin(), kappa * phi.sin(), kappa * phi.cos()];
+        let expect = [
+            kappa * phi.cos(),
+            -kappa * phi.sin(),
+            kappa * phi.sin(),
+            kappa * phi.cos(),
+        ];
         // χ vᵀ for x = (cos, sin) is 2 sin²(ω/2) R(ωθ) exactly per period; the EMA over τ = 1000
         // ticks with a 100-tick period leaves a ripple of order 1/(2π·10) of the amplitude's
         // harmonic, which the spec measured below 0.006.
         for (a, b) in dep.c_hat().iter().zip(expect) {
-            assert!((a - b).abs() < 0.006, "theta {theta}: {:?} vs {expect:?}", dep.c_hat());
+            assert!(
+                (a - b).abs() < 0.006,
+                "theta {theta}: {:?} vs {expect:?}",
+                dep.c_hat()
+            );
         }
         let c00 = dep.c()[0];
         let predicted = 2.0 * (omega / 2.0).sin().powi(2) * phi.cos();
@@ -45,7 +54,11 @@ fn u2_one_d_sinusoid_sign() {
     for (theta, sign) in [(10usize, 1.0), (40, -1.0)] {
         let mut dep = Dep::new(DepConfig::canonical(1, 0.5, 500, theta)).unwrap();
         run_open_loop(&mut dep, 5000, |t| vec![(omega * t as f64).sin()]);
-        assert!((dep.c_hat()[0] - 0.5 * sign).abs() < 1e-6, "{}", dep.c_hat()[0]);
+        assert!(
+            (dep.c_hat()[0] - 0.5 * sign).abs() < 1e-6,
+            "{}",
+            dep.c_hat()[0]
+        );
     }
 }
 
@@ -65,7 +78,10 @@ fn u3_delay_pair() {
         assert_eq!(dep.m(), &[1.0, -1.0]);
         run_open_loop(&mut dep, 20_000, |t| vec![(omega * t as f64).cos()]);
         let ch = dep.c_hat();
-        assert!((ch[0] - a).abs() < 0.01 && (ch[1] + a).abs() < 0.01, "{norm:?}: {ch:?}");
+        assert!(
+            (ch[0] - a).abs() < 0.01 && (ch[1] + a).abs() < 0.01,
+            "{norm:?}: {ch:?}"
+        );
     }
 }
 
@@ -84,7 +100,11 @@ fn u4_start_and_latency() {
         } else {
             0.0
         };
-        assert!((dep.c()[0] - expect).abs() < 1e-12, "t {t}: {} vs {expect}", dep.c()[0]);
+        assert!(
+            (dep.c()[0] - expect).abs() < 1e-12,
+            "t {t}: {} vs {expect}",
+            dep.c()[0]
+        );
     }
 }
 
@@ -126,14 +146,22 @@ fn u6_bias_integrator() {
         y_prev = y[0];
     }
     let limit = -(0.05 * c) / 0.001;
-    assert!((dep.h()[0] - limit).abs() / limit.abs() < 1e-6, "{}", dep.h()[0]);
+    assert!(
+        (dep.h()[0] - limit).abs() / limit.abs() < 1e-6,
+        "{}",
+        dep.h()[0]
+    );
 }
 
 /// U7: after a passive kick, DEP develops C ≠ 0 while plain DHL stays at exactly 0 (y ≡ 0).
 #[test]
 fn u7_dep_versus_dhl() {
     let kick = |t: usize| {
-        let a = if t < 200 { (t as f64 * 0.1).sin() * (-(t as f64) / 50.0).exp() } else { 0.0 };
+        let a = if t < 200 {
+            (t as f64 * 0.1).sin() * (-(t as f64) / 50.0).exp()
+        } else {
+            0.0
+        };
         vec![a, 0.5 * a]
     };
     let mut dep = Dep::new(DepConfig::canonical(2, 0.5, 100, 8)).unwrap();
@@ -151,7 +179,14 @@ fn u7_dep_versus_dhl() {
 #[test]
 fn u8_scale_invariance() {
     let omega = 0.07;
-    let sig = |s: f64| move |t: usize| vec![s * (omega * t as f64).sin(), s * (1.3 * omega * t as f64).cos()];
+    let sig = |s: f64| {
+        move |t: usize| {
+            vec![
+                s * (omega * t as f64).sin(),
+                s * (1.3 * omega * t as f64).cos(),
+            ]
+        }
+    };
     let mut a = Dep::new(DepConfig::canonical(2, 0.8, 50, 3)).unwrap();
     let mut b = Dep::new(DepConfig::canonical(2, 0.8, 50, 3)).unwrap();
     run_open_loop(&mut a, 1000, sig(1.0));
@@ -170,7 +205,11 @@ fn rows_have_norm_kappa() {
         vec![a.sin(), (2.0 * a).cos(), (0.5 * a).sin()]
     });
     for i in 0..3 {
-        let n: f64 = dep.c_hat()[i * 3..i * 3 + 3].iter().map(|x| x * x).sum::<f64>().sqrt();
+        let n: f64 = dep.c_hat()[i * 3..i * 3 + 3]
+            .iter()
+            .map(|x| x * x)
+            .sum::<f64>()
+            .sqrt();
         assert!((n - 0.3).abs() < 1e-9);
     }
 }
@@ -195,7 +234,9 @@ fn deprl_mode_has_unit_q_norm() {
 #[test]
 fn snapshot_roundtrip() {
     let mut a = Dep::new(DepConfig::canonical(2, 0.5, 20, 2)).unwrap();
-    run_open_loop(&mut a, 200, |t| vec![(t as f64 * 0.1).sin(), (t as f64 * 0.1).cos()]);
+    run_open_loop(&mut a, 200, |t| {
+        vec![(t as f64 * 0.1).sin(), (t as f64 * 0.1).cos()]
+    });
     let s = a.snapshot();
     let text = s.to_json();
     let back = Snapshot::from_json(&text, "s.json").unwrap();

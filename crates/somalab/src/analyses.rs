@@ -1,0 +1,431 @@
+//! The scenario's `[[analysis]]` entries: from a recording to named metrics (dep.md §8,
+//! muscle-arm.md §3.7). Every metric carries its value, unit and the definition it implements.
+
+use serde_json::{json, Map, Value as Json};
+use somalab_analysis::{frequency, hilbert, lag, path, spectrum, stats};
+use somalab_core::{Error, Recording};
+
+use crate::scenario::{Scenario, Section};
+
+/// Collected metrics, nested by dotted name.
+#[derive(Debug, Default, Clone)]
+pub struct Metrics {
+    root: Map<String, Json>,
+}
+
+impl Metrics {
+    /// Adds `name` (dotted) with its value, unit and definition.
+    pub fn add(&mut self, name: &str, value: f64, unit: &str, definition: &str) {
+        let mut node = &mut self.root;
+        let parts: Vec<&str> = name.split('.').collect();
+        for p in &parts[..parts.len() - 1] {
+            let entry = node
+                .entry(p.to_string())
+                .or_insert_with(|| Json::Object(Map::new()));
+            if !entry.is_object() {
+                *entry = Json::Object(Map::new());
+            }
+            node = entry.as_object_mut().expect("just made an object");
+        }
+        let v = if value.is_finite() {
+            json!(value)
+        } else {
+            Json::Null
+        };
+        node.insert(
+            parts[parts.len() - 1].to_string(),
+            json!({ "value": v, "unit": unit, "definition": definition }),
+        );
+    }
+
+    /// A metric's value by dotted name.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        get_metric(&Json::Object(self.root.clone()), name)
+    }
+
+    /// The whole tree as JSON.
+    pub fn to_json(&self) -> Json {
+        Json::Object(self.root.clone())
+    }
+}
+
+/// A metric from a `metrics.json` tree: a number, or an object with a `value` field.
+pub fn get_metric(tree: &Json, name: &str) -> Option<f64> {
+    let mut node = tree;
+    for p in name.split('.') {
+        node = node.get(p)?;
+    }
+    match node {
+        Json::Number(n) => n.as_f64(),
+        Json::Object(o) => o.get("value").and_then(Json::as_f64),
+        _ => None,
+    }
+}
+
+fn columns(rec: &Recording, prefix: &str) -> Vec<Vec<f64>> {
+    rec.indexed_columns(prefix)
+        .iter()
+        .filter_map(|c| rec.column(c))
+        .collect()
+}
+
+fn need(rec: &Recording, name: &str, analysis: &str) -> Result<Vec<f64>, Error> {
+    rec.column(name).ok_or_else(|| {
+        Error::Other(format!(
+            "analysis `{analysis}` needs the recorded channel `{name}`; this body does not have it"
+        ))
+    })
+}
+
+/// Column selection: names given in `channels` (exact, or a prefix followed by digits).
+pub fn select(rec: &Recording, sec: &Section, default_prefix: &str) -> Vec<(String, Vec<f64>)> {
+    let wanted = sec
+        .lists
+        .get("channels")
+        .cloned()
+        .unwrap_or_else(|| vec![default_prefix.to_string()]);
+    let mut out = Vec::new();
+    for w in wanted {
+        if let Some(c) = rec.column(&w) {
+            out.push((w, c));
+        } else {
+            for name in rec.indexed_columns(&w) {
+                if let Some(c) = rec.column(&name) {
+                    out.push((name, c));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Runs every analysis of the scenario on the recording.
+pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
+    let mut m = Metrics::default();
+    let dt = sc.dt() * sc.record.decimate as f64;
+    let end = rec.end_time();
+    m.add(
+        "run.simulated_s",
+        end + sc.dt(),
+        "s",
+        "simulated time covered by the recording",
+    );
+    for sec in &sc.analyses {
+        let last = sec.params.num("last");
+        let w = rec.window(end - last + 1e-9, end);
+        match sec.kind.as_str() {
+            "pendulum" => pendulum(sc, &w, dt, last, &mut m)?,
+            "frequency" => {
+                let name = sec
+                    .lists
+                    .get("name")
+                    .and_then(|n| n.first())
+                    .cloned()
+                    .unwrap_or("arm".into());
+                let chans: Vec<Vec<f64>> = select(&w, sec, "x").into_iter().map(|c| c.1).collect();
+                let f = frequency::dominant_frequency(
+                    &chans,
+                    dt,
+                    sec.params.num("f_min"),
+                    sec.params.num("f_max"),
+                );
+                m.add(
+                    &format!("{name}.dominant_frequency_hz"),
+                    f.unwrap_or(f64::NAN),
+                    "Hz",
+                    &format!("peak of the summed Hann-windowed power spectra of the selected channels over the last {last} s (dep.md §8.6)"),
+                );
+            }
+            "lag" => {
+                let fp = sec
+                    .lists
+                    .get("force")
+                    .and_then(|v| v.first())
+                    .cloned()
+                    .unwrap_or("f".into());
+                let yp = sec
+                    .lists
+                    .get("motor")
+                    .and_then(|v| v.first())
+                    .cloned()
+                    .unwrap_or("y".into());
+                let (fs, ys) = (columns(&w, &fp), columns(&w, &yp));
+                if fs.is_empty() || fs.len() != ys.len() {
+                    return Err(Error::Other(format!(
+                        "analysis `lag` needs as many `{fp}N` as `{yp}N` channels; found {} and {}",
+                        fs.len(),
+                        ys.len()
+                    )));
+                }
+                let series = lag::force_motor_lag(
+                    &fs,
+                    &ys,
+                    dt,
+                    sec.params.num("window"),
+                    sec.params.num("max_lag"),
+                    (1.0 / dt) as usize,
+                );
+                let lags: Vec<f64> = series.iter().map(|s| s.1).collect();
+                let rhos: Vec<f64> = series.iter().map(|s| s.2).collect();
+                let def = "lag(t) = Δt·argmax_ℓ mean_i corr(f_i[window], −y_i[window − ℓ]) over 2 s windows, once per second (dep.md §8.5)";
+                m.add(
+                    "lag.force_motor_std_s",
+                    stats::std(&lags),
+                    "s",
+                    &format!("standard deviation of lag(t) over the last {last} s; {def}"),
+                );
+                m.add("lag.force_motor_median_s", stats::median(&lags), "s", def);
+                m.add(
+                    "lag.peak_correlation",
+                    stats::mean(&rhos),
+                    "1",
+                    "mean of the peak correlation max_ℓ ρ(ℓ)",
+                );
+            }
+            "eigen" => eigen(sc, &w, sec, &mut m)?,
+            "activity" => {
+                let ys: Vec<f64> = select(&w, sec, "y").into_iter().flat_map(|c| c.1).collect();
+                m.add(
+                    "activity.rms",
+                    stats::rms(&ys),
+                    "1",
+                    &format!("root mean square of the selected channels over the last {last} s"),
+                );
+                let xs: Vec<Vec<f64>> = columns(&w, "x");
+                let motion: f64 =
+                    xs.iter().map(|x| stats::std(x)).sum::<f64>() / xs.len().max(1) as f64;
+                m.add(
+                    "activity.sensor_std",
+                    motion,
+                    "1",
+                    "mean over sensor channels of their standard deviation",
+                );
+            }
+            "phase" => {
+                let ch = select(&w, sec, "x");
+                if ch.len() < 2 {
+                    return Err(Error::Other(
+                        "analysis `phase` needs two channels, e.g. channels = [\"x0\", \"x1\"]"
+                            .into(),
+                    ));
+                }
+                let trim = (2.0 / dt) as usize;
+                let d = hilbert::phase_difference(&ch[0].1, &ch[1].1, trim);
+                let (mean, sd) = stats::circular(&d);
+                let def = format!(
+                    "Hilbert phase of {} minus that of {} (dep.md §8.4)",
+                    ch[0].0, ch[1].0
+                );
+                m.add(
+                    "phase.difference_deg",
+                    mean.to_degrees(),
+                    "deg",
+                    &format!("circular mean of the {def}"),
+                );
+                m.add(
+                    "phase.circular_std_deg",
+                    sd.to_degrees(),
+                    "deg",
+                    &format!("circular standard deviation of the {def}"),
+                );
+            }
+            "delta_c" => {
+                let c = w.matrix("C_hat").ok_or_else(|| {
+                    Error::Other("analysis `delta_c` needs record.matrices to include C_hat".into())
+                })?;
+                let d: Vec<f64> = spectrum::delta_c(c, 1.0).into_iter().map(|x| x.1).collect();
+                m.add(
+                    "delta_c.mean_per_s",
+                    stats::mean(&d),
+                    "1",
+                    "mean of ‖Ĉ(t) − Ĉ(t − 1 s)‖_F (dep.md §8.3)",
+                );
+                m.add(
+                    "delta_c.max_per_s",
+                    d.iter().cloned().fold(f64::NAN, f64::max),
+                    "1",
+                    "largest ‖Ĉ(t) − Ĉ(t − 1 s)‖_F",
+                );
+            }
+            "slack" => {
+                let s = need(&w, "slack", "slack")?;
+                let n = columns(&w, "tension").len().max(1) as f64;
+                m.add(
+                    "slack.share",
+                    stats::mean(&s) / n,
+                    "1",
+                    "share of tendon-ticks with zero tension (muscle-arm.md §3.7)",
+                );
+                let shoulder_risk =
+                    s.iter().filter(|&&v| v >= 3.0).count() as f64 / s.len().max(1) as f64;
+                m.add(
+                    "slack.three_or_more_share",
+                    shoulder_risk,
+                    "1",
+                    "share of ticks with at least 3 tendons slack at once",
+                );
+            }
+            other => return Err(Error::Other(format!("unknown analysis kind `{other}`"))),
+        }
+    }
+    Ok(m)
+}
+
+fn pendulum(
+    sc: &Scenario,
+    w: &Recording,
+    dt: f64,
+    last: f64,
+    m: &mut Metrics,
+) -> Result<(), Error> {
+    let get = |c| need(w, c, "pendulum");
+    let (bx, by, bz) = (get("bob_x")?, get("bob_y")?, get("bob_z")?);
+    let (tx, ty, tz) = (get("tip_x")?, get("tip_y")?, get("tip_z")?);
+    let n = bx.len();
+    let mut ax = Vec::with_capacity(n);
+    let mut ay = Vec::with_capacity(n);
+    for k in 0..n {
+        let (rx, ry, rz) = (bx[k] - tx[k], by[k] - ty[k], bz[k] - tz[k]);
+        let down = (-rz).max(1e-9);
+        ax.push(rx.atan2(down).to_degrees());
+        ay.push(ry.atan2(down).to_degrees());
+    }
+    let (major, minor) = path::principal_axes(&ax, &ay);
+    m.add(
+        "pendulum.swing_amplitude_deg",
+        major,
+        "deg",
+        &format!("major semi-axis √(2λ_max) of the string angle's path (fore–aft, sideways) over the last {last} s"),
+    );
+    m.add(
+        "pendulum.circularity",
+        if major > 0.0 { minor / major } else { 0.0 },
+        "1",
+        "minor/major semi-axis of the bob's path relative to the tip, seen from above (1 = circle, 0 = line)",
+    );
+    let l = sc.body_resolved.num("pendulum_length");
+    let g = sc.body_resolved.num("gravity");
+    m.add(
+        "pendulum.natural_frequency_hz",
+        (g / l).sqrt() / std::f64::consts::TAU,
+        "Hz",
+        "√(g/L)/2π of the string length L (fixed pivot, small angles)",
+    );
+    let f = frequency::dominant_frequency(&[ax.clone(), ay.clone()], dt, 0.1, 10.0);
+    m.add(
+        "pendulum.frequency_hz",
+        f.unwrap_or(f64::NAN),
+        "Hz",
+        "dominant frequency of the string angle",
+    );
+    let d = hilbert::phase_difference(&ax, &ay, (2.0 / dt) as usize);
+    if !d.is_empty() {
+        let (mean, _) = stats::circular(&d);
+        m.add(
+            "pendulum.xy_phase_deg",
+            mean.to_degrees(),
+            "deg",
+            "Hilbert phase of the fore–aft angle minus the sideways angle",
+        );
+    }
+    Ok(())
+}
+
+fn eigen(_sc: &Scenario, w: &Recording, sec: &Section, m: &mut Metrics) -> Result<(), Error> {
+    let c = w.matrix("C_hat").ok_or_else(|| {
+        Error::Other("analysis `eigen` needs record.matrices to include C_hat".into())
+    })?;
+    let mm = w.constant("M").ok_or_else(|| {
+        Error::Other("analysis `eigen` needs record.constants to include M".into())
+    })?;
+    if c.is_empty() {
+        return Err(Error::Other(
+            "analysis `eigen`: no Ĉ snapshot in the analysed window".into(),
+        ));
+    }
+    let spectra = spectrum::spectrum_over_time(c, mm);
+    let shares: Vec<f64> = spectra
+        .iter()
+        .map(|(_, ev)| spectrum::dominant_pair_share(ev))
+        .collect();
+    let top: Vec<f64> = spectra
+        .iter()
+        .map(|(_, ev)| ev[0].0.hypot(ev[0].1))
+        .collect();
+    let args: Vec<f64> = spectra
+        .iter()
+        .map(|(_, ev)| ev[0].1.abs().atan2(ev[0].0).to_degrees())
+        .collect();
+    let second: Vec<f64> = spectra
+        .iter()
+        .map(|(_, ev)| ev.get(2).map_or(0.0, |e| e.0.hypot(e.1)))
+        .collect();
+    let complex: Vec<f64> = spectra
+        .iter()
+        .map(|(_, ev)| f64::from(u8::from(spectrum::leading_is_complex(ev))))
+        .collect();
+    let dominance: Vec<f64> = spectra
+        .iter()
+        .map(|(_, ev)| {
+            let total: f64 = ev.iter().map(|e| e.0.hypot(e.1)).sum();
+            let lead = if spectrum::leading_is_complex(ev) {
+                2.0
+            } else {
+                1.0
+            } * ev[0].0.hypot(ev[0].1);
+            if total > 0.0 {
+                lead / total
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let lyap: Vec<f64> = spectra
+        .iter()
+        .map(|(_, ev)| spectrum::lyapunov(ev)[0])
+        .collect();
+    let last = sec.params.num("last");
+    m.add(
+        "eigen.dominant_pair_share",
+        stats::mean(&shares),
+        "1",
+        &format!("S_2/S_n: share of Σ|Im λ| of R = Ĉ Mᵀ held by the largest complex pair, mean over the last {last} s (dep.md §8.1)"),
+    );
+    m.add(
+        "eigen.leading_complex_share",
+        stats::mean(&complex),
+        "1",
+        "share of Ĉ snapshots whose largest eigenvalue of R is complex (a rotating mode); 0 for a standing mode",
+    );
+    m.add(
+        "eigen.leading_share",
+        stats::mean(&dominance),
+        "1",
+        "Σ|λ| share of the leading eigenvalue of R (both members if it is a complex pair): one dominant mode → near 1",
+    );
+    m.add(
+        "eigen.max_modulus",
+        stats::mean(&top),
+        "1",
+        "mean |λ_1| of R = Ĉ Mᵀ",
+    );
+    m.add(
+        "eigen.max_arg_deg",
+        stats::mean(&args),
+        "deg",
+        "mean |arg λ_1| of R = Ĉ Mᵀ",
+    );
+    m.add(
+        "eigen.third_modulus",
+        stats::mean(&second),
+        "1",
+        "mean |λ_3| of R (the largest outside the leading pair)",
+    );
+    m.add(
+        "eigen.max_lyapunov",
+        stats::mean(&lyap),
+        "1/tick",
+        "mean of the largest local Lyapunov exponent ln|λ_1| (dep.md §8.2)",
+    );
+    Ok(())
+}

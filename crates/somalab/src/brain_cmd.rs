@@ -1,0 +1,122 @@
+//! `somalab brain run`: a brain open loop over recorded sensor data, as from a real robot. Row t
+//! of the input CSV (header line, one column per raw sensor) is the sensor vector at tick t; row
+//! t of the output (header `y0,y1,…`) is the motor vector emitted at tick t.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+use somalab_brains::{brain_registry, build_brain};
+use somalab_core::record::parse_csv;
+use somalab_core::suggest::nearest;
+use somalab_core::{Error, Snapshot, Value};
+
+fn read(path: &Path) -> Result<String, Error> {
+    std::fs::read_to_string(path).map_err(|e| Error::BadFile {
+        file: path.display().to_string(),
+        reason: format!("cannot read it ({e})"),
+    })
+}
+
+/// Runs the brain of `brain_file` over `sensors`, writing motor commands to `out`.
+/// Returns the number of ticks.
+pub fn run(
+    brain_file: &Path,
+    sensors: &Path,
+    out: &Path,
+    restore: Option<&Path>,
+    save: Option<&Path>,
+) -> Result<usize, Error> {
+    let file = brain_file.display().to_string();
+    let doc: toml::Table =
+        read(brain_file)?
+            .parse()
+            .map_err(|e: toml::de::Error| Error::BadFile {
+                file: file.clone(),
+                reason: format!("not valid TOML: {}", e.to_string().trim()),
+            })?;
+    for k in doc.keys() {
+        if !["run", "brain", "scenario"].contains(&k.as_str()) {
+            return Err(Error::UnknownKey {
+                section: file.clone(),
+                key: k.clone(),
+                suggestion: nearest(k, ["run", "brain"]),
+            });
+        }
+    }
+    let control_hz = match doc.get("run").and_then(|r| r.get("control_hz")) {
+        Some(toml::Value::Integer(i)) if *i > 0 => *i as f64,
+        Some(toml::Value::Float(f)) if *f > 0.0 && f.is_finite() => *f,
+        Some(other) => {
+            return Err(Error::BadValue {
+                key: "run.control_hz".into(),
+                value: other.to_string(),
+                expected: "a rate > 0 in Hz".into(),
+            })
+        }
+        None => 100.0,
+    };
+    let brain_t = doc
+        .get("brain")
+        .and_then(|b| b.as_table())
+        .ok_or_else(|| Error::BadFile {
+            file: file.clone(),
+            reason: "it needs a [brain] table, e.g. kind = \"dep\"".into(),
+        })?;
+    let kind = brain_t
+        .get("kind")
+        .and_then(|k| k.as_str())
+        .unwrap_or("dep")
+        .to_string();
+    brain_registry(&kind)?;
+    let mut given = BTreeMap::new();
+    for (k, v) in brain_t {
+        if k == "kind" {
+            continue;
+        }
+        let value = match v {
+            toml::Value::Integer(i) => Value::Num(*i as f64),
+            toml::Value::Float(f) => Value::Num(*f),
+            toml::Value::Boolean(b) => Value::Bool(*b),
+            toml::Value::String(s) => Value::Text(s.clone()),
+            other => {
+                return Err(Error::BadValue {
+                    key: format!("brain.{k}"),
+                    value: other.to_string(),
+                    expected: "a number, a flag or a word".into(),
+                })
+            }
+        };
+        given.insert(k.clone(), value);
+    }
+    let (columns, data) = parse_csv(&read(sensors)?, &sensors.display().to_string())?;
+    let n = columns.len();
+    let mut brain = build_brain(&kind, &given, n, 1.0 / control_hz)?;
+    if let Some(path) = restore {
+        let s = Snapshot::from_json(&read(path)?, &path.display().to_string())?;
+        brain.restore(&s)?;
+    }
+    let m = brain.n_outputs();
+    let mut y = vec![0.0; m];
+    let mut text = (0..m)
+        .map(|i| format!("y{i}"))
+        .collect::<Vec<_>>()
+        .join(",");
+    text.push('\n');
+    let rows = data.len() / n.max(1);
+    for row in data.chunks(n) {
+        brain.step(row, &mut y);
+        for (i, v) in y.iter().enumerate() {
+            if i > 0 {
+                text.push(',');
+            }
+            let _ = write!(text, "{v}");
+        }
+        text.push('\n');
+    }
+    crate::rundir::write_atomic(out, text.as_bytes())?;
+    if let Some(path) = save {
+        crate::rundir::write_atomic(path, brain.snapshot().to_json().as_bytes())?;
+    }
+    Ok(rows)
+}

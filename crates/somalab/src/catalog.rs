@@ -1,0 +1,58 @@
+//! The scenario catalog: one TOML file per paper experiment, compiled into the binary so that
+//! `somalab run NAME` works from anywhere. A path to a `.toml` file works too.
+
+use somalab_core::suggest::nearest;
+use somalab_core::Error;
+
+use crate::scenario::Scenario;
+
+/// `(name, file text)` of every catalog scenario.
+pub const CATALOG: &[(&str, &str)] = &[
+    (
+        "dep-pendulum",
+        include_str!("../../../scenarios/dep-pendulum.toml"),
+    ),
+    ("dep-rest", include_str!("../../../scenarios/dep-rest.toml")),
+    (
+        "dep-oscillators",
+        include_str!("../../../scenarios/dep-oscillators.toml"),
+    ),
+];
+
+/// Text and display name of a catalog entry or a scenario file.
+pub fn load(name_or_path: &str) -> Result<(String, String), Error> {
+    if let Some((_, text)) = CATALOG.iter().find(|(n, _)| *n == name_or_path) {
+        return Ok((text.to_string(), format!("{name_or_path}.toml")));
+    }
+    let p = std::path::Path::new(name_or_path);
+    if p.extension().is_some_and(|e| e == "toml") || p.exists() {
+        let text = std::fs::read_to_string(p).map_err(|e| Error::BadFile {
+            file: name_or_path.into(),
+            reason: format!("cannot read it ({e})"),
+        })?;
+        return Ok((text, name_or_path.to_string()));
+    }
+    Err(Error::BadValue {
+        key: "scenario".into(),
+        value: format!("\"{name_or_path}\""),
+        expected: match nearest(name_or_path, CATALOG.iter().map(|c| c.0)) {
+            Some(s) => format!(
+                "a catalog name (did you mean `{s}`? `somalab list` shows all) or a .toml file"
+            ),
+            None => "a catalog name (`somalab list` shows all) or a path to a .toml file".into(),
+        },
+    })
+}
+
+/// `(name, description)` of every catalog entry.
+pub fn list() -> Vec<(String, String)> {
+    CATALOG
+        .iter()
+        .map(|(n, t)| {
+            let d = Scenario::parse(t, n, &[])
+                .map(|s| s.description)
+                .unwrap_or_else(|e| format!("(broken: {e})"));
+            (n.to_string(), d)
+        })
+        .collect()
+}

@@ -1,0 +1,270 @@
+//! The scenario's `[[figure]]` entries, drawn from a recording into `figures/*.png`.
+
+use std::path::Path;
+
+use somalab_analysis::figures::{self, Heat, Series};
+use somalab_analysis::{lag, spectrum};
+use somalab_core::{Error, Recording};
+
+use crate::analyses::select;
+use crate::scenario::{Scenario, Section};
+
+fn span(sec: &Section, rec: &Recording) -> (f64, f64) {
+    let end = rec.end_time();
+    let last = sec.params.num("last");
+    if last > 0.0 {
+        return ((end - last).max(0.0), end);
+    }
+    let to = sec.params.num("to");
+    (
+        sec.params.num("from"),
+        if to > 0.0 { to.min(end) } else { end },
+    )
+}
+
+fn series(rec: &Recording, name: &str, t: &[f64]) -> Option<Series> {
+    let c = rec.column(name)?;
+    Some((name.to_string(), t.iter().copied().zip(c).collect()))
+}
+
+fn title(sec: &Section, default: &str, sc: &Scenario) -> String {
+    let t = sec
+        .lists
+        .get("title")
+        .and_then(|t| t.first())
+        .cloned()
+        .unwrap_or_else(|| default.into());
+    format!("{} — {t}", sc.name)
+}
+
+/// Draws every figure of the scenario into `dir`; returns the files written.
+pub fn draw(sc: &Scenario, rec: &Recording, dir: &Path) -> Result<Vec<String>, Error> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::Other(format!("{}: {e}", dir.display())))?;
+    let mut written = Vec::new();
+    let dt = sc.dt() * sc.record.decimate as f64;
+    for (i, sec) in sc.figures.iter().enumerate() {
+        let file = sec
+            .lists
+            .get("file")
+            .and_then(|f| f.first())
+            .cloned()
+            .unwrap_or_else(|| format!("{:02}_{}", i, sec.kind));
+        let (t0, t1) = span(sec, rec);
+        let w = rec.window(t0, t1);
+        let t = w.column("t").unwrap_or_default();
+        let path = dir.join(format!("{file}.png"));
+        let res = match sec.kind.as_str() {
+            "timeseries" => {
+                let groups = sec
+                    .lists
+                    .get("channels")
+                    .cloned()
+                    .unwrap_or_else(|| vec!["x".into(), "y".into()]);
+                let panels: Vec<(String, Vec<Series>)> = groups
+                    .iter()
+                    .map(|g| {
+                        let names = if w.column(g).is_some() {
+                            vec![g.clone()]
+                        } else {
+                            w.indexed_columns(g)
+                        };
+                        (
+                            g.clone(),
+                            names.iter().filter_map(|n| series(&w, n, &t)).collect(),
+                        )
+                    })
+                    .collect();
+                figures::stacked(
+                    &path,
+                    &title(sec, "sensors and motors", sc),
+                    "t [s]",
+                    &panels,
+                )
+            }
+            "c_heatmap" => {
+                let c = rec.matrix("C_hat").ok_or_else(|| {
+                    Error::Other("figure c_heatmap needs the recorded C_hat".into())
+                })?;
+                let times = sec
+                    .numbers
+                    .get("times")
+                    .cloned()
+                    .unwrap_or_else(|| vec![rec.end_time()]);
+                let picks: Vec<usize> = times
+                    .iter()
+                    .filter_map(|tt| {
+                        (0..c.len()).min_by(|&a, &b| {
+                            (c.times[a] - tt).abs().total_cmp(&(c.times[b] - tt).abs())
+                        })
+                    })
+                    .collect();
+                let heats: Vec<Heat> = picks
+                    .iter()
+                    .map(|&k| Heat {
+                        label: format!("t = {:.1} s", c.times[k]),
+                        rows: c.rows,
+                        cols: c.cols,
+                        data: c.at(k),
+                    })
+                    .collect();
+                figures::heatmaps(
+                    &path,
+                    &title(sec, "Ĉ (rows: motors, columns: sensors)", sc),
+                    &heats,
+                )
+            }
+            "eigen_cumulative" | "lyapunov" => {
+                let c = w
+                    .matrix("C_hat")
+                    .ok_or_else(|| Error::Other("eigen figures need the recorded C_hat".into()))?;
+                let m = rec
+                    .constant("M")
+                    .ok_or_else(|| Error::Other("eigen figures need the recorded M".into()))?;
+                let spectra = spectrum::spectrum_over_time(c, m);
+                let cumulative = sec.kind == "eigen_cumulative";
+                let means = spectrum::window_means(&spectra, 1.0, |ev| {
+                    if cumulative {
+                        spectrum::cumulative(&spectrum::abs_imag_sorted(ev))
+                    } else {
+                        spectrum::lyapunov(ev)
+                    }
+                });
+                let n = means.first().map_or(0, |m| m.1.len());
+                let s: Vec<Series> = (0..n)
+                    .map(|k| {
+                        let label = if cumulative {
+                            format!("S_{}", k + 1)
+                        } else {
+                            format!("Λ_{}", k + 1)
+                        };
+                        (label, means.iter().map(|(tt, v)| (*tt, v[k])).collect())
+                    })
+                    .collect();
+                if cumulative {
+                    figures::lines(
+                        &path,
+                        &title(sec, "cumulative |Im λ| of R = Ĉ Mᵀ, 1 s means", sc),
+                        "t [s]",
+                        "Σ_{k≤m} |Im λ_k|",
+                        &s,
+                    )
+                } else {
+                    figures::lines(
+                        &path,
+                        &title(sec, "local Lyapunov exponents ln|λ| of R, 1 s means", sc),
+                        "t [s]",
+                        "ln|λ| per tick",
+                        &s,
+                    )
+                }
+            }
+            "delta_c" => {
+                let c = w.matrix("C_hat").ok_or_else(|| {
+                    Error::Other("figure delta_c needs the recorded C_hat".into())
+                })?;
+                let d = spectrum::delta_c(c, 1.0);
+                figures::lines(
+                    &path,
+                    &title(sec, "‖ΔĈ‖ per second", sc),
+                    "t [s]",
+                    "‖Ĉ(t) − Ĉ(t−1 s)‖_F",
+                    &[("ΔĈ".into(), d)],
+                )
+            }
+            "lag" => {
+                let fp = sec
+                    .lists
+                    .get("force")
+                    .and_then(|v| v.first())
+                    .cloned()
+                    .unwrap_or("f".into());
+                let yp = sec
+                    .lists
+                    .get("motor")
+                    .and_then(|v| v.first())
+                    .cloned()
+                    .unwrap_or("y".into());
+                let fs: Vec<Vec<f64>> = w
+                    .indexed_columns(&fp)
+                    .iter()
+                    .filter_map(|c| w.column(c))
+                    .collect();
+                let ys: Vec<Vec<f64>> = w
+                    .indexed_columns(&yp)
+                    .iter()
+                    .filter_map(|c| w.column(c))
+                    .collect();
+                let step = (0.5 / dt).max(1.0) as usize;
+                let l = lag::force_motor_lag(
+                    &fs,
+                    &ys,
+                    dt,
+                    sec.params.num("window"),
+                    sec.params.num("max_lag"),
+                    step,
+                );
+                let t_off = t.first().copied().unwrap_or(0.0);
+                let pts = l.iter().map(|(tt, lag, _)| (tt + t_off, *lag)).collect();
+                figures::lines(
+                    &path,
+                    &title(sec, "time lag of spring force behind −motor command", sc),
+                    "t [s]",
+                    "lag [s]",
+                    &[("lag".into(), pts)],
+                )
+            }
+            "bob_path" => {
+                let need = |c: &str| {
+                    w.column(c)
+                        .ok_or_else(|| Error::Other(format!("figure bob_path needs channel `{c}`")))
+                };
+                let (bx, by, tx, ty) = (
+                    need("bob_x")?,
+                    need("bob_y")?,
+                    need("tip_x")?,
+                    need("tip_y")?,
+                );
+                let bob: Vec<(f64, f64)> = bx
+                    .iter()
+                    .zip(&by)
+                    .map(|(x, y)| (x * 100.0, y * 100.0))
+                    .collect();
+                let tip: Vec<(f64, f64)> = tx
+                    .iter()
+                    .zip(&ty)
+                    .map(|(x, y)| (x * 100.0, y * 100.0))
+                    .collect();
+                figures::path2d(
+                    &path,
+                    &title(sec, "bob and tip seen from above", sc),
+                    "x (forward) [cm]",
+                    "y (left) [cm]",
+                    &[("bob".into(), bob), ("tip".into(), tip)],
+                )
+            }
+            "parametric" => {
+                let ch = select(&w, sec, "y");
+                if ch.len() < 2 {
+                    return Err(Error::Other("figure parametric needs two channels".into()));
+                }
+                let pts = ch[0]
+                    .1
+                    .iter()
+                    .copied()
+                    .zip(ch[1].1.iter().copied())
+                    .collect();
+                figures::path2d(
+                    &path,
+                    &title(sec, "parametric plot", sc),
+                    &ch[0].0,
+                    &ch[1].0,
+                    &[(format!("{} vs {}", ch[1].0, ch[0].0), pts)],
+                )
+            }
+            other => return Err(Error::Other(format!("unknown figure kind `{other}`"))),
+        };
+        res.map_err(|e| Error::Other(format!("figure {file}: {e}")))?;
+        written.push(format!("figures/{file}.png"));
+    }
+    Ok(written)
+}

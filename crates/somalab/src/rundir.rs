@@ -1,0 +1,111 @@
+//! Run directories (DESIGN.md, "A run directory"): everything is written into a hidden sibling
+//! `.NAME.partial-PID` and renamed into place when complete, so an interrupted run never leaves a
+//! directory that looks finished.
+
+use std::path::{Path, PathBuf};
+use std::time::{SystemTime, UNIX_EPOCH};
+
+use somalab_core::Error;
+
+/// A run directory being written.
+pub struct PendingDir {
+    /// Where it will end up.
+    pub target: PathBuf,
+    /// Where it is written now.
+    pub tmp: PathBuf,
+}
+
+fn io(path: &Path, e: std::io::Error) -> Error {
+    Error::Other(format!("{}: {e}", path.display()))
+}
+
+impl PendingDir {
+    /// Starts a run directory at `target`. An existing `target` must be an earlier run
+    /// directory (it holds `manifest.json`) or empty; it is replaced only at commit.
+    pub fn start(target: PathBuf) -> Result<Self, Error> {
+        if target.exists() {
+            let is_run = target.join("manifest.json").exists();
+            let empty = std::fs::read_dir(&target)
+                .map(|mut d| d.next().is_none())
+                .unwrap_or(false);
+            if !is_run && !empty {
+                return Err(Error::BadValue {
+                    key: "--out".into(),
+                    value: target.display().to_string(),
+                    expected: "a new directory, an empty one, or an earlier somalab run directory (with manifest.json)".into(),
+                });
+            }
+        }
+        let parent = target
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| PathBuf::from("."));
+        let parent = if parent.as_os_str().is_empty() {
+            PathBuf::from(".")
+        } else {
+            parent
+        };
+        std::fs::create_dir_all(&parent).map_err(|e| io(&parent, e))?;
+        let name = target.file_name().and_then(|n| n.to_str()).unwrap_or("run");
+        let tmp = parent.join(format!(".{name}.partial-{}", std::process::id()));
+        if tmp.exists() {
+            std::fs::remove_dir_all(&tmp).map_err(|e| io(&tmp, e))?;
+        }
+        std::fs::create_dir_all(tmp.join("figures")).map_err(|e| io(&tmp, e))?;
+        Ok(Self { target, tmp })
+    }
+
+    /// Writes a file inside the pending directory.
+    pub fn write(&self, rel: &str, contents: &[u8]) -> Result<(), Error> {
+        let p = self.tmp.join(rel);
+        if let Some(d) = p.parent() {
+            std::fs::create_dir_all(d).map_err(|e| io(d, e))?;
+        }
+        std::fs::write(&p, contents).map_err(|e| io(&p, e))
+    }
+
+    /// Moves the finished directory into place (replacing an earlier run there).
+    pub fn commit(self) -> Result<PathBuf, Error> {
+        if self.target.exists() {
+            let old = self.tmp.with_extension("old");
+            std::fs::rename(&self.target, &old).map_err(|e| io(&self.target, e))?;
+            std::fs::rename(&self.tmp, &self.target).map_err(|e| io(&self.target, e))?;
+            std::fs::remove_dir_all(&old).map_err(|e| io(&old, e))?;
+        } else {
+            std::fs::rename(&self.tmp, &self.target).map_err(|e| io(&self.target, e))?;
+        }
+        Ok(self.target)
+    }
+}
+
+/// Writes `contents` to `path` through a temporary file and a rename.
+pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), Error> {
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
+    let tmp = path.with_file_name(format!(".{name}.partial-{}", std::process::id()));
+    std::fs::write(&tmp, contents).map_err(|e| io(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| io(path, e))
+}
+
+/// UTC time as `YYYYMMDD-HHMMSS` (for directory names) and RFC 3339 (for manifests).
+pub fn timestamps() -> (String, String) {
+    let secs = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map(|d| d.as_secs())
+        .unwrap_or(0) as i64;
+    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
+    // Civil-from-days (H. Hinnant's algorithm).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    let (hh, mm, ss) = (rem / 3600, rem % 3600 / 60, rem % 60);
+    (
+        format!("{y:04}{m:02}{d:02}-{hh:02}{mm:02}{ss:02}"),
+        format!("{y:04}-{m:02}-{d:02}T{hh:02}:{mm:02}:{ss:02}Z"),
+    )
+}
