@@ -1,0 +1,114 @@
+//! Paper-level claims, with tolerances from the analysis in dep.md §9 and muscle-arm.md §7.
+
+use std::path::PathBuf;
+
+use somalab::analyses::Metrics;
+use somalab::catalog;
+use somalab::run::{run, RunOptions};
+use somalab::scenario::Scenario;
+
+fn metrics(name: &str, sets: &[&str]) -> Metrics {
+    let (text, file) = catalog::load(name).unwrap();
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let sc = Scenario::parse(&text, &file, &sets).unwrap();
+    let tag: String = sets.join("_").chars().filter(|c| c.is_ascii_alphanumeric()).collect();
+    let out = std::env::temp_dir().join(format!("somalab-repro-{}-{name}-{tag}", std::process::id()));
+    let opts = RunOptions { out: Some(PathBuf::from(&out)), progress: false, quiet: true };
+    let s = run(&sc, &opts, "test").unwrap();
+    assert!(s.complete, "{name}: {:?}", s.failure);
+    let _ = std::fs::remove_dir_all(out);
+    s.metrics
+}
+
+fn get(m: &Metrics, k: &str) -> f64 {
+    m.get(k).unwrap_or_else(|| panic!("metric {k} missing"))
+}
+
+/// dep.md §9.2 R1: rest well below κ_c = 0.315.
+#[test]
+fn oscillators_rest_below_threshold() {
+    let m = metrics("dep-oscillators", &["brain.kappa=0.2"]);
+    assert!(get(&m, "activity.rms") < 1e-3, "y_rms {}", get(&m, "activity.rms"));
+}
+
+/// dep.md §9.2 R1 pass criteria at κ = 0.5 and 1.0: f within ±3 % of 0.985 Hz, |Δφ| = 90° ± 5°,
+/// |λ_max|/κ ∈ [0.97, 1.03], |arg λ| = 2π f θ Δt ± 2° (θ Δt = 0.25 s).
+#[test]
+fn oscillators_circular_mode_above_threshold() {
+    for kappa in [0.5, 1.0] {
+        let m = metrics("dep-oscillators", &[&format!("brain.kappa={kappa}")]);
+        let f = get(&m, "osc.dominant_frequency_hz");
+        assert!((f / 0.985 - 1.0).abs() < 0.03, "κ {kappa}: f {f}");
+        let dphi = get(&m, "phase.difference_deg").abs();
+        assert!((dphi - 90.0).abs() < 5.0, "κ {kappa}: Δφ {dphi}");
+        let lam = get(&m, "eigen.max_modulus") / kappa;
+        assert!((0.97..=1.03).contains(&lam), "κ {kappa}: |λ|/κ {lam}");
+        let arg = get(&m, "eigen.max_arg_deg");
+        let expect = 360.0 * f * 0.25;
+        assert!((arg - expect).abs() < 2.0, "κ {kappa}: arg {arg} vs {expect}");
+        assert!(get(&m, "eigen.dominant_pair_share") > 0.99);
+    }
+}
+
+/// The flagship (paper §3.2, Figs. 5–6): the pendulum pilots the arm into a self-excited swing
+/// at the pendulum's frequency. Thresholds from the issue: amplitude > 5°, the arm's dominant
+/// frequency within 20 % of √(g/L)/2π (a 30° swing on a compliant arm runs ≈ 11 % slow), a
+/// steady force–motor lag (std below two control ticks), taut tendons, and one dominant mode of
+/// R. The mode on this body is a standing (planar) swing, so its leading eigenvalue is real
+/// (dep.md §9.4); see docs/dep-pendulum.md.
+#[test]
+fn pendulum_pilots_the_arm() {
+    let m = metrics("dep-pendulum", &[]);
+    let amp = get(&m, "pendulum.swing_amplitude_deg");
+    assert!(amp > 5.0 && amp < 60.0, "amplitude {amp}");
+    let f = get(&m, "arm.dominant_frequency_hz");
+    let f0 = get(&m, "pendulum.natural_frequency_hz");
+    assert!((f / f0 - 1.0).abs() < 0.2, "arm {f} Hz vs pendulum {f0} Hz");
+    assert!(get(&m, "lag.force_motor_std_s") < 0.02, "lag std {}", get(&m, "lag.force_motor_std_s"));
+    assert!(get(&m, "slack.share") < 0.01);
+    assert!(get(&m, "eigen.leading_share") > 0.5, "leading share {}", get(&m, "eigen.leading_share"));
+}
+
+/// Piloting proper: the emergent frequency follows the string (muscle-arm.md §8: 0.3 m against
+/// 0.5 m, nominal 0.91 and 0.70 Hz).
+#[test]
+fn frequency_follows_the_string() {
+    let short = get(&metrics("dep-pendulum", &["run.duration=120"]), "arm.dominant_frequency_hz");
+    let long_m = metrics("dep-pendulum", &["run.duration=120", "body.pendulum_length=0.5"]);
+    let long = get(&long_m, "arm.dominant_frequency_hz");
+    let f0 = get(&long_m, "pendulum.natural_frequency_hz");
+    assert!((long / f0 - 1.0).abs() < 0.1, "0.5 m: {long} Hz vs {f0}");
+    assert!(get(&long_m, "pendulum.swing_amplitude_deg") > 5.0);
+    assert!(long < 0.9 * short, "0.5 m {long} Hz should be well below 0.3 m {short} Hz");
+}
+
+/// κ well below critical: the push dies away and the arm stays at rest.
+#[test]
+fn rest_below_critical_gain() {
+    let m = metrics("dep-rest", &[]);
+    assert!(get(&m, "activity.rms") < 0.01, "y_rms {}", get(&m, "activity.rms"));
+    assert!(get(&m, "pendulum.swing_amplitude_deg") < 2.0, "{}", get(&m, "pendulum.swing_amplitude_deg"));
+}
+
+/// Store, lower κ below threshold (the mode dies), then recall the stored Ĉ with learning
+/// frozen: the same circular mode comes back (dep.md §9.8, "frozen recall").
+#[test]
+fn store_and_frozen_recall_restore_the_mode() {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/recall.toml")).unwrap();
+    let sc = Scenario::parse(&text, "recall.toml", &[]).unwrap();
+    let out = std::env::temp_dir().join(format!("somalab-recall-{}", std::process::id()));
+    let s = run(&sc, &RunOptions { out: Some(out.clone()), progress: false, quiet: true }, "test").unwrap();
+    let rec = somalab_core::Recording::from_csv(&std::fs::read_to_string(out.join("record.csv")).unwrap(), "record.csv").unwrap();
+    let y0 = |a: f64, b: f64| {
+        let w = rec.window(a, b);
+        let y = w.column("y0").unwrap();
+        (y.iter().map(|v| v * v).sum::<f64>() / y.len() as f64).sqrt()
+    };
+    assert!(y0(40.0, 60.0) > 0.5, "mode before the store");
+    assert!(y0(100.0, 120.0) < 1e-3, "rest after lowering κ");
+    assert!(y0(170.0, 200.0) > 0.5, "mode after the recall");
+    let dphi = s.metrics.get("phase.difference_deg").unwrap();
+    assert!((dphi.abs() - 90.0).abs() < 5.0, "{dphi}");
+    assert!(out.join("snapshots/circle.json").exists());
+    let _ = std::fs::remove_dir_all(out);
+}
