@@ -1,1 +1,37 @@
-fn main() {}
+//! DEP tick cost (dep.md §2.2) for the MyoArm size (9 raw sensors + 9 delay copies → 9 motors)
+//! and a large body (300 + 300 → 300).
+
+use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
+use somalab_brains::{Dep, DepConfig};
+use somalab_core::Brain;
+
+fn dep_tick(c: &mut Criterion) {
+    let mut group = c.benchmark_group("dep_tick");
+    for (n_raw, label) in [(9usize, "18x9"), (300, "600x300")] {
+        let mut cfg = DepConfig::canonical(n_raw, 0.5, 100, 8);
+        cfg.delay = 50;
+        let mut dep = Dep::new(cfg).expect("valid configuration");
+        let mut y = vec![0.0; n_raw];
+        let mut x = vec![0.0; n_raw];
+        let mut t = 0usize;
+        group.bench_function(BenchmarkId::from_parameter(label), |b| {
+            b.iter(|| {
+                for (j, v) in x.iter_mut().enumerate() {
+                    *v = ((t + j) as f64 * 0.01).sin();
+                }
+                dep.step(black_box(&x), &mut y);
+                t += 1;
+                black_box(&y);
+            })
+        });
+    }
+    group.finish();
+}
+
+// criterion's macro generates an undocumented function.
+#[allow(missing_docs)]
+mod group {
+    use super::*;
+    criterion_group!(benches, dep_tick);
+}
+criterion_main!(group::benches);

@@ -19,7 +19,7 @@ use crate::snapshot::Snapshot;
 pub struct RecordSpec {
     /// Record scalar channels every `decimate` ticks (1 = every tick).
     pub decimate: usize,
-    /// Brain inspectable matrices to record (`C_hat` …).
+    /// Brain inspectables to record over time (`C_hat`, `eig_re` …; vectors as n×1).
     pub matrices: Vec<String>,
     /// Record matrices every `matrix_every` ticks.
     pub matrix_every: usize,
@@ -284,10 +284,16 @@ impl Experiment {
             }
             if k % matrix_every == 0 {
                 for stream in recording.matrices.iter_mut() {
-                    if let Some(Inspection::Matrix { data, .. }) = self.brain.inspect(&stream.name)
-                    {
-                        stream.times.push(t);
-                        stream.data.extend_from_slice(data);
+                    match self.brain.inspect(&stream.name) {
+                        Some(Inspection::Matrix { data, .. }) | Some(Inspection::Vector(data)) => {
+                            stream.times.push(t);
+                            stream.data.extend_from_slice(data);
+                        }
+                        Some(Inspection::Scalar(x)) => {
+                            stream.times.push(t);
+                            stream.data.push(x);
+                        }
+                        None => {}
                     }
                 }
             }

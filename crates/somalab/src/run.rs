@@ -80,9 +80,12 @@ pub fn run(sc: &Scenario, opts: &RunOptions, command_line: &str) -> Result<RunSu
     let pending = PendingDir::start(target)?;
 
     let duration = sc.duration();
-    let bar = if opts.progress && !opts.quiet && std::io::stderr().is_terminal() && duration > 20.0
-    {
-        let b = indicatif::ProgressBar::new((duration * 10.0) as u64);
+    // The bar appears only on a terminal, and only once a run has taken two seconds.
+    let bar = (opts.progress && !opts.quiet && std::io::stderr().is_terminal()).then(|| {
+        let b = indicatif::ProgressBar::with_draw_target(
+            Some((duration * 10.0) as u64),
+            indicatif::ProgressDrawTarget::hidden(),
+        );
         b.set_style(
             indicatif::ProgressStyle::with_template(
                 "{prefix} [{bar:40}] {msg} sim s  ({elapsed} elapsed, ~{eta} left)",
@@ -91,13 +94,16 @@ pub fn run(sc: &Scenario, opts: &RunOptions, command_line: &str) -> Result<RunSu
             .progress_chars("=> "),
         );
         b.set_prefix(sc.name.clone());
-        Some(b)
-    } else {
-        None
-    };
+        b
+    });
     let started = Instant::now();
+    let mut shown = false;
     let mut progress = |t: f64| {
         if let Some(b) = &bar {
+            if !shown && started.elapsed().as_secs_f64() > 2.0 {
+                b.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+                shown = true;
+            }
             b.set_position((t * 10.0) as u64);
             b.set_message(format!("{t:.0}/{duration:.0}"));
         }

@@ -4,7 +4,14 @@
 
 use std::process::Command;
 
-fn reference(s: &[Vec<f64>], kappa: f64, tau: usize, theta: usize, d: usize, eps: f64) -> Vec<Vec<f64>> {
+fn reference(
+    s: &[Vec<f64>],
+    kappa: f64,
+    tau: usize,
+    theta: usize,
+    d: usize,
+    eps: f64,
+) -> Vec<Vec<f64>> {
     let n = s[0].len();
     let ns = 2 * n;
     let x: Vec<Vec<f64>> = (0..s.len())
@@ -24,7 +31,9 @@ fn reference(s: &[Vec<f64>], kappa: f64, tau: usize, theta: usize, d: usize, eps
     for t in 0..s.len() {
         if t > theta {
             let chi: Vec<f64> = (0..ns).map(|j| x[t][j] - x[t - 1][j]).collect();
-            let v: Vec<f64> = (0..ns).map(|j| x[t - theta][j] - x[t - theta - 1][j]).collect();
+            let v: Vec<f64> = (0..ns)
+                .map(|j| x[t - theta][j] - x[t - theta - 1][j])
+                .collect();
             for i in 0..n {
                 let mu: f64 = (0..ns).map(|j| m[i][j] * chi[j]).sum();
                 for j in 0..ns {
@@ -36,7 +45,11 @@ fn reference(s: &[Vec<f64>], kappa: f64, tau: usize, theta: usize, d: usize, eps
                 }
             }
         }
-        out.push((0..n).map(|i| (0..ns).map(|j| ch[i][j] * x[t][j]).sum::<f64>().tanh()).collect());
+        out.push(
+            (0..n)
+                .map(|i| (0..ns).map(|j| ch[i][j] * x[t][j]).sum::<f64>().tanh())
+                .collect(),
+        );
     }
     out
 }
@@ -55,7 +68,11 @@ fn open_loop_matches_independent_reference() {
     let s: Vec<Vec<f64>> = (0..1500)
         .map(|t| {
             let a = t as f64 * 0.01;
-            vec![(2.1 * a).sin() + 0.3 * (7.3 * a).cos(), (1.3 * a).cos() * (0.4 * a).sin(), 0.5 * (3.7 * a + 0.2).sin()]
+            vec![
+                (2.1 * a).sin() + 0.3 * (7.3 * a).cos(),
+                (1.3 * a).cos() * (0.4 * a).sin(),
+                0.5 * (3.7 * a + 0.2).sin(),
+            ]
         })
         .collect();
     let mut csv = String::from("l0,l1,l2\n");
@@ -66,7 +83,16 @@ fn open_loop_matches_independent_reference() {
     std::fs::write(&input, csv).unwrap();
     let out = d.join("out.csv");
     let status = Command::new(env!("CARGO_BIN_EXE_somalab"))
-        .args(["brain", "run", "--brain", brain.to_str().unwrap(), "--sensors", input.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .args([
+            "brain",
+            "run",
+            "--brain",
+            brain.to_str().unwrap(),
+            "--sensors",
+            input.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
         .status()
         .unwrap();
     assert!(status.success());
@@ -83,5 +109,8 @@ fn open_loop_matches_independent_reference() {
         rows += 1;
     }
     assert_eq!(rows, s.len());
-    assert!(expect[1499].iter().any(|y| y.abs() > 0.1), "the test must exercise learning");
+    assert!(
+        expect[1499].iter().any(|y| y.abs() > 0.1),
+        "the test must exercise learning"
+    );
 }

@@ -34,16 +34,34 @@ fn list_shows_the_catalog() {
 
 #[test]
 fn unknown_key_is_exit_2_with_suggestion() {
-    let (code, _, err) = run(&["run", "dep-oscillators", "--set", "brain.kapa=0.3", "--quiet"]);
+    let (code, _, err) = run(&[
+        "run",
+        "dep-oscillators",
+        "--set",
+        "brain.kapa=0.3",
+        "--quiet",
+    ]);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("`kapa`") && err.contains("did you mean `kappa`"), "{err}");
+    assert!(
+        err.contains("`kapa`") && err.contains("did you mean `kappa`"),
+        "{err}"
+    );
 }
 
 #[test]
 fn out_of_range_value_is_exit_2_with_bounds() {
-    let (code, _, err) = run(&["run", "dep-pendulum", "--set", "body.pendulum_length=7", "--quiet"]);
+    let (code, _, err) = run(&[
+        "run",
+        "dep-pendulum",
+        "--set",
+        "body.pendulum_length=7",
+        "--quiet",
+    ]);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("body.pendulum_length") && err.contains("[0.05, 2]"), "{err}");
+    assert!(
+        err.contains("body.pendulum_length") && err.contains("[0.05, 2]"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -58,39 +76,80 @@ fn run_directory_has_every_file_and_redraws() {
     let d = tmp("rundir");
     let out = d.join("osc");
     let (code, stdout, err) = run(&[
-        "run", "dep-oscillators", "--set", "run.duration=20", "--out", out.to_str().unwrap(),
+        "run",
+        "dep-oscillators",
+        "--set",
+        "run.duration=20",
+        "--out",
+        out.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(stdout.contains("osc.dominant_frequency_hz"));
-    for f in ["manifest.json", "scenario.toml", "record.csv", "events.csv", "metrics.json", "matrices/C_hat.csv", "matrices/M.csv", "snapshots/final.json"] {
+    for f in [
+        "manifest.json",
+        "scenario.toml",
+        "record.csv",
+        "events.csv",
+        "metrics.json",
+        "matrices/C_hat.csv",
+        "matrices/M.csv",
+        "snapshots/final.json",
+    ] {
         assert!(out.join(f).exists(), "missing {f}");
     }
     assert!(std::fs::read_dir(out.join("figures")).unwrap().count() >= 4);
-    let manifest: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
     assert_eq!(manifest["complete"], true);
     assert_eq!(manifest["seed"], 1);
     assert!(manifest["rng"].as_str().unwrap().contains("ChaCha8"));
     assert!(manifest["git_revision"].is_string());
     assert!(manifest["config"]["brain"]["kappa"].is_number());
     // No partial directory is left behind.
-    let leftovers: Vec<_> = std::fs::read_dir(&d).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().contains("partial")).collect();
+    let leftovers: Vec<_> = std::fs::read_dir(&d)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains("partial"))
+        .collect();
     assert!(leftovers.is_empty());
     // `report` redraws the same metrics from the recording.
     let before = std::fs::read_to_string(out.join("metrics.json")).unwrap();
     std::fs::remove_dir_all(out.join("figures")).unwrap();
     let (code, _, err) = run(&["report", out.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
-    assert_eq!(before, std::fs::read_to_string(out.join("metrics.json")).unwrap());
+    assert_eq!(
+        before,
+        std::fs::read_to_string(out.join("metrics.json")).unwrap()
+    );
     assert!(out.join("figures/timeseries.png").exists());
     // Re-running into the same directory replaces it; a foreign directory is refused.
-    let (code, _, _) = run(&["run", "dep-oscillators", "--set", "run.duration=5", "--out", out.to_str().unwrap(), "--quiet"]);
+    let (code, _, _) = run(&[
+        "run",
+        "dep-oscillators",
+        "--set",
+        "run.duration=5",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
     assert_eq!(code, 0);
     let foreign = d.join("foreign");
     std::fs::create_dir_all(&foreign).unwrap();
     std::fs::write(foreign.join("notes.txt"), "mine").unwrap();
-    let (code, _, err) = run(&["run", "dep-oscillators", "--set", "run.duration=5", "--out", foreign.to_str().unwrap(), "--quiet"]);
+    let (code, _, err) = run(&[
+        "run",
+        "dep-oscillators",
+        "--set",
+        "run.duration=5",
+        "--out",
+        foreign.to_str().unwrap(),
+        "--quiet",
+    ]);
     assert_eq!(code, 2, "{err}");
-    assert_eq!(std::fs::read_to_string(foreign.join("notes.txt")).unwrap(), "mine");
+    assert_eq!(
+        std::fs::read_to_string(foreign.join("notes.txt")).unwrap(),
+        "mine"
+    );
 }
 
 #[test]
@@ -99,13 +158,33 @@ fn one_seed_gives_identical_records() {
     let mut records = Vec::new();
     for k in 0..2 {
         let out = d.join(format!("r{k}"));
-        let (code, _, err) = run(&["run", "dep-pendulum", "--set", "run.duration=4", "--seed", "7", "--out", out.to_str().unwrap(), "--quiet"]);
+        let (code, _, err) = run(&[
+            "run",
+            "dep-pendulum",
+            "--set",
+            "run.duration=4",
+            "--seed",
+            "7",
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
         assert!(code == 0 || err.contains("analysis"), "{err}");
         records.push(std::fs::read(out.join("record.csv")).unwrap());
     }
     assert_eq!(records[0], records[1]);
     let out = d.join("other-seed");
-    run(&["run", "dep-pendulum", "--set", "run.duration=4", "--seed", "8", "--out", out.to_str().unwrap(), "--quiet"]);
+    run(&[
+        "run",
+        "dep-pendulum",
+        "--set",
+        "run.duration=4",
+        "--seed",
+        "8",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
     assert_ne!(records[0], std::fs::read(out.join("record.csv")).unwrap());
 }
 
@@ -114,15 +193,35 @@ fn exploding_simulation_keeps_record_and_marks_incomplete() {
     // The oscillators swing to |q| ≈ 3.4 at κ = 0.5; a limit of 1 makes the run fail there.
     let d = tmp("explode");
     let out = d.join("run");
-    let (code, _, err) = run(&["run", "dep-oscillators", "--set", "body.limit=1", "--out", out.to_str().unwrap(), "--quiet"]);
+    let (code, _, err) = run(&[
+        "run",
+        "dep-oscillators",
+        "--set",
+        "body.limit=1",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
     assert_eq!(code, 1, "{err}");
-    assert!(err.contains("simulation failed at t =") && err.contains("channel `x"), "{err}");
-    let manifest: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+    assert!(
+        err.contains("simulation failed at t =") && err.contains("channel `x"),
+        "{err}"
+    );
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
     assert_eq!(manifest["complete"], false);
     let t_fail = manifest["failure"]["time_s"].as_f64().unwrap();
     assert!(t_fail > 0.5 && t_fail < 120.0, "{t_fail}");
     let rec = std::fs::read_to_string(out.join("record.csv")).unwrap();
-    let last: f64 = rec.lines().last().unwrap().split(',').next().unwrap().parse().unwrap();
+    let last: f64 = rec
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
     assert!((last - t_fail).abs() < 0.02, "{last} vs {t_fail}");
 }
 
@@ -134,26 +233,77 @@ fn write(path: &Path, text: &str) {
 fn brain_run_rejects_nan_and_corrupt_snapshot() {
     let d = tmp("brain-errors");
     let brain = d.join("dep.toml");
-    write(&brain, "[run]\ncontrol_hz = 100\n[brain]\nkind = \"dep\"\nkappa = 0.5\n");
+    write(
+        &brain,
+        "[run]\ncontrol_hz = 100\n[brain]\nkind = \"dep\"\nkappa = 0.5\n",
+    );
     let sensors = d.join("in.csv");
     write(&sensors, "a,b\n0.1,0.2\n0.2,NaN\n");
     let out = d.join("out.csv");
-    let (code, _, err) = run(&["brain", "run", "--brain", brain.to_str().unwrap(), "--sensors", sensors.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let (code, _, err) = run(&[
+        "brain",
+        "run",
+        "--brain",
+        brain.to_str().unwrap(),
+        "--sensors",
+        sensors.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("line 3") && err.contains("`b`") && err.contains("not finite"), "{err}");
+    assert!(
+        err.contains("line 3") && err.contains("`b`") && err.contains("not finite"),
+        "{err}"
+    );
     assert!(!out.exists());
 
     write(&sensors, "a,b\n0.1,0.2\n0.2,0.3\n");
     let snap = d.join("snap.json");
-    let (code, _, err) = run(&["brain", "run", "--brain", brain.to_str().unwrap(), "--sensors", sensors.to_str().unwrap(), "--out", out.to_str().unwrap(), "--save", snap.to_str().unwrap()]);
+    let (code, _, err) = run(&[
+        "brain",
+        "run",
+        "--brain",
+        brain.to_str().unwrap(),
+        "--sensors",
+        sensors.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--save",
+        snap.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{err}");
     let text = std::fs::read_to_string(&snap).unwrap();
     write(&snap, &text.replacen("0.", "1.", 1));
-    let (code, _, err) = run(&["brain", "run", "--brain", brain.to_str().unwrap(), "--sensors", sensors.to_str().unwrap(), "--out", out.to_str().unwrap(), "--restore", snap.to_str().unwrap()]);
+    let (code, _, err) = run(&[
+        "brain",
+        "run",
+        "--brain",
+        brain.to_str().unwrap(),
+        "--sensors",
+        sensors.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--restore",
+        snap.to_str().unwrap(),
+    ]);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("snap.json") && (err.contains("checksum") || err.contains("not a readable")), "{err}");
+    assert!(
+        err.contains("snap.json") && (err.contains("checksum") || err.contains("not a readable")),
+        "{err}"
+    );
     write(&snap, &text[..text.len() / 2]);
-    let (code, _, err) = run(&["brain", "run", "--brain", brain.to_str().unwrap(), "--sensors", sensors.to_str().unwrap(), "--out", out.to_str().unwrap(), "--restore", snap.to_str().unwrap()]);
+    let (code, _, err) = run(&[
+        "brain",
+        "run",
+        "--brain",
+        brain.to_str().unwrap(),
+        "--sensors",
+        sensors.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--restore",
+        snap.to_str().unwrap(),
+    ]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("not a readable brain snapshot"), "{err}");
 }

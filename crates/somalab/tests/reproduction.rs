@@ -11,9 +11,18 @@ fn metrics(name: &str, sets: &[&str]) -> Metrics {
     let (text, file) = catalog::load(name).unwrap();
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     let sc = Scenario::parse(&text, &file, &sets).unwrap();
-    let tag: String = sets.join("_").chars().filter(|c| c.is_ascii_alphanumeric()).collect();
-    let out = std::env::temp_dir().join(format!("somalab-repro-{}-{name}-{tag}", std::process::id()));
-    let opts = RunOptions { out: Some(PathBuf::from(&out)), progress: false, quiet: true };
+    let tag: String = sets
+        .join("_")
+        .chars()
+        .filter(|c| c.is_ascii_alphanumeric())
+        .collect();
+    let out =
+        std::env::temp_dir().join(format!("somalab-repro-{}-{name}-{tag}", std::process::id()));
+    let opts = RunOptions {
+        out: Some(PathBuf::from(&out)),
+        progress: false,
+        quiet: true,
+    };
     let s = run(&sc, &opts, "test").unwrap();
     assert!(s.complete, "{name}: {:?}", s.failure);
     let _ = std::fs::remove_dir_all(out);
@@ -28,7 +37,11 @@ fn get(m: &Metrics, k: &str) -> f64 {
 #[test]
 fn oscillators_rest_below_threshold() {
     let m = metrics("dep-oscillators", &["brain.kappa=0.2"]);
-    assert!(get(&m, "activity.rms") < 1e-3, "y_rms {}", get(&m, "activity.rms"));
+    assert!(
+        get(&m, "activity.rms") < 1e-3,
+        "y_rms {}",
+        get(&m, "activity.rms")
+    );
 }
 
 /// dep.md §9.2 R1 pass criteria at κ = 0.5 and 1.0: f within ±3 % of 0.985 Hz, |Δφ| = 90° ± 5°,
@@ -45,7 +58,10 @@ fn oscillators_circular_mode_above_threshold() {
         assert!((0.97..=1.03).contains(&lam), "κ {kappa}: |λ|/κ {lam}");
         let arg = get(&m, "eigen.max_arg_deg");
         let expect = 360.0 * f * 0.25;
-        assert!((arg - expect).abs() < 2.0, "κ {kappa}: arg {arg} vs {expect}");
+        assert!(
+            (arg - expect).abs() < 2.0,
+            "κ {kappa}: arg {arg} vs {expect}"
+        );
         assert!(get(&m, "eigen.dominant_pair_share") > 0.99);
     }
 }
@@ -64,41 +80,83 @@ fn pendulum_pilots_the_arm() {
     let f = get(&m, "arm.dominant_frequency_hz");
     let f0 = get(&m, "pendulum.natural_frequency_hz");
     assert!((f / f0 - 1.0).abs() < 0.2, "arm {f} Hz vs pendulum {f0} Hz");
-    assert!(get(&m, "lag.force_motor_std_s") < 0.02, "lag std {}", get(&m, "lag.force_motor_std_s"));
+    assert!(
+        get(&m, "lag.force_motor_std_s") < 0.02,
+        "lag std {}",
+        get(&m, "lag.force_motor_std_s")
+    );
     assert!(get(&m, "slack.share") < 0.01);
-    assert!(get(&m, "eigen.leading_share") > 0.5, "leading share {}", get(&m, "eigen.leading_share"));
+    assert!(
+        get(&m, "eigen.leading_share") > 0.5,
+        "leading share {}",
+        get(&m, "eigen.leading_share")
+    );
 }
 
 /// Piloting proper: the emergent frequency follows the string (muscle-arm.md §8: 0.3 m against
 /// 0.5 m, nominal 0.91 and 0.70 Hz).
 #[test]
 fn frequency_follows_the_string() {
-    let short = get(&metrics("dep-pendulum", &["run.duration=120"]), "arm.dominant_frequency_hz");
-    let long_m = metrics("dep-pendulum", &["run.duration=120", "body.pendulum_length=0.5"]);
+    let short = get(
+        &metrics("dep-pendulum", &["run.duration=120"]),
+        "arm.dominant_frequency_hz",
+    );
+    let long_m = metrics(
+        "dep-pendulum",
+        &["run.duration=120", "body.pendulum_length=0.5"],
+    );
     let long = get(&long_m, "arm.dominant_frequency_hz");
     let f0 = get(&long_m, "pendulum.natural_frequency_hz");
     assert!((long / f0 - 1.0).abs() < 0.1, "0.5 m: {long} Hz vs {f0}");
     assert!(get(&long_m, "pendulum.swing_amplitude_deg") > 5.0);
-    assert!(long < 0.9 * short, "0.5 m {long} Hz should be well below 0.3 m {short} Hz");
+    assert!(
+        long < 0.9 * short,
+        "0.5 m {long} Hz should be well below 0.3 m {short} Hz"
+    );
 }
 
 /// κ well below critical: the push dies away and the arm stays at rest.
 #[test]
 fn rest_below_critical_gain() {
     let m = metrics("dep-rest", &[]);
-    assert!(get(&m, "activity.rms") < 0.01, "y_rms {}", get(&m, "activity.rms"));
-    assert!(get(&m, "pendulum.swing_amplitude_deg") < 2.0, "{}", get(&m, "pendulum.swing_amplitude_deg"));
+    assert!(
+        get(&m, "activity.rms") < 0.01,
+        "y_rms {}",
+        get(&m, "activity.rms")
+    );
+    assert!(
+        get(&m, "pendulum.swing_amplitude_deg") < 2.0,
+        "{}",
+        get(&m, "pendulum.swing_amplitude_deg")
+    );
 }
 
 /// Store, lower κ below threshold (the mode dies), then recall the stored Ĉ with learning
 /// frozen: the same circular mode comes back (dep.md §9.8, "frozen recall").
 #[test]
 fn store_and_frozen_recall_restore_the_mode() {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/recall.toml")).unwrap();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/recall.toml"
+    ))
+    .unwrap();
     let sc = Scenario::parse(&text, "recall.toml", &[]).unwrap();
     let out = std::env::temp_dir().join(format!("somalab-recall-{}", std::process::id()));
-    let s = run(&sc, &RunOptions { out: Some(out.clone()), progress: false, quiet: true }, "test").unwrap();
-    let rec = somalab_core::Recording::from_csv(&std::fs::read_to_string(out.join("record.csv")).unwrap(), "record.csv").unwrap();
+    let s = run(
+        &sc,
+        &RunOptions {
+            out: Some(out.clone()),
+            progress: false,
+            quiet: true,
+        },
+        "test",
+    )
+    .unwrap();
+    let rec = somalab_core::Recording::from_csv(
+        &std::fs::read_to_string(out.join("record.csv")).unwrap(),
+        "record.csv",
+    )
+    .unwrap();
     let y0 = |a: f64, b: f64| {
         let w = rec.window(a, b);
         let y = w.column("y0").unwrap();

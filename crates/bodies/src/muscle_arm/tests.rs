@@ -45,7 +45,7 @@ fn force_closure_of_active_set() {
     // Every joint torque direction can be produced with all tendons at ≥ 1 N (positive null
     // vector of the moment-arm matrix): NNLS finds F = 1 + G, G ≥ 0, with zero residual.
     for q in [
-        [0.0, 0.0, 0.0, 1.5708],
+        [0.0, 0.0, 0.0, std::f64::consts::FRAC_PI_2],
         [0.5, 0.3, 0.4, 1.0],
         [-0.4, -0.2, -0.5, 2.0],
     ] {

@@ -105,6 +105,9 @@ pub struct DepConfig {
     pub c0: f64,
     /// Learning on at start.
     pub learning: bool,
+    /// Refresh the eigenvalue inspectables every this many ticks (0 = never; costs an
+    /// eigen-decomposition, which allocates, so it is off in the steady loop by default).
+    pub eigen_every: usize,
 }
 
 /// Modes of the `mode` key.
@@ -138,6 +141,7 @@ pub fn registry() -> Registry {
         .with(ParamSpec::num("m_sign", 1.0, -1.0, 1.0, "1", "sign of M's direct block: +1 position targets, −1 muscle activation"))
         .with(ParamSpec::num("c0", 0.0, -10.0, 10.0, "1", "initial C = c0·I"))
         .with(ParamSpec::flag("learning", true, "learning on at start"))
+        .with(ParamSpec::int("eigen_every", 0, 0, 1_000_000, "ticks", "refresh the inspectables eig_re, eig_im, ln_abs_eig of R = Ĉ Mᵀ every N ticks (0 = never)"))
         .alias("timedist", "time_dist", "LpzRobots spelling; here in seconds")
         .alias("epsh", "bias_rate", "LpzRobots name, same formula")
         .with(ParamSpec::num("synboost", 0.0, 0.0, 1e4, "1", "LpzRobots gain: κ = 0.3·synboost (per neuron) or synboost (global)").translated())
@@ -270,6 +274,7 @@ impl DepConfig {
             m_sign,
             c0: p.num("c0"),
             learning: p.flag("learning"),
+            eigen_every: p.int("eigen_every").max(0) as usize,
         })
     }
 
@@ -293,6 +298,7 @@ impl DepConfig {
             m_sign: 1.0,
             c0: 0.0,
             learning: true,
+            eigen_every: 0,
         }
     }
 

@@ -97,6 +97,11 @@ pub struct Dep {
     /// Ticks since start or restore.
     t: usize,
     learning: bool,
+    /// Eigenvalues of R = Ĉ Mᵀ (real parts, imaginary parts, ln|λ|), sorted by modulus,
+    /// refreshed every `eigen_every` ticks.
+    eig_re: Vec<f64>,
+    eig_im: Vec<f64>,
+    ln_abs_eig: Vec<f64>,
 }
 
 impl Dep {
@@ -138,6 +143,9 @@ impl Dep {
             mu: vec![0.0; n_m],
             t: 0,
             learning: cfg.learning,
+            eig_re: vec![0.0; n_m],
+            eig_im: vec![0.0; n_m],
+            ln_abs_eig: vec![f64::NEG_INFINITY; n_m],
             cfg,
         };
         for i in 0..n_m {
@@ -186,6 +194,14 @@ impl Dep {
     /// Eigenvalues `(re, im)` of `R = Ĉ Mᵀ`, sorted by modulus, largest first.
     pub fn eigenvalues(&self) -> Vec<(f64, f64)> {
         eigenvalues(&self.response_matrix())
+    }
+
+    fn refresh_eigenvalues(&mut self) {
+        for (k, (re, im)) in self.eigenvalues().into_iter().enumerate() {
+            self.eig_re[k] = re;
+            self.eig_im[k] = im;
+            self.ln_abs_eig[k] = re.hypot(im).ln();
+        }
     }
 
     fn normalize(&mut self) {
@@ -379,6 +395,9 @@ impl Dep {
             }
         }
         self.yhist.push(y);
+        if self.cfg.eigen_every > 0 && self.t % self.cfg.eigen_every == 0 {
+            self.refresh_eigenvalues();
+        }
         self.t += 1;
     }
 }
@@ -408,7 +427,7 @@ pub fn eigenvalues(r: &DMatrix<f64>) -> Vec<(f64, f64)> {
 
 impl Inspect for Dep {
     fn inspectables(&self) -> Vec<&'static str> {
-        vec!["C", "C_hat", "h", "M"]
+        vec!["C", "C_hat", "h", "M", "eig_re", "eig_im", "ln_abs_eig"]
     }
 
     fn inspect(&self, name: &str) -> Option<Inspection<'_>> {
@@ -422,6 +441,9 @@ impl Inspect for Dep {
             "C_hat" => Some(mat(&self.c_hat)),
             "M" => Some(mat(&self.m)),
             "h" => Some(Inspection::Vector(&self.h)),
+            "eig_re" => Some(Inspection::Vector(&self.eig_re)),
+            "eig_im" => Some(Inspection::Vector(&self.eig_im)),
+            "ln_abs_eig" => Some(Inspection::Vector(&self.ln_abs_eig)),
             _ => None,
         }
     }

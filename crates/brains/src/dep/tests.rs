@@ -261,3 +261,25 @@ fn lpz_aliases_translate() {
     g.insert("kappa".to_string(), Value::Num(1.0));
     assert!(DepConfig::from_table(&g, 4, 0.01).is_err());
 }
+
+/// The eigenvalue inspectables follow R = Ĉ Mᵀ when enabled.
+#[test]
+fn eigen_inspectables() {
+    let omega = 2.0 * std::f64::consts::PI / 100.0;
+    let mut cfg = DepConfig::canonical(2, 0.7, 1000, 25);
+    cfg.eigen_every = 10;
+    let mut dep = Dep::new(cfg).unwrap();
+    run_open_loop(&mut dep, 20_000, |t| {
+        let a = omega * t as f64;
+        vec![a.cos(), a.sin()]
+    });
+    let Some(Inspection::Vector(im)) = dep.inspect("eig_im") else {
+        panic!("eig_im")
+    };
+    let phi = omega * 25.0;
+    assert!((im[0].abs() - 0.7 * phi.sin()).abs() < 0.01, "{im:?}");
+    let Some(Inspection::Vector(l)) = dep.inspect("ln_abs_eig") else {
+        panic!("ln")
+    };
+    assert!((l[0] - 0.7f64.ln()).abs() < 0.01);
+}
