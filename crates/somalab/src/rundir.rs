@@ -13,6 +13,7 @@ pub struct PendingDir {
     pub target: PathBuf,
     /// Where it is written now.
     pub tmp: PathBuf,
+    committed: bool,
 }
 
 fn io(path: &Path, e: std::io::Error) -> Error {
@@ -52,7 +53,11 @@ impl PendingDir {
             std::fs::remove_dir_all(&tmp).map_err(|e| io(&tmp, e))?;
         }
         std::fs::create_dir_all(tmp.join("figures")).map_err(|e| io(&tmp, e))?;
-        Ok(Self { target, tmp })
+        Ok(Self {
+            target,
+            tmp,
+            committed: false,
+        })
     }
 
     /// Writes a file inside the pending directory.
@@ -65,7 +70,13 @@ impl PendingDir {
     }
 
     /// Moves the finished directory into place (replacing an earlier run there).
-    pub fn commit(self) -> Result<PathBuf, Error> {
+    pub fn commit(mut self) -> Result<PathBuf, Error> {
+        let result = self.move_into_place();
+        self.committed = true;
+        result.map(|_| self.target.clone())
+    }
+
+    fn move_into_place(&self) -> Result<(), Error> {
         if self.target.exists() {
             let old = self.tmp.with_extension("old");
             std::fs::rename(&self.target, &old).map_err(|e| io(&self.target, e))?;
@@ -74,7 +85,16 @@ impl PendingDir {
         } else {
             std::fs::rename(&self.tmp, &self.target).map_err(|e| io(&self.target, e))?;
         }
-        Ok(self.target)
+        Ok(())
+    }
+}
+
+impl Drop for PendingDir {
+    /// A run that ends in an error before it is committed leaves nothing behind.
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_dir_all(&self.tmp);
+        }
     }
 }
 

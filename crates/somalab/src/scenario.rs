@@ -705,6 +705,24 @@ impl Scenario {
             .enumerate()
             .map(|(i, t)| event(t, i))
             .collect::<Result<Vec<_>, _>>()?;
+        for (i, e) in events.iter().enumerate() {
+            if let Action::Set { target, key, value } = &e.action {
+                let reg = match target {
+                    Target::Brain => brain_registry(&brain_kind)?,
+                    Target::Body => body_registry(&body_kind)?,
+                };
+                reg.check(key, value).map_err(|err| match err {
+                    Error::UnknownKey {
+                        key, suggestion, ..
+                    } => Error::UnknownKey {
+                        section: format!("event[{i}].key"),
+                        key,
+                        suggestion,
+                    },
+                    other => other,
+                })?;
+            }
+        }
         let rec_t = table(&doc, "record")?;
         let mut rec_given = BTreeMap::new();
         let mut matrices = vec!["C_hat".to_string()];
@@ -843,6 +861,17 @@ action = "freeze"
             .unwrap_err()
             .to_string();
         assert!(e.contains("brain"), "{e}");
+    }
+
+    #[test]
+    fn set_event_keys_are_checked_before_the_run() {
+        let text = format!(
+            "{MINI}\n[[event]]\nat = 1\naction = \"set\"\nkey = \"brain.kapa\"\nvalue = 0.2\n"
+        );
+        let e = Scenario::parse(&text, "m.toml", &[])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("event[1].key") && e.contains("`kappa`"), "{e}");
     }
 
     #[test]
