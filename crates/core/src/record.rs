@@ -108,6 +108,14 @@ impl Recording {
         found.into_iter().map(|(_, c)| c).collect()
     }
 
+    /// The values of every [`Recording::indexed_columns`] column of `prefix`.
+    pub fn indexed_values(&self, prefix: &str) -> Vec<Vec<f64>> {
+        self.indexed_columns(prefix)
+            .iter()
+            .filter_map(|c| self.column(c))
+            .collect()
+    }
+
     /// A matrix stream by name.
     pub fn matrix(&self, name: &str) -> Option<&MatrixStream> {
         self.matrices.iter().find(|m| m.name == name)

@@ -62,13 +62,6 @@ pub fn get_metric(tree: &Json, name: &str) -> Option<f64> {
     }
 }
 
-fn columns(rec: &Recording, prefix: &str) -> Vec<Vec<f64>> {
-    rec.indexed_columns(prefix)
-        .iter()
-        .filter_map(|c| rec.column(c))
-        .collect()
-}
-
 fn need(rec: &Recording, name: &str, analysis: &str) -> Result<Vec<f64>, Error> {
     rec.column(name).ok_or_else(|| {
         Error::Other(format!(
@@ -116,12 +109,7 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
         match sec.kind.as_str() {
             "pendulum" => pendulum(sc, &w, dt, last, &mut m)?,
             "frequency" => {
-                let name = sec
-                    .lists
-                    .get("name")
-                    .and_then(|n| n.first())
-                    .cloned()
-                    .unwrap_or("arm".into());
+                let name = sec.word("name", "arm");
                 let chans: Vec<Vec<f64>> = select(&w, sec, "x").into_iter().map(|c| c.1).collect();
                 let f = frequency::dominant_frequency(
                     &chans,
@@ -137,19 +125,9 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
                 );
             }
             "lag" => {
-                let fp = sec
-                    .lists
-                    .get("force")
-                    .and_then(|v| v.first())
-                    .cloned()
-                    .unwrap_or("f".into());
-                let yp = sec
-                    .lists
-                    .get("motor")
-                    .and_then(|v| v.first())
-                    .cloned()
-                    .unwrap_or("y".into());
-                let (fs, ys) = (columns(&w, &fp), columns(&w, &yp));
+                let fp = sec.word("force", "f");
+                let yp = sec.word("motor", "y");
+                let (fs, ys) = (w.indexed_values(&fp), w.indexed_values(&yp));
                 if fs.is_empty() || fs.len() != ys.len() {
                     return Err(Error::Other(format!(
                         "analysis `lag` needs as many `{fp}N` as `{yp}N` channels; found {} and {}",
@@ -191,7 +169,7 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
                     "1",
                     &format!("root mean square of the selected channels over the last {last} s"),
                 );
-                let xs: Vec<Vec<f64>> = columns(&w, "x");
+                let xs: Vec<Vec<f64>> = w.indexed_values("x");
                 let motion: f64 =
                     xs.iter().map(|x| stats::std(x)).sum::<f64>() / xs.len().max(1) as f64;
                 m.add(
@@ -249,7 +227,7 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
             }
             "slack" => {
                 let s = need(&w, "slack", "slack")?;
-                let n = columns(&w, "tension").len().max(1) as f64;
+                let n = w.indexed_values("tension").len().max(1) as f64;
                 m.add(
                     "slack.share",
                     stats::mean(&s) / n,

@@ -28,12 +28,7 @@ fn series(rec: &Recording, name: &str, t: &[f64]) -> Option<Series> {
 }
 
 fn title(sec: &Section, default: &str, sc: &Scenario) -> String {
-    let t = sec
-        .lists
-        .get("title")
-        .and_then(|t| t.first())
-        .cloned()
-        .unwrap_or_else(|| default.into());
+    let t = sec.word("title", default);
     format!("{} — {t}", sc.name)
 }
 
@@ -43,12 +38,7 @@ pub fn draw(sc: &Scenario, rec: &Recording, dir: &Path) -> Result<Vec<String>, E
     let mut written = Vec::new();
     let dt = sc.dt() * sc.record.decimate as f64;
     for (i, sec) in sc.figures.iter().enumerate() {
-        let file = sec
-            .lists
-            .get("file")
-            .and_then(|f| f.first())
-            .cloned()
-            .unwrap_or_else(|| format!("{:02}_{}", i, sec.kind));
+        let file = sec.word("file", &format!("{:02}_{}", i, sec.kind));
         let (t0, t1) = span(sec, rec);
         let w = rec.window(t0, t1);
         let t = w.column("t").unwrap_or_default();
@@ -172,28 +162,10 @@ pub fn draw(sc: &Scenario, rec: &Recording, dir: &Path) -> Result<Vec<String>, E
                 )
             }
             "lag" => {
-                let fp = sec
-                    .lists
-                    .get("force")
-                    .and_then(|v| v.first())
-                    .cloned()
-                    .unwrap_or("f".into());
-                let yp = sec
-                    .lists
-                    .get("motor")
-                    .and_then(|v| v.first())
-                    .cloned()
-                    .unwrap_or("y".into());
-                let fs: Vec<Vec<f64>> = w
-                    .indexed_columns(&fp)
-                    .iter()
-                    .filter_map(|c| w.column(c))
-                    .collect();
-                let ys: Vec<Vec<f64>> = w
-                    .indexed_columns(&yp)
-                    .iter()
-                    .filter_map(|c| w.column(c))
-                    .collect();
+                let fp = sec.word("force", "f");
+                let yp = sec.word("motor", "y");
+                let fs: Vec<Vec<f64>> = w.indexed_values(&fp);
+                let ys: Vec<Vec<f64>> = w.indexed_values(&yp);
                 let step = (0.5 / dt).max(1.0) as usize;
                 let l = lag::force_motor_lag(
                     &fs,

@@ -57,6 +57,17 @@ pub struct Section {
     pub numbers: BTreeMap<String, Vec<f64>>,
 }
 
+impl Section {
+    /// The first word of list key `key`, or `default`.
+    pub fn word(&self, key: &str, default: &str) -> String {
+        self.lists
+            .get(key)
+            .and_then(|v| v.first())
+            .cloned()
+            .unwrap_or_else(|| default.to_string())
+    }
+}
+
 fn run_registry() -> Registry {
     Registry::new("run")
         .with(ParamSpec::num(
