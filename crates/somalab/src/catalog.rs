@@ -17,6 +17,10 @@ pub const CATALOG: &[(&str, &str)] = &[
         "dep-oscillators",
         include_str!("../../../scenarios/dep-oscillators.toml"),
     ),
+    (
+        "dep-delay-oscillators",
+        include_str!("../../../scenarios/dep-delay-oscillators.toml"),
+    ),
 ];
 
 /// Text and display name of a catalog entry or a scenario file.

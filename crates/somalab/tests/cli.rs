@@ -27,7 +27,12 @@ fn run(args: &[&str]) -> (i32, String, String) {
 fn list_shows_the_catalog() {
     let (code, out, _) = run(&["list"]);
     assert_eq!(code, 0);
-    for name in ["dep-pendulum", "dep-rest", "dep-oscillators"] {
+    for name in [
+        "dep-pendulum",
+        "dep-rest",
+        "dep-oscillators",
+        "dep-delay-oscillators",
+    ] {
         assert!(out.contains(name), "{out}");
     }
 }

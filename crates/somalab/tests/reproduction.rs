@@ -66,6 +66,23 @@ fn oscillators_circular_mode_above_threshold() {
     }
 }
 
+/// dep.md §9.4 R2: with delay copies the mode is a standing one at 0.738 Hz (rest at κ = 0.3,
+/// below the measured threshold 0.38–0.40), with a real leading eigenvalue.
+#[test]
+fn delay_copies_select_a_standing_mode() {
+    let rest = metrics("dep-delay-oscillators", &["brain.kappa=0.3"]);
+    assert!(get(&rest, "activity.rms") < 1e-3);
+    let m = metrics("dep-delay-oscillators", &[]);
+    let f = get(&m, "osc.dominant_frequency_hz");
+    assert!((f / 0.738 - 1.0).abs() < 0.03, "f {f}");
+    let dphi = get(&m, "phase.difference_deg").abs();
+    assert!(
+        dphi < 5.0 || (dphi - 180.0).abs() < 5.0,
+        "standing: Δφ {dphi}"
+    );
+    assert_eq!(get(&m, "eigen.leading_complex_share"), 0.0);
+}
+
 /// The flagship (paper §3.2, Figs. 5–6): the pendulum pilots the arm into a self-excited swing
 /// at the pendulum's frequency. Thresholds from the issue: amplitude > 5°, the arm's dominant
 /// frequency within 20 % of √(g/L)/2π (a 30° swing on a compliant arm runs ≈ 11 % slow), a
