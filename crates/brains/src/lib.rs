@@ -5,6 +5,7 @@
 
 pub mod dep;
 pub mod registry;
+pub mod som;
 
 pub use dep::{Dep, DepConfig};
 pub use registry::{brain_registry, build_brain, BRAIN_KINDS};

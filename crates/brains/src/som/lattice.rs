@@ -1,0 +1,191 @@
+//! Map lattices (som.md §1): rectangular, MiniSom-compatible hexagonal, optionally toroidal.
+
+use somalab_core::Error;
+
+/// Lattice geometry.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Topology {
+    /// Square grid, `r_i = (a, b)`.
+    Rectangular,
+    /// Hexagonal grid in MiniSom's layout: `r_i = (a − ½·[(cols−1−b) even], b·√3/2)`.
+    Hexagonal,
+}
+
+/// A `rows × cols` lattice.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lattice {
+    /// Rows (MiniSom's `x`).
+    pub rows: usize,
+    /// Columns (MiniSom's `y`).
+    pub cols: usize,
+    /// Geometry.
+    pub topology: Topology,
+    /// Wrap both axes (a torus).
+    pub toroidal: bool,
+}
+
+/// Row spacing of the hexagonal layout.
+pub const HEX_Y: f64 = 0.866_025_403_784_438_6; // √3/2, as MiniSom's Y_HEX_CONV_FACTOR
+
+impl Lattice {
+    /// A checked lattice: at least one node; a hexagonal torus needs an even number of columns.
+    pub fn new(
+        rows: usize,
+        cols: usize,
+        topology: Topology,
+        toroidal: bool,
+    ) -> Result<Self, Error> {
+        if rows == 0 || cols == 0 {
+            return Err(Error::BadValue {
+                key: "rows × cols".into(),
+                value: format!("{rows} × {cols}"),
+                expected: "at least one row and one column".into(),
+            });
+        }
+        if toroidal && topology == Topology::Hexagonal && cols % 2 == 1 {
+            return Err(Error::BadValue {
+                key: "cols".into(),
+                value: cols.to_string(),
+                expected: "an even number of columns for a hexagonal torus".into(),
+            });
+        }
+        Ok(Self {
+            rows,
+            cols,
+            topology,
+            toroidal,
+        })
+    }
+
+    /// Number of nodes.
+    pub fn len(&self) -> usize {
+        self.rows * self.cols
+    }
+
+    /// True for a lattice without nodes (never, once checked).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Grid indices `(a, b)` of node `i`.
+    pub fn index(&self, i: usize) -> (usize, usize) {
+        (i / self.cols, i % self.cols)
+    }
+
+    /// Euclidean lattice coordinates `r_i`.
+    pub fn coords(&self, i: usize) -> (f64, f64) {
+        let (a, b) = self.index(i);
+        match self.topology {
+            Topology::Rectangular => (a as f64, b as f64),
+            Topology::Hexagonal => {
+                let shift = if (self.cols - 1 - b) % 2 == 0 {
+                    0.5
+                } else {
+                    0.0
+                };
+                (a as f64 - shift, b as f64 * HEX_Y)
+            }
+        }
+    }
+
+    /// Per-axis coordinate differences `r_i − r_c`, wrapped on a torus.
+    pub fn delta(&self, i: usize, c: usize) -> (f64, f64) {
+        let (xi, yi) = self.coords(i);
+        let (xc, yc) = self.coords(c);
+        let (mut dx, mut dy) = (xi - xc, yi - yc);
+        if self.toroidal {
+            let px = self.rows as f64;
+            let py = match self.topology {
+                Topology::Rectangular => self.cols as f64,
+                Topology::Hexagonal => self.cols as f64 * HEX_Y,
+            };
+            dx -= px * (dx / px).round();
+            dy -= py * (dy / py).round();
+        }
+        (dx, dy)
+    }
+
+    /// Per-axis grid-index differences `(a_i − a_c, b_i − b_c)`, wrapped on a torus.
+    pub fn index_delta(&self, i: usize, c: usize) -> (f64, f64) {
+        let (ai, bi) = self.index(i);
+        let (ac, bc) = self.index(c);
+        let (mut da, mut db) = (ai as f64 - ac as f64, bi as f64 - bc as f64);
+        if self.toroidal {
+            da -= self.rows as f64 * (da / self.rows as f64).round();
+            db -= self.cols as f64 * (db / self.cols as f64).round();
+        }
+        (da, db)
+    }
+
+    /// Lattice distance ‖r_i − r_c‖.
+    pub fn distance(&self, i: usize, c: usize) -> f64 {
+        let (dx, dy) = self.delta(i, c);
+        dx.hypot(dy)
+    }
+}
+
+/// Which nodes count as neighbours for the topographic error (som.md §6.2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Adjacency {
+    /// Rectangular 4-connectivity (lattice distance 1).
+    Four,
+    /// Rectangular 8-connectivity (distance ≤ √2), MiniSom's rectangular TE.
+    Eight,
+    /// Hexagonal 6-neighbourhood (distance 1), MiniSom's hexagonal TE.
+    Hex,
+}
+
+impl Lattice {
+    /// Whether nodes `i` and `j` are neighbours under `adj`.
+    pub fn adjacent(&self, i: usize, j: usize, adj: Adjacency) -> bool {
+        let d = self.distance(i, j);
+        match adj {
+            Adjacency::Four | Adjacency::Hex => (d - 1.0).abs() <= 1e-8 + 1e-5,
+            Adjacency::Eight => d > 0.0 && d <= 1.42,
+        }
+    }
+
+    /// The natural adjacency of the lattice: 8 for rectangular (MiniSom's), 6 for hexagonal.
+    pub fn default_adjacency(&self) -> Adjacency {
+        match self.topology {
+            Topology::Rectangular => Adjacency::Eight,
+            Topology::Hexagonal => Adjacency::Hex,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hexagonal_nodes_have_six_neighbours_at_unit_distance() {
+        let l = Lattice::new(7, 6, Topology::Hexagonal, false).unwrap();
+        // An interior node.
+        let c = 3 * 6 + 2;
+        let n = (0..l.len())
+            .filter(|&j| j != c && l.adjacent(c, j, Adjacency::Hex))
+            .count();
+        assert_eq!(n, 6);
+        // The last hex row (b = cols−1) is shifted by −½ (MiniSom's `_xx[::-2] -= 0.5`).
+        assert_eq!(l.coords(5), (-0.5, 5.0 * HEX_Y));
+        assert_eq!(l.coords(4), (0.0, 4.0 * HEX_Y));
+    }
+
+    #[test]
+    fn torus_wraps() {
+        let l = Lattice::new(5, 4, Topology::Rectangular, true).unwrap();
+        assert!((l.distance(0, 4 * 4) - 1.0).abs() < 1e-12); // (0,0) and (4,0)
+        assert!(Lattice::new(0, 3, Topology::Rectangular, false).is_err());
+        assert!(Lattice::new(4, 3, Topology::Hexagonal, true).is_err());
+    }
+
+    #[test]
+    fn rectangular_adjacency_conventions() {
+        let l = Lattice::new(3, 3, Topology::Rectangular, false).unwrap();
+        assert!(l.adjacent(4, 1, Adjacency::Four));
+        assert!(!l.adjacent(4, 0, Adjacency::Four));
+        assert!(l.adjacent(4, 0, Adjacency::Eight));
+        assert!(!l.adjacent(0, 8, Adjacency::Eight));
+    }
+}

@@ -1,0 +1,17 @@
+//! Self-organizing maps (Barreto, Araújo & Ritter 2003, §2; implemented as
+//! `shared/spec/som.md` §0–§2.1 and §6): lattices, neighbourhood kernels, schedules, the online
+//! Kohonen map with MiniSom-exact conventions, and the map-quality metrics.
+//!
+//! Conventions (som.md §0): node `i = a·cols + b` (MiniSom's C order); winner search by squared
+//! Euclidean distance with ties to the lowest index; time is external (`update(x, t, t_max)`).
+
+pub mod lattice;
+pub mod map;
+pub mod metrics;
+pub mod neighborhood;
+pub mod schedule;
+
+pub use lattice::{Lattice, Topology};
+pub use map::{Som, SomConfig};
+pub use neighborhood::Neighborhood;
+pub use schedule::Schedule;

@@ -1,0 +1,116 @@
+//! Neighbourhood kernels `h(i, c; σ)` (som.md §1), in MiniSom's forms: the Gaussian as the
+//! product of two per-axis exponentials over lattice coordinates, bubble and triangle over grid
+//! indices.
+
+use somalab_core::Error;
+
+use super::lattice::Lattice;
+
+/// A neighbourhood kernel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Neighborhood {
+    /// `exp(−Δx²/2σ²)·exp(−Δy²/2σ²)`.
+    Gaussian,
+    /// 1 where `|Δa| < σ` and `|Δb| < σ` (grid indices), else 0.
+    Bubble,
+    /// `exp(−d²/2σ²)(1 − d²/σ²)`.
+    MexicanHat,
+    /// Gaussian, zero beyond `radius·σ` (somoclu's compact support; the speed lever).
+    TruncatedGaussian {
+        /// Cut-off in units of σ.
+        radius: f64,
+    },
+    /// `max(0, σ − |Δa|)·max(0, σ − |Δb|)` (grid indices).
+    Triangle,
+}
+
+/// Kernel names accepted on the command line.
+pub const NAMES: &[&str] = &[
+    "gaussian",
+    "bubble",
+    "mexican_hat",
+    "truncated_gaussian",
+    "triangle",
+];
+
+impl Neighborhood {
+    /// A kernel by name (`truncated_gaussian` cuts at 3σ).
+    pub fn from_name(name: &str) -> Result<Self, Error> {
+        Ok(match name {
+            "gaussian" => Neighborhood::Gaussian,
+            "bubble" => Neighborhood::Bubble,
+            "mexican_hat" => Neighborhood::MexicanHat,
+            "truncated_gaussian" => Neighborhood::TruncatedGaussian { radius: 3.0 },
+            "triangle" => Neighborhood::Triangle,
+            other => {
+                return Err(Error::BadValue {
+                    key: "neighborhood".into(),
+                    value: format!("\"{other}\""),
+                    expected: format!("one of {}", NAMES.join(", ")),
+                })
+            }
+        })
+    }
+
+    /// `h(i, c; σ)` for every node `i`, written into `out`.
+    pub fn weights(&self, lattice: &Lattice, c: usize, sigma: f64, out: &mut [f64]) {
+        let d = 2.0 * sigma * sigma;
+        for (i, h) in out.iter_mut().enumerate() {
+            *h = match *self {
+                Neighborhood::Gaussian => {
+                    let (dx, dy) = lattice.delta(i, c);
+                    (-(dx * dx) / d).exp() * (-(dy * dy) / d).exp()
+                }
+                Neighborhood::TruncatedGaussian { radius } => {
+                    let (dx, dy) = lattice.delta(i, c);
+                    if dx * dx + dy * dy > (radius * sigma).powi(2) {
+                        0.0
+                    } else {
+                        (-(dx * dx) / d).exp() * (-(dy * dy) / d).exp()
+                    }
+                }
+                Neighborhood::MexicanHat => {
+                    let (dx, dy) = lattice.delta(i, c);
+                    let p = dx * dx + dy * dy;
+                    (-p / d).exp() * (1.0 - 2.0 / d * p)
+                }
+                Neighborhood::Bubble => {
+                    let (da, db) = lattice.index_delta(i, c);
+                    f64::from(u8::from(da.abs() < sigma && db.abs() < sigma))
+                }
+                Neighborhood::Triangle => {
+                    let (da, db) = lattice.index_delta(i, c);
+                    (sigma - da.abs()).max(0.0) * (sigma - db.abs()).max(0.0)
+                }
+            };
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::som::lattice::Topology;
+
+    #[test]
+    fn kernels_peak_at_winner_and_are_symmetric() {
+        let l = Lattice::new(7, 7, Topology::Rectangular, false).unwrap();
+        let mut h = vec![0.0; 49];
+        for k in [
+            Neighborhood::Gaussian,
+            Neighborhood::MexicanHat,
+            Neighborhood::Bubble,
+        ] {
+            k.weights(&l, 24, 1.5, &mut h);
+            assert_eq!(h[24], 1.0);
+            assert_eq!(h[23], h[25]);
+            assert_eq!(h[17], h[31]);
+        }
+        Neighborhood::Gaussian.weights(&l, 24, 1.5, &mut h);
+        assert!(h[24] > h[25] && h[25] > h[26] && h[26] > h[27]);
+        Neighborhood::Bubble.weights(&l, 24, 1.5, &mut h);
+        assert_eq!(h.iter().sum::<f64>(), 9.0);
+        Neighborhood::MexicanHat.weights(&l, 24, 1.0, &mut h);
+        assert!(h[26] < 0.0, "the hat dips below zero beyond σ");
+    }
+}
