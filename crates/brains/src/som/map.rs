@@ -47,14 +47,14 @@ impl Som {
                 expected: "at least one input column".into(),
             });
         }
-        if !(cfg.sigma > 0.0) || !cfg.sigma.is_finite() {
+        if !(cfg.sigma.is_finite() && cfg.sigma > 0.0) {
             return Err(Error::BadValue {
                 key: "sigma".into(),
                 value: cfg.sigma.to_string(),
                 expected: "a width > 0".into(),
             });
         }
-        if !(cfg.learning_rate > 0.0) || !cfg.learning_rate.is_finite() {
+        if !(cfg.learning_rate.is_finite() && cfg.learning_rate > 0.0) {
             return Err(Error::BadValue {
                 key: "learning_rate".into(),
                 value: cfg.learning_rate.to_string(),
