@@ -196,6 +196,62 @@ pub fn path2d(
     finish(&tmp, path)
 }
 
+/// A line segment between two points of a plot.
+pub type Segment = ((f64, f64), (f64, f64));
+
+/// Points (small dots) with line segments over them: data and a map lattice drawn in a 2-D
+/// projection (each segment joins two neighbouring codebook vectors).
+pub fn points_and_segments(
+    path: &Path,
+    title: &str,
+    xlabel: &str,
+    ylabel: &str,
+    points: &[(f64, f64)],
+    nodes: &[(f64, f64)],
+    segments: &[Segment],
+) -> Result<(), String> {
+    ensure_font();
+    let tmp = tmp_path(path);
+    {
+        let root = BitMapBackend::new(&tmp, (760, 720)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let all: Vec<Series> = vec![("".into(), points.to_vec()), ("".into(), nodes.to_vec())];
+        let ((x0, x1), (y0, y1)) = bounds(&all);
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc(xlabel)
+            .y_desc(ylabel)
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(err)?;
+        let grey = RGBColor(170, 170, 170);
+        chart
+            .draw_series(points.iter().map(|&p| Circle::new(p, 1, grey.filled())))
+            .map_err(err)?;
+        for &(a, b) in segments {
+            chart
+                .draw_series(LineSeries::new([a, b], PALETTE[0].stroke_width(1)))
+                .map_err(err)?;
+        }
+        chart
+            .draw_series(
+                nodes
+                    .iter()
+                    .map(|&p| Circle::new(p, 3, PALETTE[3].filled())),
+            )
+            .map_err(err)?;
+        root.present().map_err(err)?;
+    }
+    finish(&tmp, path)
+}
+
 /// A labelled matrix for [`heatmaps`].
 pub struct Heat<'a> {
     /// Caption (e.g. the time of the snapshot).

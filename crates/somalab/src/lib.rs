@@ -9,3 +9,4 @@ pub mod figs;
 pub mod run;
 pub mod rundir;
 pub mod scenario;
+pub mod som_cmd;

@@ -16,6 +16,8 @@ struct Cli {
     command: Command,
 }
 
+// Parsed once per process: the size of the largest variant does not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Subcommand)]
 enum Command {
     /// List the scenario catalog.
@@ -62,11 +64,102 @@ enum Command {
         #[command(subcommand)]
         command: BrainCommand,
     },
+    /// Self-organizing maps (MiniSom conventions).
+    Som {
+        #[command(subcommand)]
+        command: SomCommand,
+    },
     /// Performance: medians and ratios against references measured in the same run.
     Bench {
+        /// What to measure: all, dep (DEP and bodies) or som (against MiniSom when installed).
+        #[arg(default_value = "all")]
+        what: String,
         /// Repetitions per measurement (the median is reported).
-        #[arg(long, default_value_t = 7)]
+        #[arg(long, default_value_t = 5)]
         reps: usize,
+    },
+}
+
+#[allow(clippy::large_enum_variant)]
+#[derive(Subcommand)]
+enum SomCommand {
+    /// Train a map on a CSV (header line; one sample per row).
+    Train {
+        /// Training data.
+        #[arg(long)]
+        data: PathBuf,
+        /// Lattice rows (MiniSom's x).
+        #[arg(long)]
+        rows: usize,
+        /// Lattice columns (MiniSom's y).
+        #[arg(long)]
+        cols: usize,
+        /// rectangular or hexagonal.
+        #[arg(long, default_value = "rectangular")]
+        topology: String,
+        /// Wrap the lattice into a torus.
+        #[arg(long)]
+        toroidal: bool,
+        /// gaussian, bubble, mexican_hat, truncated_gaussian or triangle.
+        #[arg(long, default_value = "gaussian")]
+        neighborhood: String,
+        /// Start width σ₀ in lattice units.
+        #[arg(long, default_value_t = 1.0)]
+        sigma: f64,
+        /// Start learning rate η₀.
+        #[arg(long = "learning-rate", default_value_t = 0.5)]
+        learning_rate: f64,
+        /// Schedule of η (MiniSom's names: asymptotic_decay, linear_decay_to_zero, …).
+        #[arg(long, default_value = "asymptotic_decay")]
+        decay: String,
+        /// Schedule of σ (asymptotic_decay, linear_decay_to_one, inverse_decay_to_one, …).
+        #[arg(long = "sigma-decay", default_value = "asymptotic_decay")]
+        sigma_decay: String,
+        /// Number of single-sample updates (in MiniSom's shuffled order).
+        #[arg(long)]
+        iterations: Option<usize>,
+        /// Start codebook (one node per row, row-major i·cols + j).
+        #[arg(long, conflicts_with = "init_method")]
+        init: Option<PathBuf>,
+        /// random (data samples) or pca.
+        #[arg(long = "init-method", default_value = "random")]
+        init_method: String,
+        /// One 0-based sample index per line: fixes order and iteration count.
+        #[arg(long)]
+        order: Option<PathBuf>,
+        /// Seed of the ChaCha8 generator.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Trained codebook CSV.
+        #[arg(long)]
+        out: PathBuf,
+        /// Metrics JSON.
+        #[arg(long)]
+        metrics: Option<PathBuf>,
+        /// Directory for the lattice, U-matrix and training-curve figures.
+        #[arg(long)]
+        figures: Option<PathBuf>,
+    },
+    /// Metrics of a codebook on data.
+    Eval {
+        /// Data CSV.
+        #[arg(long)]
+        data: PathBuf,
+        /// Codebook CSV (one node per row, row-major).
+        #[arg(long)]
+        codebook: PathBuf,
+        /// Lattice rows.
+        #[arg(long)]
+        rows: usize,
+        /// Lattice columns.
+        #[arg(long)]
+        cols: usize,
+        /// rectangular or hexagonal.
+        #[arg(long, default_value = "rectangular")]
+        topology: String,
+        /// Toroidal lattice.
+        #[arg(long)]
+        toroidal: bool,
     },
 }
 
@@ -209,8 +302,77 @@ fn main_inner(cli: Cli) -> Result<(), Error> {
             eprintln!("{n} ticks → {}", out.display());
             Ok(())
         }
-        Command::Bench { reps } => {
-            bench::run(reps.max(1));
+        Command::Som { command } => {
+            let m = match command {
+                SomCommand::Train {
+                    data,
+                    rows,
+                    cols,
+                    topology,
+                    toroidal,
+                    neighborhood,
+                    sigma,
+                    learning_rate,
+                    decay,
+                    sigma_decay,
+                    iterations,
+                    init,
+                    init_method,
+                    order,
+                    seed,
+                    out,
+                    metrics,
+                    figures,
+                } => somalab::som_cmd::train(&somalab::som_cmd::TrainOptions {
+                    data,
+                    rows,
+                    cols,
+                    topology,
+                    toroidal,
+                    neighborhood,
+                    sigma,
+                    learning_rate,
+                    decay,
+                    sigma_decay,
+                    iterations,
+                    init,
+                    init_method,
+                    order,
+                    seed,
+                    out,
+                    metrics,
+                    figures,
+                })?,
+                SomCommand::Eval {
+                    data,
+                    codebook,
+                    rows,
+                    cols,
+                    topology,
+                    toroidal,
+                } => somalab::som_cmd::eval(&data, &codebook, rows, cols, &topology, toroidal)?,
+            };
+            println!("{}", serde_json::to_string_pretty(&m).unwrap_or_default());
+            Ok(())
+        }
+        Command::Bench { what, reps } => {
+            let reps = reps.max(1);
+            match what.as_str() {
+                "all" => {
+                    bench::run(reps);
+                    println!();
+                    bench::som(reps);
+                }
+                "dep" => bench::run(reps),
+                "som" => bench::som(reps),
+                other => {
+                    return Err(Error::BadValue {
+                        key: "bench".into(),
+                        value: format!("\"{other}\""),
+                        expected: "all, dep or som".into(),
+                    })
+                }
+            }
             Ok(())
         }
     }

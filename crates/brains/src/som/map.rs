@@ -35,6 +35,7 @@ pub struct Som {
     cfg: SomConfig,
     weights: Vec<f64>,
     h: Vec<f64>,
+    scratch: Vec<f64>,
 }
 
 impl Som {
@@ -65,6 +66,7 @@ impl Som {
         Ok(Self {
             weights: vec![0.0; n * cfg.dim],
             h: vec![0.0; n],
+            scratch: Vec::with_capacity(2 * cfg.lattice.rows + cfg.lattice.cols),
             cfg,
         })
     }
@@ -189,9 +191,13 @@ impl Som {
             .eta_schedule
             .value(self.cfg.learning_rate, t, t_max);
         let sigma = self.cfg.sigma_schedule.value(self.cfg.sigma, t, t_max);
-        self.cfg
-            .neighborhood
-            .weights(&self.cfg.lattice, c, sigma, &mut self.h);
+        self.cfg.neighborhood.weights_fast(
+            &self.cfg.lattice,
+            c,
+            sigma,
+            &mut self.h,
+            &mut self.scratch,
+        );
         let d = self.cfg.dim;
         for (w, h) in self.weights.chunks_exact_mut(d).zip(&self.h) {
             let g = h * eta;

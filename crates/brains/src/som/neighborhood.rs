@@ -52,6 +52,45 @@ impl Neighborhood {
         })
     }
 
+    /// `h(i, c; σ)` for every node `i`, written into `out`; `scratch` is resized as needed.
+    /// The Gaussian is separable, so it costs rows + cols exponentials (twice the rows on a
+    /// hexagonal lattice, whose rows are shifted in alternate columns) instead of one per node,
+    /// with the same per-axis factors, hence the same values, as [`Neighborhood::weights`].
+    pub fn weights_fast(
+        &self,
+        lattice: &Lattice,
+        c: usize,
+        sigma: f64,
+        out: &mut [f64],
+        scratch: &mut Vec<f64>,
+    ) {
+        if *self != Neighborhood::Gaussian {
+            return self.weights(lattice, c, sigma, out);
+        }
+        let (rows, cols) = (lattice.rows, lattice.cols);
+        scratch.resize(2 * rows + cols, 0.0);
+        let d = 2.0 * sigma * sigma;
+        // Reference nodes in column 0 and column 1 carry the two possible row shifts.
+        let shifts = if cols > 1 { 2 } else { 1 };
+        for s in 0..shifts {
+            for a in 0..rows {
+                let (dx, _) = lattice.delta(a * cols + s, c);
+                scratch[s * rows + a] = (-(dx * dx) / d).exp();
+            }
+        }
+        for b in 0..cols {
+            let (_, dy) = lattice.delta(b, c);
+            scratch[2 * rows + b] = (-(dy * dy) / d).exp();
+        }
+        for a in 0..rows {
+            for b in 0..cols {
+                // Columns of equal parity share the row shift of column b mod 2.
+                let s = if shifts == 2 { b % 2 } else { 0 };
+                out[a * cols + b] = scratch[s * rows + a] * scratch[2 * rows + b];
+            }
+        }
+    }
+
     /// `h(i, c; σ)` for every node `i`, written into `out`.
     pub fn weights(&self, lattice: &Lattice, c: usize, sigma: f64, out: &mut [f64]) {
         let d = 2.0 * sigma * sigma;
@@ -112,5 +151,24 @@ mod tests {
         assert_eq!(h.iter().sum::<f64>(), 9.0);
         Neighborhood::MexicanHat.weights(&l, 24, 1.0, &mut h);
         assert!(h[26] < 0.0, "the hat dips below zero beyond σ");
+    }
+
+    #[test]
+    fn separable_gaussian_equals_per_node_form() {
+        let mut scratch = Vec::new();
+        for (rows, cols, topo, torus) in [
+            (6, 5, Topology::Hexagonal, false),
+            (4, 7, Topology::Rectangular, false),
+            (5, 6, Topology::Hexagonal, true),
+            (3, 1, Topology::Rectangular, true),
+        ] {
+            let l = Lattice::new(rows, cols, topo, torus).unwrap();
+            let (mut a, mut b) = (vec![0.0; l.len()], vec![0.0; l.len()]);
+            for c in 0..l.len() {
+                Neighborhood::Gaussian.weights(&l, c, 1.7, &mut a);
+                Neighborhood::Gaussian.weights_fast(&l, c, 1.7, &mut b, &mut scratch);
+                assert_eq!(a, b, "{rows}×{cols} {topo:?} torus {torus} c {c}");
+            }
+        }
     }
 }
