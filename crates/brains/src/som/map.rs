@@ -167,6 +167,32 @@ impl Som {
         best.1
     }
 
+    /// Best-matching node under a per-component weight mask `m` (VQTAM's projection P,
+    /// som.md §2.2): `argmin_i Σ_j m_j (x_j − w_ij)²`; masked-out components are never read.
+    pub fn winner_masked(&self, x: &[f64], mask: &[f64]) -> usize {
+        let d = self.cfg.dim;
+        let mut best = (f64::INFINITY, 0);
+        for (i, w) in self.weights.chunks_exact(d).enumerate() {
+            let mut dist = 0.0;
+            for j in 0..d {
+                if mask[j] != 0.0 {
+                    dist += mask[j] * (x[j] - w[j]) * (x[j] - w[j]);
+                }
+            }
+            if dist < best.0 {
+                best = (dist, i);
+            }
+        }
+        best.1
+    }
+
+    /// One update whose winner is chosen under `mask`; every component is then adapted.
+    pub fn update_masked(&mut self, x: &[f64], mask: &[f64], t: f64, t_max: f64) -> usize {
+        let c = self.winner_masked(x, mask);
+        self.adapt(x, c, t, t_max);
+        c
+    }
+
     /// Best and second-best nodes.
     pub fn two_winners(&self, x: &[f64]) -> (usize, usize) {
         let d = self.cfg.dim;
@@ -186,6 +212,12 @@ impl Som {
     /// One update with sample `x` at time `t` of `t_max`; returns the winner.
     pub fn update(&mut self, x: &[f64], t: f64, t_max: f64) -> usize {
         let c = self.winner(x);
+        self.adapt(x, c, t, t_max);
+        c
+    }
+
+    /// The SOM step towards `x` around winner `c`.
+    fn adapt(&mut self, x: &[f64], c: usize, t: f64, t_max: f64) {
         let eta = self
             .cfg
             .eta_schedule
@@ -207,7 +239,6 @@ impl Som {
                 }
             }
         }
-        c
     }
 
     /// Trains on the rows of `data` (`n × d`) in the given order: update `t` uses row

@@ -88,3 +88,22 @@ pub fn hits(som: &Som, data: &[f64]) -> Vec<usize> {
     }
     h
 }
+
+/// Recall NRMSE (som.md §6.3): for each output component j,
+/// `sqrt(mean_k (ŷ_kj − y_kj)²) / std_k(y_kj)` (population std), averaged over j.
+/// `pred` and `truth` are `n × m` row-major.
+pub fn recall_nrmse(pred: &[f64], truth: &[f64], m: usize) -> f64 {
+    let n = truth.len() / m;
+    let mut total = 0.0;
+    for j in 0..m {
+        let col: Vec<f64> = truth.iter().skip(j).step_by(m).copied().collect();
+        let mean = col.iter().sum::<f64>() / n as f64;
+        let std = (col.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n as f64).sqrt();
+        let mse = (0..n)
+            .map(|k| (pred[k * m + j] - truth[k * m + j]).powi(2))
+            .sum::<f64>()
+            / n as f64;
+        total += mse.sqrt() / std;
+    }
+    total / m as f64
+}
