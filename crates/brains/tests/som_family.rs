@@ -3,7 +3,7 @@
 use somalab_brains::som::arras::Arras;
 use somalab_brains::som::gas::{GasConfig, NeuralGas};
 use somalab_brains::som::itm::{inside_thales, Itm};
-use somalab_brains::som::llm::{Llm, LlmConfig};
+use somalab_brains::som::llm::{visuomotor_trial, Llm, LlmConfig};
 use somalab_brains::som::psom::{lagrange, Psom};
 use somalab_brains::som::vqtam::{mask, Vqtam};
 use somalab_brains::som::{metrics, Lattice, Neighborhood, Schedule, Som, SomConfig, Topology};
@@ -468,4 +468,161 @@ fn arras_rates_follow_the_error() {
         "{rise}"
     );
     assert!(a.eta > 3.0 * before, "η {before} → {}", a.eta);
+}
+
+#[test]
+fn itm_inserts_only_outside_both_spheres() {
+    let mut itm = Itm::new(2, 1.0, 0.0);
+    itm.step(&[0.0, 0.0]);
+    itm.step(&[0.5, 0.0]); // within e_max of the first node: no second node yet
+    assert_eq!(itm.ids().len(), 1);
+    itm.step(&[2.0, 0.0]); // farther than e_max: the start pair
+    assert_eq!(itm.ids().len(), 2);
+    itm.step(&[1.0, 0.4]); // inside the Thales sphere over (0,0)–(2,0): nothing inserted
+    assert_eq!(itm.ids().len(), 2);
+    itm.step(&[2.6, 0.0]); // outside the Thales sphere but within e_max of the winner
+    assert_eq!(itm.ids().len(), 2);
+    itm.step(&[3.5, 0.0]); // outside both: inserted and joined to the winner
+    assert_eq!(itm.ids().len(), 3);
+    let newest = *itm.ids().last().unwrap();
+    assert_eq!(itm.node(newest).unwrap(), &[3.5, 0.0]);
+    assert_eq!(itm.neighbours(newest).len(), 1);
+}
+
+#[test]
+fn psom_passes_through_its_support_points() {
+    let mut rng = Rng::new(21);
+    let support: Vec<f64> = (0..3 * 4 * 2).map(|_| rng.normal()).collect();
+    let p = Psom::new(vec![3, 4], 2, support.clone());
+    for a in 0..3 {
+        for b in 0..4 {
+            let w = p.eval(&[a as f64, b as f64]);
+            let k = (a * 4 + b) * 2;
+            assert!((w[0] - support[k]).abs() < 1e-12 && (w[1] - support[k + 1]).abs() < 1e-12);
+        }
+    }
+}
+
+#[test]
+fn batch_map_is_a_weighted_mean() {
+    // With σ → 0 one batch epoch is one k-means (Lloyd) step: each node becomes the mean of
+    // the samples it wins.
+    let mut s = Som::new(SomConfig {
+        lattice: Lattice::new(1, 2, Topology::Rectangular, false).unwrap(),
+        dim: 1,
+        learning_rate: 0.5,
+        sigma: 1e-3,
+        neighborhood: Neighborhood::Gaussian,
+        eta_schedule: Schedule::Constant,
+        sigma_schedule: Schedule::Constant,
+    })
+    .unwrap();
+    s.set_weights(&[0.0, 10.0]).unwrap();
+    s.batch_epoch(&[1.0, 2.0, 9.0, 12.0, 3.0], 0, 1);
+    assert_eq!(s.weights(), &[2.0, 10.5]);
+}
+
+#[test]
+fn pca_init_agrees_with_an_svd() {
+    use nalgebra::DMatrix;
+    let mut rng = Rng::new(31);
+    let (n, d) = (300, 3);
+    let data: Vec<f64> = (0..n)
+        .flat_map(|_| {
+            let (a, b, c) = (3.0 * rng.normal(), 1.5 * rng.normal(), 0.2 * rng.normal());
+            [a + 0.3 * b, b - 0.5 * a + c, c + 0.1 * a + 2.0]
+        })
+        .collect();
+    let mut s = som(4, d, 1.0);
+    s.init_pca(&data).unwrap();
+    let x = DMatrix::from_row_slice(n, d, &data);
+    let mean = x.row_mean();
+    let centred = DMatrix::from_fn(n, d, |r, c| x[(r, c)] - mean[c]);
+    let svd = centred.svd(false, true);
+    let vt = svd.v_t.unwrap();
+    // Corner nodes: (rows−1, 0) − (0, 0) = 2 pc1 and (0, cols−1) − (0, 0) = 2 pc2.
+    let pc1: Vec<f64> = (0..d)
+        .map(|j| (s.node(12)[j] - s.node(0)[j]) / 2.0)
+        .collect();
+    let pc2: Vec<f64> = (0..d)
+        .map(|j| (s.node(3)[j] - s.node(0)[j]) / 2.0)
+        .collect();
+    for (k, pc) in [pc1, pc2].iter().enumerate() {
+        let dot: f64 = (0..d).map(|j| pc[j] * vt[(k, j)]).sum();
+        assert!(
+            (dot.abs() - 1.0).abs() < 1e-9,
+            "component {k}: |cos| = {}",
+            dot.abs()
+        );
+    }
+}
+
+#[test]
+fn visuomotor_rule_learns_to_reach() {
+    // A 2R arm seen by a "camera" that reports the hand position (x, y); the map learns θ(u).
+    let mut observe = |q: &[f64]| {
+        vec![
+            q[0].cos() + 0.8 * (q[0] + q[1]).cos(),
+            q[0].sin() + 0.8 * (q[0] + q[1]).sin(),
+        ]
+    };
+    let side = 8;
+    let mut rng = Rng::new(41);
+    let w_in: Vec<f64> = (0..side * side)
+        .flat_map(|_| [0.5 + rng.uniform(), rng.uniform() - 0.5])
+        .collect();
+    let cfg = LlmConfig {
+        dim_in: 2,
+        dim_out: 2,
+        epsilon: (1.0, Schedule::Exponential { end: 0.005 }),
+        epsilon_out: (0.9, Schedule::Exponential { end: 0.5 }),
+        sigma: (3.0, Schedule::Exponential { end: 0.5 }),
+        delta: 1e-6,
+    };
+    let mut llm = Llm::new(
+        cfg,
+        Lattice::new(side, side, Topology::Rectangular, false).unwrap(),
+        w_in,
+    );
+    // Random joints in the box and random Jacobians: with A = 0 the fine move would equal the
+    // coarse one, Δv = 0, and nothing could be learned.
+    let w_out: Vec<f64> = (0..side * side)
+        .flat_map(|_| [-0.6 + 1.2 * rng.uniform(), 0.6 + 1.4 * rng.uniform()])
+        .collect();
+    let a: Vec<f64> = (0..side * side * 4).map(|_| rng.uniform() - 0.5).collect();
+    llm.set_outputs(&w_out, &a);
+    let trials = 6000;
+    let target = |rng: &mut Rng| {
+        let q = [-0.6 + 1.2 * rng.uniform(), 0.6 + 1.4 * rng.uniform()];
+        [
+            q[0].cos() + 0.8 * (q[0] + q[1]).cos(),
+            q[0].sin() + 0.8 * (q[0] + q[1]).sin(),
+        ]
+    };
+    let mut early = 0.0;
+    let mut late = (0.0, 0.0);
+    for t in 0..trials {
+        let u = target(&mut rng);
+        let (e0, e1) = visuomotor_trial(&mut llm, &u, &mut observe, t as f64, trials as f64, 1e-6);
+        if t < 200 {
+            early += e0 / 200.0;
+        }
+        if t >= trials - 500 {
+            late.0 += e0 / 500.0;
+            late.1 += e1 / 500.0;
+        }
+    }
+    // From random joints (≈ 10 % of the reach 1.8) to about 1 %: the zero-order floor of an 8×8
+    // map with learned local Jacobians.
+    assert!(
+        late.0 < 0.2 * early && late.0 < 0.02 * 1.8,
+        "coarse error {early} → {}",
+        late.0
+    );
+    assert!(
+        late.1 < late.0,
+        "the corrective move must help: {} → {}",
+        late.0,
+        late.1
+    );
 }

@@ -56,6 +56,13 @@ impl Llm {
         }
     }
 
+    /// Sets every node's output and Jacobian, e.g. to random values before visuomotor learning
+    /// (whose Jacobian update needs `A ≠ 0` to produce a corrective move at all).
+    pub fn set_outputs(&mut self, w_out: &[f64], a: &[f64]) {
+        self.w_out.copy_from_slice(w_out);
+        self.a.copy_from_slice(a);
+    }
+
     fn winner(&self, x: &[f64]) -> usize {
         let d = self.cfg.dim_in;
         let mut best = (f64::INFINITY, 0);
@@ -144,4 +151,84 @@ impl Llm {
         self.y_local = yi;
         self.dx = dx;
     }
+}
+
+/// One trial of the Ritter–Martinetz–Schulten visuomotor rule (review §5.3; som.md §2.6b) on a
+/// map whose nodes hold retinal centres `w`, joint vectors `θ` and inverse Jacobians `A`
+/// (stored in an [`Llm`] with input = retina, output = joints).
+///
+/// The target `u` selects the winner `s`. The coarse move is `θ0 = θ_s + A_s (u − w_s)` and the
+/// fine move `θ1 = θ0 + A_s (u − v0)`; `observe` maps joint angles to the retinal position of
+/// the hand. Learning uses `Δv = v1 − v0` and `Δθ = θ1 − θ0`:
+/// `θ* = θ_s + A_s (u − v0)`, `A* = A_s + (Δθ − A_s Δv) Δvᵀ/‖Δv‖²`,
+/// `w_i += ε h (u − w_i)`, `θ_i += ε' h (θ* − θ_i)`, `A_i += ε' h (A* − A_i)`.
+/// The `A` update is skipped when `‖Δv‖ < min_dv` (below the camera noise).
+/// Returns the retinal errors `(‖u − v0‖, ‖u − v1‖)` after the coarse and the fine move.
+pub fn visuomotor_trial(
+    llm: &mut Llm,
+    u: &[f64],
+    observe: &mut dyn FnMut(&[f64]) -> Vec<f64>,
+    t: f64,
+    t_max: f64,
+    min_dv: f64,
+) -> (f64, f64) {
+    let (n, m) = (llm.cfg.dim_in, llm.cfg.dim_out);
+    let s = llm.winner(u);
+    let mut theta0 = vec![0.0; m];
+    llm.local(s, u, &mut theta0);
+    let v0 = observe(&theta0);
+    let a_s = llm.jacobian(s).to_vec();
+    let mul = |a: &[f64], v: &[f64]| -> Vec<f64> {
+        (0..m)
+            .map(|r| (0..n).map(|c| a[r * n + c] * v[c]).sum())
+            .collect()
+    };
+    let e0: Vec<f64> = u.iter().zip(&v0).map(|(a, b)| a - b).collect();
+    let corr = mul(&a_s, &e0);
+    let theta1: Vec<f64> = theta0.iter().zip(&corr).map(|(a, b)| a + b).collect();
+    let v1 = observe(&theta1);
+    let dv: Vec<f64> = v1.iter().zip(&v0).map(|(a, b)| a - b).collect();
+    let dtheta: Vec<f64> = theta1.iter().zip(&theta0).map(|(a, b)| a - b).collect();
+    let theta_star: Vec<f64> = (0..m).map(|r| llm.w_out[s * m + r] + corr[r]).collect();
+    let dv2: f64 = dv.iter().map(|v| v * v).sum();
+    let a_star: Option<Vec<f64>> = (dv2.sqrt() >= min_dv).then(|| {
+        let adv = mul(&a_s, &dv);
+        let mut a = a_s.clone();
+        for r in 0..m {
+            for c in 0..n {
+                a[r * n + c] += (dtheta[r] - adv[r]) * dv[c] / dv2;
+            }
+        }
+        a
+    });
+    let eps = llm.cfg.epsilon.1.value(llm.cfg.epsilon.0, t, t_max);
+    let eps_out = llm.cfg.epsilon_out.1.value(llm.cfg.epsilon_out.0, t, t_max);
+    let sigma = llm.cfg.sigma.1.value(llm.cfg.sigma.0, t, t_max);
+    Neighborhood::Gaussian.weights_fast(&llm.lattice, s, sigma, &mut llm.h, &mut llm.scratch);
+    for i in 0..llm.lattice.len() {
+        let h = llm.h[i];
+        if h < 1e-12 {
+            continue;
+        }
+        for k in 0..n {
+            llm.w_in[i * n + k] += eps * h * (u[k] - llm.w_in[i * n + k]);
+        }
+        for r in 0..m {
+            llm.w_out[i * m + r] += eps_out * h * (theta_star[r] - llm.w_out[i * m + r]);
+        }
+        if let Some(a) = &a_star {
+            let k = n * m;
+            for q in 0..k {
+                llm.a[i * k + q] += eps_out * h * (a[q] - llm.a[i * k + q]);
+            }
+        }
+    }
+    let norm = |v: &[f64], w: &[f64]| {
+        v.iter()
+            .zip(w)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum::<f64>()
+            .sqrt()
+    };
+    (norm(u, &v0), norm(u, &v1))
 }

@@ -252,6 +252,45 @@ impl Som {
         }
     }
 
+    /// One epoch of Kohonen's batch map (no learning rate; som.md §2.1):
+    /// `w_i ← Σ_k h(i, c_k) x_k / Σ_k h(i, c_k)` with every winner `c_k` taken from the codebook
+    /// before the epoch and the width σ of epoch `epoch` of `epochs`. Nodes with no weight left
+    /// keep their vector. Needs the whole data set, so it is not for streams.
+    pub fn batch_epoch(&mut self, data: &[f64], epoch: usize, epochs: usize) {
+        let d = self.cfg.dim;
+        let n_nodes = self.cfg.lattice.len();
+        let sigma = self
+            .cfg
+            .sigma_schedule
+            .value(self.cfg.sigma, epoch as f64, epochs as f64);
+        let winners: Vec<usize> = data.chunks_exact(d).map(|x| self.winner(x)).collect();
+        let mut num = vec![0.0; n_nodes * d];
+        let mut den = vec![0.0; n_nodes];
+        for (x, &c) in data.chunks_exact(d).zip(&winners) {
+            self.cfg.neighborhood.weights_fast(
+                &self.cfg.lattice,
+                c,
+                sigma,
+                &mut self.h,
+                &mut self.scratch,
+            );
+            for i in 0..n_nodes {
+                let h = self.h[i];
+                den[i] += h;
+                for j in 0..d {
+                    num[i * d + j] += h * x[j];
+                }
+            }
+        }
+        for i in 0..n_nodes {
+            if den[i] > 1e-300 {
+                for j in 0..d {
+                    self.weights[i * d + j] = num[i * d + j] / den[i];
+                }
+            }
+        }
+    }
+
     fn update_row(&mut self, x: &[f64], t: f64, t_max: f64) {
         // `x` borrows the data, not the codebook, so no copy is needed.
         self.update(x, t, t_max);
