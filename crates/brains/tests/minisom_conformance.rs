@@ -45,7 +45,7 @@ fn run_case(topology: &str, decay: &str) {
     let case = format!("{topology}-{decay}");
     som.set_weights(&csv(&format!("init-{case}.csv")).1)
         .unwrap();
-    som.train(&data, &order);
+    som.train(&data, &order).unwrap();
     let expected = csv(&format!("final-{case}.csv")).1;
     let worst = som
         .weights()

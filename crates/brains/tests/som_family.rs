@@ -119,7 +119,7 @@ fn neural_gas_quantizes_better_than_a_som() {
     let mut s = som(5, 2, 2.5);
     s.init_random_samples(&data, &mut rng);
     let init = s.weights().to_vec();
-    s.train(&data, &order);
+    s.train(&data, &order).unwrap();
     let cfg = GasConfig {
         dim: 2,
         epsilon: 0.5,

@@ -226,7 +226,7 @@ pub fn som(reps: usize) {
                 let mut som = Som::new(cfg).expect("valid map");
                 som.init_random_samples(&data, &mut somalab_core::Rng::new(1));
                 let t = Instant::now();
-                som.train(&data, &order);
+                som.train(&data, &order).expect("indices drawn below n");
                 black_box(som.weights());
                 iters as f64 / t.elapsed().as_secs_f64()
             })

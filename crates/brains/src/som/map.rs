@@ -108,6 +108,9 @@ impl Som {
     pub fn init_random_samples(&mut self, data: &[f64], rng: &mut Rng) {
         let d = self.cfg.dim;
         let n = data.len() / d;
+        if n == 0 {
+            return;
+        }
         for i in 0..self.cfg.lattice.len() {
             let k = ((rng.uniform() * n as f64) as usize).min(n - 1);
             self.weights[i * d..(i + 1) * d].copy_from_slice(&data[k * d..(k + 1) * d]);
@@ -242,14 +245,24 @@ impl Som {
     }
 
     /// Trains on the rows of `data` (`n × d`) in the given order: update `t` uses row
-    /// `order[t]`, with `t_max = order.len()`.
-    pub fn train(&mut self, data: &[f64], order: &[usize]) {
+    /// `order[t]`, with `t_max = order.len()`. An index past the data is an error (nothing is
+    /// trained then).
+    pub fn train(&mut self, data: &[f64], order: &[usize]) -> Result<(), Error> {
         let d = self.cfg.dim;
+        let rows = data.len() / d;
+        if let Some((t, &k)) = order.iter().enumerate().find(|(_, &k)| k >= rows) {
+            return Err(Error::BadValue {
+                key: format!("order[{t}]"),
+                value: k.to_string(),
+                expected: format!("a row index below {rows}"),
+            });
+        }
         let t_max = order.len() as f64;
         for (t, &k) in order.iter().enumerate() {
             let x = &data[k * d..(k + 1) * d];
             self.update_row(x, t as f64, t_max);
         }
+        Ok(())
     }
 
     /// One epoch of Kohonen's batch map (no learning rate; som.md §2.1):
@@ -362,7 +375,7 @@ mod tests {
         let order: Vec<usize> = (0..10_000)
             .map(|_| (rng.uniform() * 2000.0) as usize)
             .collect();
-        som.train(&data, &order);
+        som.train(&data, &order).unwrap();
         let w = som.weights();
         let up = w.windows(2).all(|p| p[1] > p[0]);
         let down = w.windows(2).all(|p| p[1] < p[0]);
