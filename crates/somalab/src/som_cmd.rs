@@ -141,6 +141,7 @@ pub fn evaluate(som: &Som, data: &[f64]) -> serde_json::Value {
         "n_samples": data.len() / som.config().dim,
         "quantization_error": metrics::quantization_error(som, data),
         "msqe": metrics::mean_squared_quantization_error(som, data),
+        "hits": metrics::hits(som, data),
     });
     match lat.topology {
         Topology::Rectangular => {
