@@ -29,6 +29,10 @@ pub struct Itm {
     nodes: Vec<Option<Vec<f64>>>,
     edges: Vec<Vec<usize>>,
     free: Vec<usize>,
+    // Scratch copies so that a step allocates nothing once the map has grown.
+    w1: Vec<f64>,
+    w2: Vec<f64>,
+    around: Vec<usize>,
 }
 
 impl Itm {
@@ -42,6 +46,9 @@ impl Itm {
             nodes: Vec::new(),
             edges: Vec::new(),
             free: Vec::new(),
+            w1: vec![0.0; dim],
+            w2: vec![0.0; dim],
+            around: Vec::new(),
         }
     }
 
@@ -116,8 +123,7 @@ impl Itm {
     /// One ITM step for sample `x` (som.md §2.5, steps 1–4).
     pub fn step(&mut self, x: &[f64]) {
         debug_assert_eq!(x.len(), self.dim);
-        let ids = self.ids();
-        match ids.len() {
+        match self.nodes.len() - self.free.len() {
             // The first sample is the first node; the second node is the first sample farther
             // than e_max from it (the insertion rule with a single node), so that the start pair
             // is not removed at once by the ½ e_max rule.
@@ -126,12 +132,13 @@ impl Itm {
                 return;
             }
             1 => {
+                let only = self.nodes.iter().position(Option::is_some).unwrap_or(0);
                 let far = self
-                    .node(ids[0])
+                    .node(only)
                     .is_some_and(|w| dist2(w, x).sqrt() > self.e_max);
                 if far {
                     let n = self.add_node(x);
-                    self.connect(n, ids[0]);
+                    self.connect(n, only);
                 }
                 return;
             }
@@ -146,9 +153,16 @@ impl Itm {
             }
         }
         self.connect(m1, m2);
-        let w1 = self.nodes[m1].clone().unwrap_or_default();
-        let w2 = self.nodes[m2].clone().unwrap_or_default();
-        for j in self.edges[m1].clone() {
+        let (Some(a), Some(b)) = (self.nodes[m1].as_deref(), self.nodes[m2].as_deref()) else {
+            return;
+        };
+        self.w1.copy_from_slice(a);
+        self.w2.copy_from_slice(b);
+        let (w1, w2) = (std::mem::take(&mut self.w1), std::mem::take(&mut self.w2));
+        let mut around = std::mem::take(&mut self.around);
+        around.clear();
+        around.extend_from_slice(&self.edges[m1]);
+        for &j in &around {
             if j == m2 {
                 continue;
             }
@@ -170,6 +184,9 @@ impl Itm {
         if dist2(&w1, &w2).sqrt() < 0.5 * self.e_max && self.nodes[m2].is_some() {
             self.remove_node(m2);
         }
+        self.w1 = w1;
+        self.w2 = w2;
+        self.around = around;
     }
 
     /// Number of connected components of the graph.
