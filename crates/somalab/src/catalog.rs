@@ -21,6 +21,14 @@ pub const CATALOG: &[(&str, &str)] = &[
         "dep-delay-oscillators",
         include_str!("../../../scenarios/dep-delay-oscillators.toml"),
     ),
+    (
+        "som-ik-psom",
+        include_str!("../../../scenarios/som-ik-psom.toml"),
+    ),
+    (
+        "som-ik-vqtam",
+        include_str!("../../../scenarios/som-ik-vqtam.toml"),
+    ),
 ];
 
 /// Text and display name of a catalog entry or a scenario file.

@@ -10,3 +10,4 @@ pub mod run;
 pub mod rundir;
 pub mod scenario;
 pub mod som_cmd;
+pub mod tasks;

@@ -233,7 +233,15 @@ fn main_inner(cli: Cli) -> Result<(), Error> {
                     s.dir.display()
                 )));
             }
-            if !quiet {
+            if !quiet && sc.task.is_some() {
+                println!(
+                    "{}: done in {:.1} s → {}",
+                    sc.name,
+                    s.wall_s,
+                    s.dir.display()
+                );
+                print_metrics(&s.metrics.to_json(), "");
+            } else if !quiet {
                 println!(
                     "{}: {:.0} s simulated in {:.1} s ({:.1}× real time) → {}",
                     sc.name,

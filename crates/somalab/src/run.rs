@@ -59,6 +59,9 @@ fn events_csv(events: &[somalab_core::experiment::LoggedEvent]) -> String {
 
 /// Runs a parsed scenario and writes its run directory.
 pub fn run(sc: &Scenario, opts: &RunOptions, command_line: &str) -> Result<RunSummary, Error> {
+    if let Some(task) = &sc.task {
+        return run_task(sc, task, opts, command_line);
+    }
     let dt = sc.dt();
     let body = build_body(&sc.body_kind, &sc.body, sc.seed())?;
     let n_sensors = body.sensors().len();
@@ -190,6 +193,61 @@ pub fn run(sc: &Scenario, opts: &RunOptions, command_line: &str) -> Result<RunSu
     })
 }
 
+/// A `[task]` scenario: the offline experiment writes metrics and figures; there is no record.
+fn run_task(
+    sc: &Scenario,
+    task: &crate::scenario::Section,
+    opts: &RunOptions,
+    command_line: &str,
+) -> Result<RunSummary, Error> {
+    let (stamp, iso) = timestamps();
+    let target = opts
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-{stamp}", sc.name)));
+    let pending = PendingDir::start(target)?;
+    pending.write("scenario.toml", sc.resolved_toml.as_bytes())?;
+    let started = Instant::now();
+    let (metrics, figures) = crate::tasks::run(sc, task, &pending.tmp)?;
+    let wall_s = started.elapsed().as_secs_f64();
+    pending.write(
+        "metrics.json",
+        serde_json::to_string_pretty(&metrics.to_json())
+            .unwrap_or_default()
+            .as_bytes(),
+    )?;
+    let manifest = json!({
+        "somalab_version": VERSION,
+        "git_revision": GIT_REV,
+        "scenario": sc.name,
+        "task": task.kind,
+        "created_utc": iso,
+        "command_line": command_line,
+        "seed": sc.seed(),
+        "rng": RNG_ALGORITHM,
+        "complete": true,
+        "failure": null,
+        "timings": { "wall_s": wall_s },
+        "files": { "metrics": "metrics.json", "figures": figures },
+        "config": toml::from_str::<toml::Table>(&sc.resolved_toml).ok().map(|t| serde_json::to_value(t).unwrap_or_default()),
+    });
+    pending.write(
+        "manifest.json",
+        serde_json::to_string_pretty(&manifest)
+            .unwrap_or_default()
+            .as_bytes(),
+    )?;
+    let dir = pending.commit()?;
+    Ok(RunSummary {
+        dir,
+        metrics,
+        complete: true,
+        failure: None,
+        wall_s,
+        sim_s: 0.0,
+    })
+}
+
 /// Analyses and figures of a recording, written into `dir` (metrics.json, figures/).
 pub fn report_into(
     sc: &Scenario,
@@ -220,6 +278,17 @@ pub fn report(dir: &Path) -> Result<(Metrics, Vec<String>), Error> {
         })
     };
     let sc = Scenario::parse(&read("scenario.toml")?, "scenario.toml", &[])?;
+    if let Some(task) = &sc.task {
+        // Tasks are deterministic for their seed: rerun them to redraw.
+        let (m, figures) = crate::tasks::run(&sc, task, dir)?;
+        crate::rundir::write_atomic(
+            &dir.join("metrics.json"),
+            serde_json::to_string_pretty(&m.to_json())
+                .unwrap_or_default()
+                .as_bytes(),
+        )?;
+        return Ok((m, figures));
+    }
     let mut rec = Recording::from_csv(&read("record.csv")?, "record.csv")?;
     for name in sc.record.matrices.iter() {
         let rel = format!("matrices/{name}.csv");

@@ -40,6 +40,8 @@ pub struct Scenario {
     pub analyses: Vec<Section>,
     /// `[[figure]]` tables.
     pub figures: Vec<Section>,
+    /// `[task]`: an offline experiment run instead of the closed loop.
+    pub task: Option<Section>,
     /// The whole scenario with every default filled in, as TOML text.
     pub resolved_toml: String,
 }
@@ -299,8 +301,11 @@ pub fn figure_registry(kind: &str) -> Result<(Registry, &'static [&'static str])
 }
 
 const SECTIONS: &[&str] = &[
-    "scenario", "run", "body", "brain", "event", "record", "analysis", "figure",
+    "scenario", "run", "body", "brain", "event", "record", "analysis", "figure", "task",
 ];
+
+/// List keys whose items are numbers.
+const NUMBER_LISTS: &[&str] = &["times", "grids", "sides"];
 
 fn to_value(key: &str, v: &toml::Value) -> Result<Value, Error> {
     match v {
@@ -388,13 +393,12 @@ pub fn apply_set(doc: &mut toml::Table, assignment: &str) -> Result<(), Error> {
         .trim()
         .split_once('.')
         .ok_or_else(|| bad("a key with its section, e.g. brain.kappa=0.3 or run.duration=30"))?;
-    if !["scenario", "run", "body", "brain", "record"].contains(&section) {
-        let hint = nearest(section, SECTIONS.iter().copied());
+    const SETTABLE: &[&str] = &["scenario", "run", "body", "brain", "record", "task"];
+    if !SETTABLE.contains(&section) {
         return Err(Error::UnknownKey {
             section: "--set".into(),
             key: section.into(),
-            suggestion: hint
-                .filter(|h| ["scenario", "run", "body", "brain", "record"].contains(&h.as_str())),
+            suggestion: nearest(section, SETTABLE.iter().copied()),
         });
     }
     let raw = raw.trim();
@@ -497,7 +501,7 @@ fn section(
             continue;
         }
         if list_keys.contains(&k.as_str()) {
-            if k == "times" {
+            if NUMBER_LISTS.contains(&k.as_str()) {
                 numbers.insert(k.clone(), number_list(&full, v)?);
             } else {
                 lists.insert(k.clone(), string_list(&full, v)?);
@@ -697,19 +701,37 @@ impl Scenario {
                 .unwrap_or_default(),
         )?;
 
-        let body_t = table(&doc, "body")?;
-        let body_kind = kind_of("body", body_t)?;
-        let body = scalars("body", body_t.unwrap_or(&toml::Table::new()), &["kind"])?;
-        let mut body_given = body.clone();
-        body_given.insert("kind".into(), Value::Text(body_kind.clone()));
-        let body_resolved = body_registry(&body_kind)?.resolve(&body_given)?;
-
-        let brain_t = table(&doc, "brain")?;
-        let brain_kind = kind_of("brain", brain_t)?;
-        let brain = scalars("brain", brain_t.unwrap_or(&toml::Table::new()), &["kind"])?;
-        let mut brain_given = brain.clone();
-        brain_given.insert("kind".into(), Value::Text(brain_kind.clone()));
-        let brain_resolved = brain_registry(&brain_kind)?.resolve(&brain_given)?;
+        // A [task] scenario (an offline experiment such as PSOM inverse kinematics) brings its
+        // own body and learner; the closed loop needs [body] and [brain].
+        let task = table(&doc, "task")?
+            .map(|t| section("task", t, crate::tasks::task_registry))
+            .transpose()?;
+        let empty = |section: &str| Params {
+            section: section.into(),
+            values: BTreeMap::new(),
+        };
+        let (body_kind, body, body_resolved) = match (&task, table(&doc, "body")?) {
+            (Some(_), None) => (String::new(), BTreeMap::new(), empty("body")),
+            (_, body_t) => {
+                let body_kind = kind_of("body", body_t)?;
+                let body = scalars("body", body_t.unwrap_or(&toml::Table::new()), &["kind"])?;
+                let mut body_given = body.clone();
+                body_given.insert("kind".into(), Value::Text(body_kind.clone()));
+                let resolved = body_registry(&body_kind)?.resolve(&body_given)?;
+                (body_kind, body, resolved)
+            }
+        };
+        let (brain_kind, brain, brain_resolved) = match (&task, table(&doc, "brain")?) {
+            (Some(_), None) => (String::new(), BTreeMap::new(), empty("brain")),
+            (_, brain_t) => {
+                let brain_kind = kind_of("brain", brain_t)?;
+                let brain = scalars("brain", brain_t.unwrap_or(&toml::Table::new()), &["kind"])?;
+                let mut brain_given = brain.clone();
+                brain_given.insert("kind".into(), Value::Text(brain_kind.clone()));
+                let resolved = brain_registry(&brain_kind)?.resolve(&brain_given)?;
+                (brain_kind, brain, resolved)
+            }
+        };
 
         let events = array_of_tables(&doc, "event")?
             .into_iter()
@@ -775,8 +797,26 @@ impl Scenario {
             toml::Value::Table(t)
         };
         resolved.insert("run".into(), fill(&run));
-        resolved.insert("body".into(), fill(&body_resolved));
-        resolved.insert("brain".into(), fill(&brain_resolved));
+        if !body_kind.is_empty() {
+            resolved.insert("body".into(), fill(&body_resolved));
+        }
+        if !brain_kind.is_empty() {
+            resolved.insert("brain".into(), fill(&brain_resolved));
+        }
+        if let Some(t) = &task {
+            let mut table = match fill(&t.params) {
+                toml::Value::Table(table) => table,
+                _ => toml::Table::new(),
+            };
+            table.insert("kind".into(), toml::Value::String(t.kind.clone()));
+            for (k, v) in &t.numbers {
+                table.insert(
+                    k.clone(),
+                    toml::Value::Array(v.iter().map(|x| toml::Value::Float(*x)).collect()),
+                );
+            }
+            resolved.insert("task".into(), toml::Value::Table(table));
+        }
         let resolved_toml = toml::to_string(&resolved).unwrap_or_default();
 
         Ok(Scenario {
@@ -793,6 +833,7 @@ impl Scenario {
             record,
             analyses,
             figures,
+            task,
             resolved_toml,
         })
     }

@@ -187,3 +187,37 @@ fn store_and_frozen_recall_restore_the_mode() {
     assert!(out.join("snapshots/circle.json").exists());
     let _ = std::fs::remove_dir_all(out);
 }
+
+/// Review §5.2 (Walter 1996): PSOM IK of the PUMA wrist, mean deviation within a factor of 1.5 of
+/// 17 / 2.4 / 0.11 mm at 3³ / 4³ / 5³ support nodes (the acceptance band).
+#[test]
+fn psom_ik_matches_the_review_table() {
+    let m = metrics("som-ik-psom", &[]);
+    for g in ["3x3x3", "4x4x4", "5x5x5"] {
+        let ours = get(&m, &format!("psom.mean_error_mm.{g}"));
+        let paper = get(&m, &format!("paper.psom.mean_error_mm.{g}"));
+        assert!(
+            ours / paper < 1.5 && paper / ours < 1.5,
+            "{g}: {ours} mm vs {paper} mm"
+        );
+    }
+}
+
+/// Zero-order VQTAM IK: the error falls with map size, and matches MiniSom-trained maps of the
+/// same arm (som.md §7: 6.3 / 3.0 / 2.0 % of reach) within ±25 % (seed-to-seed spread ≈ 3 %).
+#[test]
+fn vqtam_ik_error_falls_with_map_size() {
+    let m = metrics("som-ik-vqtam", &["task.updates_per_node=40"]);
+    let e: Vec<f64> = ["5x5", "10x10", "20x20", "30x30"]
+        .iter()
+        .map(|k| get(&m, &format!("vqtam.error_pct_reach.{k}")))
+        .collect();
+    assert!(e.windows(2).all(|w| w[1] < w[0]), "{e:?}");
+    for (k, ours) in [("10x10", e[1]), ("20x20", e[2]), ("30x30", e[3])] {
+        let reference = get(&m, &format!("reference.minisom.error_pct_reach.{k}"));
+        assert!(
+            (ours / reference - 1.0).abs() < 0.25,
+            "{k}: {ours} % vs {reference} %"
+        );
+    }
+}

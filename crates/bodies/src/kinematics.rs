@@ -1,0 +1,162 @@
+//! Analytic kinematic chains from standard Denavit–Hartenberg parameters (som.md §5): the planar
+//! 2R/3R/5R arms, SCARA and the first three joints of a PUMA 560 used by the self-organizing-map
+//! experiments. Link `j` contributes `Rot_z(θ_j) · Trans_z(d_j) · Trans_x(a_j) · Rot_x(α_j)`.
+
+use crate::vec3::{apply, mul, rot, IDENTITY, V3};
+
+/// One joint's DH row; revolute joints add the joint variable to `theta`, prismatic ones to `d`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dh {
+    /// Joint angle offset θ, rad.
+    pub theta: f64,
+    /// Link offset d, m.
+    pub d: f64,
+    /// Link length a, m.
+    pub a: f64,
+    /// Link twist α, rad.
+    pub alpha: f64,
+    /// True for a prismatic joint (the variable is added to d).
+    pub prismatic: bool,
+}
+
+impl Dh {
+    /// A revolute row.
+    pub const fn revolute(d: f64, a: f64, alpha: f64) -> Self {
+        Self {
+            theta: 0.0,
+            d,
+            a,
+            alpha,
+            prismatic: false,
+        }
+    }
+}
+
+/// A serial chain with joint limits and a tool point in the last frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Chain {
+    /// DH rows, base to tip.
+    pub links: Vec<Dh>,
+    /// Joint limits `[lo, hi]`.
+    pub limits: Vec<[f64; 2]>,
+    /// Tool point in the last frame (the PUMA's wrist centre is d4 along z₃).
+    pub tool: V3,
+}
+
+impl Chain {
+    /// Number of joints.
+    pub fn dof(&self) -> usize {
+        self.links.len()
+    }
+
+    /// Position of the tool point for joint values `q`.
+    pub fn position(&self, q: &[f64]) -> V3 {
+        let mut r = IDENTITY;
+        let mut p = [0.0; 3];
+        for (l, &qj) in self.links.iter().zip(q) {
+            let (theta, d) = if l.prismatic {
+                (l.theta, l.d + qj)
+            } else {
+                (l.theta + qj, l.d)
+            };
+            // p ← p + R (Rz(θ) (0, 0, d) + Rz(θ) (a, 0, 0)); R ← R Rz(θ) Rx(α).
+            let rz = rot([0.0, 0.0, 1.0], theta);
+            let offset = apply(&rz, [l.a, 0.0, d]);
+            let step = apply(&r, offset);
+            p = [p[0] + step[0], p[1] + step[1], p[2] + step[2]];
+            r = mul(&mul(&r, &rz), &rot([1.0, 0.0, 0.0], l.alpha));
+        }
+        let t = apply(&r, self.tool);
+        [p[0] + t[0], p[1] + t[1], p[2] + t[2]]
+    }
+
+    /// Scales the length `a` of link `j` (run-time elongation, som.md §2.8 and review §5.5).
+    pub fn elongate(&mut self, j: usize, factor: f64) {
+        if let Some(l) = self.links.get_mut(j) {
+            l.a *= factor;
+        }
+    }
+
+    /// A planar arm in the x–y plane with the given link lengths and joint limits.
+    pub fn planar(lengths: &[f64], limits: &[[f64; 2]]) -> Self {
+        Self {
+            links: lengths.iter().map(|&a| Dh::revolute(0.0, a, 0.0)).collect(),
+            limits: limits.to_vec(),
+            tool: [0.0; 3],
+        }
+    }
+
+    /// The 2R test arm of som.md §5.1 (l = 1.0, 0.8; θ1 ∈ [−90°, 90°], θ2 ∈ [0.1, 3.0]).
+    pub fn planar_2r() -> Self {
+        Self::planar(
+            &[1.0, 0.8],
+            &[
+                [-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2],
+                [0.1, 3.0],
+            ],
+        )
+    }
+
+    /// PUMA 560, first three joints, wrist centre as tool (som.md §5.3), reference joint box
+    /// q1 ∈ [−45°, 45°], q2 ∈ [−90°, 0°], q3 ∈ [−45°, 45°].
+    pub fn puma560_wrist() -> Self {
+        let h = std::f64::consts::FRAC_PI_2;
+        let deg = std::f64::consts::PI / 180.0;
+        Self {
+            links: vec![
+                Dh::revolute(0.0, 0.0, h),
+                Dh::revolute(0.0, 0.4318, 0.0),
+                Dh::revolute(0.15005, 0.0203, -h),
+            ],
+            limits: vec![
+                [-45.0 * deg, 45.0 * deg],
+                [-90.0 * deg, 0.0],
+                [-45.0 * deg, 45.0 * deg],
+            ],
+            tool: [0.0, 0.0, 0.4318],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn planar_2r_matches_closed_form() {
+        let c = Chain::planar_2r();
+        for q in [[0.0f64, 0.5], [0.7, 1.9], [-1.2, 0.3]] {
+            let p = c.position(&q);
+            let x = q[0].cos() + 0.8 * (q[0] + q[1]).cos();
+            let y = q[0].sin() + 0.8 * (q[0] + q[1]).sin();
+            assert!((p[0] - x).abs() < 1e-12 && (p[1] - y).abs() < 1e-12 && p[2].abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn puma_wrist_matches_closed_form() {
+        let c = Chain::puma560_wrist();
+        let (a2, a3, d3, d4) = (0.4318, 0.0203, 0.15005, 0.4318);
+        for q in [[0.0f64, 0.0, 0.0], [0.3, -0.8, 0.4], [-0.7, -1.4, -0.6]] {
+            let x = a2 * q[1].cos() + a3 * (q[1] + q[2]).cos() - d4 * (q[1] + q[2]).sin();
+            let want = [
+                x * q[0].cos() + d3 * q[0].sin(),
+                x * q[0].sin() - d3 * q[0].cos(),
+                a2 * q[1].sin() + a3 * (q[1] + q[2]).sin() + d4 * (q[1] + q[2]).cos(),
+            ];
+            let p = c.position(&q);
+            for k in 0..3 {
+                assert!((p[k] - want[k]).abs() < 1e-12, "q {q:?}: {p:?} vs {want:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn elongation_scales_reach() {
+        let mut c = Chain::planar_2r();
+        c.elongate(1, 1.1);
+        let p = c.position(&[0.0, 0.1]);
+        let x = 1.0 + 0.88 * 0.1f64.cos();
+        assert!((p[0] - x).abs() < 1e-12);
+    }
+}

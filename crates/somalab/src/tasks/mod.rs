@@ -1,0 +1,99 @@
+//! Offline experiments of the self-organizing-map review (Barreto, Araújo & Ritter 2003, §5),
+//! run from a scenario's `[task]` table instead of the closed sensorimotor loop: a learner
+//! (`somalab-brains`) is trained on a body's kinematics (`somalab-bodies`) and evaluated against
+//! the review's numbers, which the metrics carry under `paper.*`.
+
+mod psom_ik;
+mod vqtam_ik;
+
+use std::path::Path;
+
+use somalab_core::{Error, ParamSpec, Registry};
+
+use crate::analyses::Metrics;
+use crate::scenario::{Scenario, Section};
+
+/// Task kinds and one line on each.
+pub const TASK_KINDS: &[&str] = &["som-ik-psom", "som-ik-vqtam"];
+
+/// The keys of a task kind: its registry and its list keys.
+pub fn task_registry(kind: &str) -> Result<(Registry, &'static [&'static str]), Error> {
+    let base = |r: Registry| r.with(ParamSpec::choice("kind", "", TASK_KINDS, "task kind"));
+    let r = Registry::new(format!("task.{kind}"));
+    Ok(match kind {
+        "som-ik-psom" => (
+            base(r)
+                .with(ParamSpec::int(
+                    "tests",
+                    200,
+                    1,
+                    1_000_000,
+                    "1",
+                    "random test positions",
+                ))
+                .with(ParamSpec::num(
+                    "box_deg",
+                    90.0,
+                    1.0,
+                    180.0,
+                    "deg",
+                    "width of the joint box per joint",
+                )),
+            &["grids"],
+        ),
+        "som-ik-vqtam" => (
+            base(r)
+                .with(ParamSpec::int(
+                    "samples",
+                    5000,
+                    10,
+                    10_000_000,
+                    "1",
+                    "training samples of the 2R arm",
+                ))
+                .with(ParamSpec::int(
+                    "tests",
+                    1000,
+                    1,
+                    1_000_000,
+                    "1",
+                    "held-out test targets",
+                ))
+                .with(ParamSpec::int(
+                    "updates_per_node",
+                    60,
+                    1,
+                    100_000,
+                    "1",
+                    "training updates per map node",
+                ))
+                .with(ParamSpec::num(
+                    "sigma_end",
+                    0.5,
+                    0.01,
+                    100.0,
+                    "1",
+                    "final neighbourhood width (exponential schedule)",
+                )),
+            &["sides"],
+        ),
+        other => {
+            return Err(Error::BadValue {
+                key: "task.kind".into(),
+                value: format!("\"{other}\""),
+                expected: format!("one of {}", TASK_KINDS.join(", ")),
+            })
+        }
+    })
+}
+
+/// Runs the task of a scenario, writing figures into `dir/figures`.
+pub fn run(sc: &Scenario, task: &Section, dir: &Path) -> Result<(Metrics, Vec<String>), Error> {
+    let figs = dir.join("figures");
+    std::fs::create_dir_all(&figs).map_err(|e| Error::Other(format!("{}: {e}", figs.display())))?;
+    match task.kind.as_str() {
+        "som-ik-psom" => psom_ik::run(sc, task, &figs),
+        "som-ik-vqtam" => vqtam_ik::run(sc, task, &figs),
+        other => Err(Error::Other(format!("unknown task `{other}`"))),
+    }
+}
