@@ -29,6 +29,7 @@ pub const CATALOG: &[(&str, &str)] = &[
         "som-ik-vqtam",
         include_str!("../../../scenarios/som-ik-vqtam.toml"),
     ),
+    ("som-path", include_str!("../../../scenarios/som-path.toml")),
 ];
 
 /// Text and display name of a catalog entry or a scenario file.

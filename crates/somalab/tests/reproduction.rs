@@ -221,3 +221,19 @@ fn vqtam_ik_error_falls_with_map_size() {
         );
     }
 }
+
+/// Path planning on a learned map (som.md §2.10): diffusion finds a shortest open path around
+/// the obstacle; both detours are longer than the blocked straight line.
+#[test]
+fn planners_go_around_the_obstacle() {
+    let m = metrics("som-path", &[]);
+    assert_eq!(get(&m, "path.found.diffusion"), 1.0);
+    assert_eq!(
+        get(&m, "path.hops.diffusion"),
+        get(&m, "path.shortest_hops")
+    );
+    assert!(get(&m, "path.length_ratio.diffusion") > 1.0);
+    if get(&m, "path.found.greedy") == 1.0 {
+        assert!(get(&m, "path.length_ratio.greedy") > 1.0);
+    }
+}

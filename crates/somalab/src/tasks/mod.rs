@@ -3,6 +3,7 @@
 //! (`somalab-brains`) is trained on a body's kinematics (`somalab-bodies`) and evaluated against
 //! the review's numbers, which the metrics carry under `paper.*`.
 
+mod path;
 mod psom_ik;
 mod vqtam_ik;
 
@@ -14,7 +15,7 @@ use crate::analyses::Metrics;
 use crate::scenario::{Scenario, Section};
 
 /// Task kinds and one line on each.
-pub const TASK_KINDS: &[&str] = &["som-ik-psom", "som-ik-vqtam"];
+pub const TASK_KINDS: &[&str] = &["som-ik-psom", "som-ik-vqtam", "som-path"];
 
 /// The keys of a task kind: its registry and its list keys.
 pub fn task_registry(kind: &str) -> Result<(Registry, &'static [&'static str]), Error> {
@@ -77,6 +78,39 @@ pub fn task_registry(kind: &str) -> Result<(Registry, &'static [&'static str]), 
                 )),
             &["sides"],
         ),
+        "som-path" => (
+            base(r)
+                .with(ParamSpec::int("side", 20, 3, 200, "1", "map side (nodes)"))
+                .with(ParamSpec::num(
+                    "obstacle_x",
+                    1.0,
+                    -2.0,
+                    2.0,
+                    "1",
+                    "obstacle centre x",
+                ))
+                .with(ParamSpec::num(
+                    "obstacle_y",
+                    0.0,
+                    -2.0,
+                    2.0,
+                    "1",
+                    "obstacle centre y",
+                ))
+                .with(ParamSpec::num(
+                    "obstacle_r",
+                    0.3,
+                    0.0,
+                    2.0,
+                    "1",
+                    "obstacle radius",
+                ))
+                .with(ParamSpec::num("start_x", 0.6, -2.0, 2.0, "1", "start x"))
+                .with(ParamSpec::num("start_y", -0.6, -2.0, 2.0, "1", "start y"))
+                .with(ParamSpec::num("goal_x", 1.3, -2.0, 2.0, "1", "goal x"))
+                .with(ParamSpec::num("goal_y", 0.5, -2.0, 2.0, "1", "goal y")),
+            &[],
+        ),
         other => {
             return Err(Error::BadValue {
                 key: "task.kind".into(),
@@ -94,6 +128,7 @@ pub fn run(sc: &Scenario, task: &Section, dir: &Path) -> Result<(Metrics, Vec<St
     match task.kind.as_str() {
         "som-ik-psom" => psom_ik::run(sc, task, &figs),
         "som-ik-vqtam" => vqtam_ik::run(sc, task, &figs),
+        "som-path" => path::run(sc, task, &figs),
         other => Err(Error::Other(format!("unknown task `{other}`"))),
     }
 }
