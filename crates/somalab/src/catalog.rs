@@ -30,6 +30,14 @@ pub const CATALOG: &[(&str, &str)] = &[
         include_str!("../../../scenarios/som-ik-vqtam.toml"),
     ),
     ("som-path", include_str!("../../../scenarios/som-path.toml")),
+    (
+        "som-servo-repeat",
+        include_str!("../../../scenarios/som-servo-repeat.toml"),
+    ),
+    (
+        "som-adapt",
+        include_str!("../../../scenarios/som-adapt.toml"),
+    ),
 ];
 
 /// Text and display name of a catalog entry or a scenario file.

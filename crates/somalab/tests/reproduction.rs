@@ -237,3 +237,30 @@ fn planners_go_around_the_obstacle() {
         assert!(get(&m, "path.length_ratio.greedy") > 1.0);
     }
 }
+
+/// Visuomotor learning reaches sub-percent error, and repeated corrective moves cut it further
+/// (review row #5: 12 % → 0.3 %; here the camera noise sets the floor).
+#[test]
+fn servo_reaches_and_repeated_practice_helps() {
+    let m = metrics("som-servo-repeat", &[]);
+    let (one, rep) = (
+        get(&m, "servo.error_pct_one_shot"),
+        get(&m, "servo.error_pct_repeated"),
+    );
+    assert!(one < 1.0, "one-shot {one} % of reach");
+    assert!(rep < one / 4.0, "repeated {rep} % vs one-shot {one} %");
+}
+
+/// After a 10 % elongation the error jumps and then recovers, with a constant rate and with
+/// Arras annealing (review rows #15–#17).
+#[test]
+fn adaptation_recovers_after_elongation() {
+    let m = metrics("som-adapt", &[]);
+    for v in ["constant", "arras"] {
+        let before = get(&m, &format!("adapt.error_before.{v}"));
+        let jump = get(&m, &format!("adapt.error_after_elongation.{v}"));
+        let rec = get(&m, &format!("adapt.error_recovered.{v}"));
+        assert!(jump > 5.0 * before, "{v}: {before} → {jump}");
+        assert!(rec < 0.25 * jump, "{v}: recovered {rec} of {jump}");
+    }
+}

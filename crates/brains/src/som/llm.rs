@@ -56,6 +56,22 @@ impl Llm {
         }
     }
 
+    /// Replaces the schedules by constant rates (for externally driven annealing such as
+    /// [`super::arras::Arras`]).
+    pub fn set_rates(&mut self, epsilon: f64, epsilon_out: f64, sigma: f64) {
+        self.cfg.epsilon = (epsilon, Schedule::Constant);
+        self.cfg.epsilon_out = (epsilon_out, Schedule::Constant);
+        self.cfg.sigma = (sigma, Schedule::Constant);
+    }
+
+    /// The first-order output of node `s` for `x` and the node itself (`(ŷ, s)`).
+    pub fn predict_with_winner(&self, x: &[f64]) -> (Vec<f64>, usize) {
+        let s = self.winner(x);
+        let mut y = vec![0.0; self.cfg.dim_out];
+        self.local(s, x, &mut y);
+        (y, s)
+    }
+
     /// Sets every node's output and Jacobian, e.g. to random values before visuomotor learning
     /// (whose Jacobian update needs `A ≠ 0` to produce a corrective move at all).
     pub fn set_outputs(&mut self, w_out: &[f64], a: &[f64]) {

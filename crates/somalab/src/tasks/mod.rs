@@ -5,6 +5,7 @@
 
 mod path;
 mod psom_ik;
+mod servo;
 mod vqtam_ik;
 
 use std::path::Path;
@@ -15,7 +16,13 @@ use crate::analyses::Metrics;
 use crate::scenario::{Scenario, Section};
 
 /// Task kinds and one line on each.
-pub const TASK_KINDS: &[&str] = &["som-ik-psom", "som-ik-vqtam", "som-path"];
+pub const TASK_KINDS: &[&str] = &[
+    "som-ik-psom",
+    "som-ik-vqtam",
+    "som-path",
+    "som-servo-repeat",
+    "som-adapt",
+];
 
 /// The keys of a task kind: its registry and its list keys.
 pub fn task_registry(kind: &str) -> Result<(Registry, &'static [&'static str]), Error> {
@@ -78,6 +85,43 @@ pub fn task_registry(kind: &str) -> Result<(Registry, &'static [&'static str]), 
                 )),
             &["sides"],
         ),
+        "som-servo-repeat" | "som-adapt" => (
+            base(r)
+                .with(ParamSpec::int("side", 8, 2, 100, "1", "LLM lattice side"))
+                .with(ParamSpec::int(
+                    "trials",
+                    6000,
+                    10,
+                    10_000_000,
+                    "1",
+                    "learning trials",
+                ))
+                .with(ParamSpec::num(
+                    "camera_noise",
+                    0.001,
+                    0.0,
+                    0.1,
+                    "1",
+                    "image noise σ in workspace units",
+                ))
+                .with(ParamSpec::int(
+                    "corrections",
+                    5,
+                    1,
+                    100,
+                    "1",
+                    "corrective moves (som-servo-repeat)",
+                ))
+                .with(ParamSpec::int(
+                    "after_trials",
+                    4000,
+                    1,
+                    10_000_000,
+                    "1",
+                    "trials after the elongation (som-adapt)",
+                )),
+            &[],
+        ),
         "som-path" => (
             base(r)
                 .with(ParamSpec::int("side", 20, 3, 200, "1", "map side (nodes)"))
@@ -129,6 +173,7 @@ pub fn run(sc: &Scenario, task: &Section, dir: &Path) -> Result<(Metrics, Vec<St
         "som-ik-psom" => psom_ik::run(sc, task, &figs),
         "som-ik-vqtam" => vqtam_ik::run(sc, task, &figs),
         "som-path" => path::run(sc, task, &figs),
+        "som-servo-repeat" | "som-adapt" => servo::run(sc, task, &figs),
         other => Err(Error::Other(format!("unknown task `{other}`"))),
     }
 }
