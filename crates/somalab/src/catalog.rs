@@ -6,38 +6,27 @@ use somalab_core::Error;
 
 use crate::scenario::Scenario;
 
+/// A catalog entry: `scenarios/NAME.toml`, compiled in.
+macro_rules! entry {
+    ($name:literal) => {
+        (
+            $name,
+            include_str!(concat!("../../../scenarios/", $name, ".toml")),
+        )
+    };
+}
+
 /// `(name, file text)` of every catalog scenario.
 pub const CATALOG: &[(&str, &str)] = &[
-    (
-        "dep-pendulum",
-        include_str!("../../../scenarios/dep-pendulum.toml"),
-    ),
-    ("dep-rest", include_str!("../../../scenarios/dep-rest.toml")),
-    (
-        "dep-oscillators",
-        include_str!("../../../scenarios/dep-oscillators.toml"),
-    ),
-    (
-        "dep-delay-oscillators",
-        include_str!("../../../scenarios/dep-delay-oscillators.toml"),
-    ),
-    (
-        "som-ik-psom",
-        include_str!("../../../scenarios/som-ik-psom.toml"),
-    ),
-    (
-        "som-ik-vqtam",
-        include_str!("../../../scenarios/som-ik-vqtam.toml"),
-    ),
-    ("som-path", include_str!("../../../scenarios/som-path.toml")),
-    (
-        "som-servo-repeat",
-        include_str!("../../../scenarios/som-servo-repeat.toml"),
-    ),
-    (
-        "som-adapt",
-        include_str!("../../../scenarios/som-adapt.toml"),
-    ),
+    entry!("dep-pendulum"),
+    entry!("dep-rest"),
+    entry!("dep-oscillators"),
+    entry!("dep-delay-oscillators"),
+    entry!("som-ik-psom"),
+    entry!("som-ik-vqtam"),
+    entry!("som-path"),
+    entry!("som-servo-repeat"),
+    entry!("som-adapt"),
 ];
 
 /// Text and display name of a catalog entry or a scenario file.
