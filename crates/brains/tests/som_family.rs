@@ -603,7 +603,15 @@ fn visuomotor_rule_learns_to_reach() {
     let mut late = (0.0, 0.0);
     for t in 0..trials {
         let u = target(&mut rng);
-        let (e0, e1) = visuomotor_trial(&mut llm, &u, &mut observe, t as f64, trials as f64, 1e-6);
+        let (e0, e1) = visuomotor_trial(
+            &mut llm,
+            &u,
+            &mut observe,
+            t as f64,
+            trials as f64,
+            1e-6,
+            f64::INFINITY,
+        );
         if t < 200 {
             early += e0 / 200.0;
         }

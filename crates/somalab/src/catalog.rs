@@ -27,6 +27,7 @@ pub const CATALOG: &[(&str, &str)] = &[
     entry!("som-path"),
     entry!("som-servo-repeat"),
     entry!("som-adapt"),
+    entry!("som-redundant"),
 ];
 
 /// Text and display name of a catalog entry or a scenario file.

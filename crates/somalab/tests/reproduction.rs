@@ -264,3 +264,21 @@ fn adaptation_recovers_after_elongation() {
         assert!(rec < 0.25 * jump, "{v}: recovered {rec} of {jump}");
     }
 }
+
+/// A redundant 5R arm follows the line to the review's order of accuracy (0.0004 length units
+/// after 6000 steps; seeds 1–5 gave 0.0000–0.0009 here), with joint changes between neighbouring
+/// points of the line that stay small (no jumps between solution branches).
+#[test]
+fn redundancy_is_resolved_smoothly() {
+    let m = metrics("som-redundant", &[]);
+    assert!(
+        get(&m, "redundant.error_after_6000") < 0.002,
+        "{}",
+        get(&m, "redundant.error_after_6000")
+    );
+    assert!(
+        get(&m, "redundant.max_joint_step_rad") < 0.3,
+        "{}",
+        get(&m, "redundant.max_joint_step_rad")
+    );
+}

@@ -176,9 +176,13 @@ impl Llm {
 /// The target `u` selects the winner `s`. The coarse move is `θ0 = θ_s + A_s (u − w_s)` and the
 /// fine move `θ1 = θ0 + A_s (u − v0)`; `observe` maps joint angles to the retinal position of
 /// the hand. Learning uses `Δv = v1 − v0` and `Δθ = θ1 − θ0`:
-/// `θ* = θ_s + A_s (u − v0)`, `A* = A_s + (Δθ − A_s Δv) Δvᵀ/‖Δv‖²`,
+/// `θ* = θ_s + A_s (u − v0)`, `A* = A_s + (Δθ − A_s Δv) Δvᵀ/(‖Δv‖² + δ)` (δ of the config:
+/// on a redundant arm, joint motion in the null space moves the hand little, and without δ the
+/// rank-one step would blow up),
 /// `w_i += ε h (u − w_i)`, `θ_i += ε' h (θ* − θ_i)`, `A_i += ε' h (A* − A_i)`.
-/// The `A` update is skipped when `‖Δv‖ < min_dv` (below the camera noise).
+/// The `A` update is skipped when `‖Δv‖ < min_dv` (below the camera noise), and each joint's
+/// corrective step `A_s (u − v0)` is clipped to `±max_correction` (a servo's step limit: early
+/// on, a wild `A_s` would otherwise throw the arm around and teach the map nonsense).
 /// Returns the retinal errors `(‖u − v0‖, ‖u − v1‖)` after the coarse and the fine move.
 pub fn visuomotor_trial(
     llm: &mut Llm,
@@ -187,6 +191,7 @@ pub fn visuomotor_trial(
     t: f64,
     t_max: f64,
     min_dv: f64,
+    max_correction: f64,
 ) -> (f64, f64) {
     let (n, m) = (llm.cfg.dim_in, llm.cfg.dim_out);
     let s = llm.winner(u);
@@ -200,7 +205,10 @@ pub fn visuomotor_trial(
             .collect()
     };
     let e0: Vec<f64> = u.iter().zip(&v0).map(|(a, b)| a - b).collect();
-    let corr = mul(&a_s, &e0);
+    let corr: Vec<f64> = mul(&a_s, &e0)
+        .into_iter()
+        .map(|c| c.clamp(-max_correction, max_correction))
+        .collect();
     let theta1: Vec<f64> = theta0.iter().zip(&corr).map(|(a, b)| a + b).collect();
     let v1 = observe(&theta1);
     let dv: Vec<f64> = v1.iter().zip(&v0).map(|(a, b)| a - b).collect();
@@ -212,7 +220,7 @@ pub fn visuomotor_trial(
         let mut a = a_s.clone();
         for r in 0..m {
             for c in 0..n {
-                a[r * n + c] += (dtheta[r] - adv[r]) * dv[c] / dv2;
+                a[r * n + c] += (dtheta[r] - adv[r]) * dv[c] / (dv2 + llm.cfg.delta);
             }
         }
         a

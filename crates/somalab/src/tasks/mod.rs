@@ -5,6 +5,7 @@
 
 mod path;
 mod psom_ik;
+mod redundant;
 mod servo;
 mod vqtam_ik;
 
@@ -122,6 +123,42 @@ pub fn task_registry(kind: &str) -> Result<(Registry, &'static [&'static str]), 
                 )),
             &[],
         ),
+        "som-redundant" => (
+            base(r)
+                .with(ParamSpec::int(
+                    "nodes",
+                    20,
+                    3,
+                    10_000,
+                    "1",
+                    "nodes of the chain along the line",
+                ))
+                .with(ParamSpec::int(
+                    "trials",
+                    6000,
+                    10,
+                    10_000_000,
+                    "1",
+                    "learning trials",
+                ))
+                .with(ParamSpec::int(
+                    "corrections",
+                    3,
+                    0,
+                    100,
+                    "1",
+                    "corrective moves in the evaluation",
+                ))
+                .with(ParamSpec::num(
+                    "delta",
+                    1e-4,
+                    0.0,
+                    1.0,
+                    "length²",
+                    "regulariser δ of the Jacobian step",
+                )),
+            &[],
+        ),
         "som-path" => (
             base(r)
                 .with(ParamSpec::int("side", 20, 3, 200, "1", "map side (nodes)"))
@@ -173,6 +210,7 @@ pub fn run(sc: &Scenario, task: &Section, dir: &Path) -> Result<(Metrics, Vec<St
         "som-ik-psom" => psom_ik::run(sc, task, &figs),
         "som-ik-vqtam" => vqtam_ik::run(sc, task, &figs),
         "som-path" => path::run(sc, task, &figs),
+        "som-redundant" => redundant::run(sc, task, &figs),
         "som-servo-repeat" | "som-adapt" => servo::run(sc, task, &figs),
         other => Err(Error::Other(format!("unknown task `{other}`"))),
     }

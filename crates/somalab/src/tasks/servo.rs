@@ -121,6 +121,7 @@ pub(super) fn run(
             t as f64,
             trials as f64,
             min_dv,
+            f64::INFINITY,
         );
         window += e0;
         if (t + 1) % (trials / 50).max(1) == 0 {
@@ -216,6 +217,7 @@ pub(super) fn run(
                         t as f64,
                         after_trials as f64,
                         min_dv,
+                        f64::INFINITY,
                     );
                     // Arras: the error is normalised by the reach, so ε(0) = 1 would be "large".
                     arras.step(e0 / reach);
