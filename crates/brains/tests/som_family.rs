@@ -634,3 +634,32 @@ fn visuomotor_rule_learns_to_reach() {
         late.1
     );
 }
+
+#[test]
+fn pulse_map_learns_m_j_inverse_at_a_fixed_configuration() {
+    use somalab_brains::som::pulses::PulseMap;
+    // A linear plant a = B τ with B known: the rank-one rule (eq. 21) drives A → B⁻¹.
+    let b = [[2.0, 0.5], [-0.3, 1.5]];
+    let lattice = Lattice::new(1, 1, Topology::Rectangular, false).unwrap();
+    let mut map = PulseMap::new(lattice, 2, 2, vec![0.0, 0.0], vec![0.1, 0.0, 0.0, 0.1]);
+    map.epsilon_a = (0.5, Schedule::Constant);
+    let mut rng = Rng::new(51);
+    for t in 0..2000 {
+        let z = [rng.normal(), rng.normal()];
+        let (tau, s) = map.command(&[0.0, 0.0], &z);
+        let a = [
+            b[0][0] * tau[0] + b[0][1] * tau[1],
+            b[1][0] * tau[0] + b[1][1] * tau[1],
+        ];
+        map.learn(&[0.0, 0.0], s, &tau, &a, t as f64, 2000.0);
+    }
+    let det = b[0][0] * b[1][1] - b[0][1] * b[1][0];
+    let inv = [b[1][1] / det, -b[0][1] / det, -b[1][0] / det, b[0][0] / det];
+    let z = [0.3, -0.8];
+    let (tau, _) = map.command(&[0.0, 0.0], &z);
+    let want = [inv[0] * z[0] + inv[1] * z[1], inv[2] * z[0] + inv[3] * z[1]];
+    assert!(
+        (tau[0] - want[0]).abs() < 1e-9 && (tau[1] - want[1]).abs() < 1e-9,
+        "{tau:?} vs {want:?}"
+    );
+}

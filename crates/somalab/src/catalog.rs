@@ -28,6 +28,7 @@ pub const CATALOG: &[(&str, &str)] = &[
     entry!("som-servo-repeat"),
     entry!("som-adapt"),
     entry!("som-redundant"),
+    entry!("som-dynamics"),
 ];
 
 /// Text and display name of a catalog entry or a scenario file.

@@ -282,3 +282,15 @@ fn redundancy_is_resolved_smoothly() {
         get(&m, "redundant.max_joint_step_rad")
     );
 }
+
+/// Torque pulses (som.md §2.9): the relative response error on held-out configurations falls
+/// from ≈ 1 (an uninformed guess) to below 15 % (the residual is the map's discretisation).
+#[test]
+fn torque_pulses_are_learned() {
+    let m = metrics("som-dynamics", &[]);
+    let (before, after) = (
+        get(&m, "dynamics.response_error_before"),
+        get(&m, "dynamics.response_error_after"),
+    );
+    assert!(after < 0.15 && after < before / 5.0, "{before} → {after}");
+}

@@ -16,6 +16,7 @@ pub mod map;
 pub mod metrics;
 pub mod neighborhood;
 pub mod psom;
+pub mod pulses;
 pub mod schedule;
 pub mod vqtam;
 

@@ -3,6 +3,7 @@
 //! (`somalab-brains`) is trained on a body's kinematics (`somalab-bodies`) and evaluated against
 //! the review's numbers, which the metrics carry under `paper.*`.
 
+mod dynamics;
 mod path;
 mod psom_ik;
 mod redundant;
@@ -159,6 +160,27 @@ pub fn task_registry(kind: &str) -> Result<(Registry, &'static [&'static str]), 
                 )),
             &[],
         ),
+        "som-dynamics" => (
+            base(r)
+                .with(ParamSpec::int("side", 10, 2, 100, "1", "map side"))
+                .with(ParamSpec::int(
+                    "trials",
+                    20_000,
+                    10,
+                    10_000_000,
+                    "1",
+                    "learning pulses",
+                ))
+                .with(ParamSpec::num(
+                    "pulse_width",
+                    0.01,
+                    1e-4,
+                    0.1,
+                    "s",
+                    "torque pulse width Δt",
+                )),
+            &[],
+        ),
         "som-path" => (
             base(r)
                 .with(ParamSpec::int("side", 20, 3, 200, "1", "map side (nodes)"))
@@ -210,6 +232,7 @@ pub fn run(sc: &Scenario, task: &Section, dir: &Path) -> Result<(Metrics, Vec<St
         "som-ik-psom" => psom_ik::run(sc, task, &figs),
         "som-ik-vqtam" => vqtam_ik::run(sc, task, &figs),
         "som-path" => path::run(sc, task, &figs),
+        "som-dynamics" => dynamics::run(sc, task, &figs),
         "som-redundant" => redundant::run(sc, task, &figs),
         "som-servo-repeat" | "som-adapt" => servo::run(sc, task, &figs),
         other => Err(Error::Other(format!("unknown task `{other}`"))),
