@@ -262,6 +262,8 @@ pub struct Heat<'a> {
     pub cols: usize,
     /// Row-major values.
     pub data: &'a [f64],
+    /// Axis names `(columns, rows)`, e.g. `("sensor", "motor")`.
+    pub axes: (&'a str, &'a str),
 }
 
 fn diverging(v: f64, scale: f64) -> RGBColor {
@@ -314,8 +316,8 @@ pub fn heatmaps(path: &Path, title: &str, mats: &[Heat<'_>]) -> Result<(), Strin
             chart
                 .configure_mesh()
                 .disable_mesh()
-                .x_desc("sensor")
-                .y_desc("motor")
+                .x_desc(m.axes.0)
+                .y_desc(m.axes.1)
                 .label_style(("sans-serif", 11))
                 .draw()
                 .map_err(err)?;
@@ -360,6 +362,7 @@ mod tests {
                 rows: 2,
                 cols: 2,
                 data: &m,
+                axes: ("sensor", "motor"),
             }],
         )
         .unwrap();

@@ -8,6 +8,7 @@ pub mod kinematics;
 pub mod muscle_arm;
 pub mod nnls;
 pub mod oscillators;
+pub mod peg_contact;
 pub mod planar_dynamics;
 pub mod registry;
 pub mod tendon;

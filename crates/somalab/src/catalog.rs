@@ -29,6 +29,7 @@ pub const CATALOG: &[(&str, &str)] = &[
     entry!("som-adapt"),
     entry!("som-redundant"),
     entry!("som-dynamics"),
+    entry!("som-contact"),
 ];
 
 /// Text and display name of a catalog entry or a scenario file.

@@ -95,6 +95,7 @@ pub fn draw(sc: &Scenario, rec: &Recording, dir: &Path) -> Result<Vec<String>, E
                         rows: c.rows,
                         cols: c.cols,
                         data: c.at(k),
+                        axes: ("sensor", "motor"),
                     })
                     .collect();
                 figures::heatmaps(

@@ -325,6 +325,7 @@ fn draw(
             rows: lat.rows,
             cols: lat.cols,
             data: &u,
+            axes: ("column", "row"),
         }],
     ))?;
     if !curve.is_empty() {

@@ -294,3 +294,18 @@ fn torque_pulses_are_learned() {
     );
     assert!(after < 0.15 && after < before / 5.0, "{before} → {after}");
 }
+
+/// Contact states from the wrist wrench (som.md §2.11): most held-out samples get their state,
+/// and the unseen side-obstacle state is flagged while known states rarely are. Surface and
+/// bottom contacts give nearly the same wrench, which bounds the accuracy (docs/som-robots.md).
+#[test]
+fn contact_states_are_recognised_and_the_unknown_flagged() {
+    let m = metrics("som-contact", &[]);
+    assert!(
+        get(&m, "contact.accuracy") > 0.75,
+        "{}",
+        get(&m, "contact.accuracy")
+    );
+    assert_eq!(get(&m, "contact.unknown_detected"), 1.0);
+    assert!(get(&m, "contact.false_alarm_rate") < 0.05);
+}

@@ -3,6 +3,7 @@
 //! (`somalab-brains`) is trained on a body's kinematics (`somalab-bodies`) and evaluated against
 //! the review's numbers, which the metrics carry under `paper.*`.
 
+mod contact;
 mod dynamics;
 mod path;
 mod psom_ik;
@@ -181,6 +182,27 @@ pub fn task_registry(kind: &str) -> Result<(Registry, &'static [&'static str]), 
                 )),
             &[],
         ),
+        "som-contact" => (
+            base(r)
+                .with(ParamSpec::int("side", 10, 2, 100, "1", "map side"))
+                .with(ParamSpec::int(
+                    "steps",
+                    15_000,
+                    10,
+                    10_000_000,
+                    "1",
+                    "training updates",
+                ))
+                .with(ParamSpec::int(
+                    "samples_per_state",
+                    200,
+                    2,
+                    1_000_000,
+                    "1",
+                    "training samples per contact state",
+                )),
+            &[],
+        ),
         "som-path" => (
             base(r)
                 .with(ParamSpec::int("side", 20, 3, 200, "1", "map side (nodes)"))
@@ -232,6 +254,7 @@ pub fn run(sc: &Scenario, task: &Section, dir: &Path) -> Result<(Metrics, Vec<St
         "som-ik-psom" => psom_ik::run(sc, task, &figs),
         "som-ik-vqtam" => vqtam_ik::run(sc, task, &figs),
         "som-path" => path::run(sc, task, &figs),
+        "som-contact" => contact::run(sc, task, &figs),
         "som-dynamics" => dynamics::run(sc, task, &figs),
         "som-redundant" => redundant::run(sc, task, &figs),
         "som-servo-repeat" | "som-adapt" => servo::run(sc, task, &figs),
