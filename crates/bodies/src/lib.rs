@@ -4,6 +4,7 @@
 //! sensor physics ([`tendon`]) are engine-neutral.
 
 pub(crate) mod backend;
+pub mod camera;
 pub mod kinematics;
 pub mod muscle_arm;
 pub mod nnls;

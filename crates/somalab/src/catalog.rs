@@ -30,6 +30,7 @@ pub const CATALOG: &[(&str, &str)] = &[
     entry!("som-redundant"),
     entry!("som-dynamics"),
     entry!("som-contact"),
+    entry!("som-servo-llm"),
 ];
 
 /// Text and display name of a catalog entry or a scenario file.

@@ -309,3 +309,20 @@ fn contact_states_are_recognised_and_the_unknown_flagged() {
     assert_eq!(get(&m, "contact.unknown_detected"), 1.0);
     assert!(get(&m, "contact.false_alarm_rate") < 0.05);
 }
+
+/// Visual servoing with two cameras reaches sub-percent-of-workspace error after a few
+/// corrective moves (seeds 1–4 gave 0.56–0.79 %; the depth resolution of a 12° stereo pair
+/// with whole-pixel images sets the floor).
+#[test]
+fn stereo_servoing_reaches_sub_percent_error() {
+    let m = metrics("som-servo-llm", &[]);
+    let (fin, coarse) = (
+        get(&m, "servo.final_error_pct_workspace"),
+        get(&m, "servo.coarse_error_pct_workspace"),
+    );
+    assert!(
+        fin < 1.0 && fin < coarse / 3.0,
+        "final {fin} %, coarse {coarse} %"
+    );
+    assert!(get(&m, "servo.corrective_steps_final") < 10.0);
+}

@@ -22,6 +22,9 @@ pub struct Lattice {
     pub topology: Topology,
     /// Wrap both axes (a torus).
     pub toroidal: bool,
+    /// Layers of a 3-D lattice (1 for a map); layers stack along a third axis at unit spacing
+    /// and are never wrapped.
+    pub layers: usize,
 }
 
 /// Row spacing of the hexagonal layout.
@@ -54,12 +57,38 @@ impl Lattice {
             cols,
             topology,
             toroidal,
+            layers: 1,
         })
+    }
+
+    /// A rectangular 3-D lattice of `rows × cols × layers` nodes (the visuomotor lattices of
+    /// Ritter, Martinetz & Schulten); node `i = l·rows·cols + a·cols + b`.
+    pub fn new_3d(rows: usize, cols: usize, layers: usize) -> Result<Self, Error> {
+        if layers == 0 {
+            return Err(Error::BadValue {
+                key: "layers".into(),
+                value: "0".into(),
+                expected: "at least one layer".into(),
+            });
+        }
+        let mut l = Self::new(rows, cols, Topology::Rectangular, false)?;
+        l.layers = layers;
+        Ok(l)
+    }
+
+    /// Layer of node `i`.
+    pub fn layer(&self, i: usize) -> usize {
+        i / (self.rows * self.cols)
+    }
+
+    /// Layer difference `l_i − l_c`.
+    pub fn layer_delta(&self, i: usize, c: usize) -> f64 {
+        self.layer(i) as f64 - self.layer(c) as f64
     }
 
     /// Number of nodes.
     pub fn len(&self) -> usize {
-        self.rows * self.cols
+        self.rows * self.cols * self.layers
     }
 
     /// True for a lattice without nodes (never, once checked).
@@ -67,8 +96,9 @@ impl Lattice {
         self.len() == 0
     }
 
-    /// Grid indices `(a, b)` of node `i`.
+    /// Grid indices `(a, b)` of node `i` within its layer.
     pub fn index(&self, i: usize) -> (usize, usize) {
+        let i = i % (self.rows * self.cols);
         (i / self.cols, i % self.cols)
     }
 
@@ -117,10 +147,11 @@ impl Lattice {
         (da, db)
     }
 
-    /// Lattice distance ‖r_i − r_c‖.
+    /// Lattice distance ‖r_i − r_c‖ (layers included).
     pub fn distance(&self, i: usize, c: usize) -> f64 {
         let (dx, dy) = self.delta(i, c);
-        dx.hypot(dy)
+        let dl = self.layer_delta(i, c);
+        (dx * dx + dy * dy + dl * dl).sqrt()
     }
 }
 

@@ -64,7 +64,7 @@ impl Neighborhood {
         out: &mut [f64],
         scratch: &mut Vec<f64>,
     ) {
-        if *self != Neighborhood::Gaussian {
+        if *self != Neighborhood::Gaussian || lattice.layers > 1 {
             return self.weights(lattice, c, sigma, out);
         }
         let (rows, cols) = (lattice.rows, lattice.cols);
@@ -98,24 +98,35 @@ impl Neighborhood {
             *h = match *self {
                 Neighborhood::Gaussian => {
                     let (dx, dy) = lattice.delta(i, c);
-                    (-(dx * dx) / d).exp() * (-(dy * dy) / d).exp()
+                    let g = (-(dx * dx) / d).exp() * (-(dy * dy) / d).exp();
+                    if lattice.layers > 1 {
+                        let dl = lattice.layer_delta(i, c);
+                        g * (-(dl * dl) / d).exp()
+                    } else {
+                        g
+                    }
                 }
                 Neighborhood::TruncatedGaussian { radius } => {
                     let (dx, dy) = lattice.delta(i, c);
-                    if dx * dx + dy * dy > (radius * sigma).powi(2) {
+                    let dl = lattice.layer_delta(i, c);
+                    if dx * dx + dy * dy + dl * dl > (radius * sigma).powi(2) {
                         0.0
                     } else {
-                        (-(dx * dx) / d).exp() * (-(dy * dy) / d).exp()
+                        (-(dx * dx) / d).exp() * (-(dy * dy) / d).exp() * (-(dl * dl) / d).exp()
                     }
                 }
                 Neighborhood::MexicanHat => {
                     let (dx, dy) = lattice.delta(i, c);
-                    let p = dx * dx + dy * dy;
+                    let dl = lattice.layer_delta(i, c);
+                    let p = dx * dx + dy * dy + dl * dl;
                     (-p / d).exp() * (1.0 - 2.0 / d * p)
                 }
                 Neighborhood::Bubble => {
                     let (da, db) = lattice.index_delta(i, c);
-                    f64::from(u8::from(da.abs() < sigma && db.abs() < sigma))
+                    let dl = lattice.layer_delta(i, c);
+                    f64::from(u8::from(
+                        da.abs() < sigma && db.abs() < sigma && dl.abs() < sigma,
+                    ))
                 }
                 Neighborhood::Triangle => {
                     let (da, db) = lattice.index_delta(i, c);
@@ -151,6 +162,20 @@ mod tests {
         assert_eq!(h.iter().sum::<f64>(), 9.0);
         Neighborhood::MexicanHat.weights(&l, 24, 1.0, &mut h);
         assert!(h[26] < 0.0, "the hat dips below zero beyond σ");
+    }
+
+    #[test]
+    fn three_d_lattice_kernel() {
+        let l = Lattice::new_3d(3, 3, 3).unwrap();
+        let mut h = vec![0.0; 27];
+        let c = 13; // the centre node
+        Neighborhood::Gaussian.weights_fast(&l, c, 1.0, &mut h, &mut Vec::new());
+        assert_eq!(h[c], 1.0);
+        // The six face neighbours are equally weighted, exp(−1/2).
+        for n in [4, 22, 10, 16, 12, 14] {
+            assert!((h[n] - (-0.5f64).exp()).abs() < 1e-15, "node {n}: {}", h[n]);
+        }
+        assert!((l.distance(0, 26) - 12f64.sqrt()).abs() < 1e-12);
     }
 
     #[test]

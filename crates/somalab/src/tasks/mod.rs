@@ -9,6 +9,7 @@ mod path;
 mod psom_ik;
 mod redundant;
 mod servo;
+mod servo3d;
 mod vqtam_ik;
 
 use std::path::Path;
@@ -203,6 +204,35 @@ pub fn task_registry(kind: &str) -> Result<(Registry, &'static [&'static str]), 
                 )),
             &[],
         ),
+        "som-servo-llm" => (
+            base(r)
+                .with(ParamSpec::int(
+                    "side",
+                    7,
+                    2,
+                    50,
+                    "1",
+                    "lattice side (rows and columns)",
+                ))
+                .with(ParamSpec::int("layers", 4, 1, 50, "1", "lattice layers"))
+                .with(ParamSpec::int(
+                    "trials",
+                    30_000,
+                    10,
+                    10_000_000,
+                    "1",
+                    "learning trials",
+                ))
+                .with(ParamSpec::num(
+                    "pixel_noise",
+                    0.5,
+                    0.0,
+                    10.0,
+                    "px",
+                    "camera noise σ",
+                )),
+            &[],
+        ),
         "som-path" => (
             base(r)
                 .with(ParamSpec::int("side", 20, 3, 200, "1", "map side (nodes)"))
@@ -254,6 +284,7 @@ pub fn run(sc: &Scenario, task: &Section, dir: &Path) -> Result<(Metrics, Vec<St
         "som-ik-psom" => psom_ik::run(sc, task, &figs),
         "som-ik-vqtam" => vqtam_ik::run(sc, task, &figs),
         "som-path" => path::run(sc, task, &figs),
+        "som-servo-llm" => servo3d::run(sc, task, &figs),
         "som-contact" => contact::run(sc, task, &figs),
         "som-dynamics" => dynamics::run(sc, task, &figs),
         "som-redundant" => redundant::run(sc, task, &figs),
