@@ -97,6 +97,33 @@ impl Chain {
         )
     }
 
+    /// The redundant planar 3R arm of som.md §5.2 (l = 0.5, 0.4, 0.3; joints ±π).
+    pub fn planar_3r() -> Self {
+        let pi = std::f64::consts::PI;
+        Self::planar(&[0.5, 0.4, 0.3], &[[-pi, pi]; 3])
+    }
+
+    /// A SCARA (Jones & Vernon, som.md §5.4): a prismatic z axis (0–0.35 m) under two horizontal
+    /// revolute links of 0.25 m; joint order (z, shoulder, elbow).
+    pub fn scara() -> Self {
+        let h = std::f64::consts::FRAC_PI_2;
+        Self {
+            links: vec![
+                Dh {
+                    theta: 0.0,
+                    d: 0.0,
+                    a: 0.0,
+                    alpha: 0.0,
+                    prismatic: true,
+                },
+                Dh::revolute(0.0, 0.25, 0.0),
+                Dh::revolute(0.0, 0.25, 0.0),
+            ],
+            limits: vec![[0.0, 0.35], [-h, h], [-2.5, 2.5]],
+            tool: [0.0; 3],
+        }
+    }
+
     /// PUMA 560, first three joints, wrist centre as tool (som.md §5.3), reference joint box
     /// q1 ∈ [−45°, 45°], q2 ∈ [−90°, 0°], q3 ∈ [−45°, 45°].
     pub fn puma560_wrist() -> Self {
@@ -149,6 +176,23 @@ mod tests {
                 assert!((p[k] - want[k]).abs() < 1e-12, "q {q:?}: {p:?} vs {want:?}");
             }
         }
+    }
+
+    #[test]
+    fn scara_and_3r_positions() {
+        let s = Chain::scara();
+        let p = s.position(&[0.2, 0.3, -0.5]);
+        let want = [
+            0.25 * 0.3f64.cos() + 0.25 * (-0.2f64).cos(),
+            0.25 * 0.3f64.sin() + 0.25 * (-0.2f64).sin(),
+            0.2,
+        ];
+        for k in 0..3 {
+            assert!((p[k] - want[k]).abs() < 1e-12, "{p:?} vs {want:?}");
+        }
+        let r = Chain::planar_3r();
+        let p = r.position(&[0.0, 0.0, 0.0]);
+        assert!((p[0] - 1.2).abs() < 1e-12 && p[1].abs() < 1e-12);
     }
 
     #[test]
