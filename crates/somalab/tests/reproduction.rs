@@ -236,6 +236,14 @@ fn planners_go_around_the_obstacle() {
     if get(&m, "path.found.greedy") == 1.0 {
         assert!(get(&m, "path.length_ratio.greedy") > 1.0);
     }
+    // SO-BoS/VITE executes the diffusion path with a learned forward map: the hand stays clear
+    // of the obstacle and ends near the goal (the forward map's accuracy, ≈ 1 %, bounds it).
+    assert!(get(&m, "path.vite_clearance") > 0.0);
+    assert!(
+        get(&m, "path.vite_final_error") < 0.05,
+        "{}",
+        get(&m, "path.vite_final_error")
+    );
 }
 
 /// Visuomotor learning reaches sub-percent error, and repeated corrective moves cut it further

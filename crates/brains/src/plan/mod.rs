@@ -1,7 +1,10 @@
 //! Path planning on a map's graph (review §6; som.md §2.10): each node has a position `w_in`
 //! (workspace or sensor space) and the graph comes from a SOM lattice or TRN/ITM edges.
 //! Greedy neighbour descent (Zeller et al., eq. 17) and diffusion (Ritter & Schulten; Zeller
-//! et al., eq. 18) with obstacle nodes removed.
+//! et al., eq. 18) with obstacle nodes removed; and the SO-BoS potential field with a VITE
+//! virtual target (Morasso & Sanguineti, eqs. 19–20) in [`vite`].
+
+pub mod vite;
 
 use std::collections::VecDeque;
 

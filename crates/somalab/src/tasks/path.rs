@@ -8,8 +8,10 @@ use std::path::Path;
 
 use somalab_analysis::figures;
 use somalab_bodies::kinematics::Chain;
+use somalab_brains::plan::vite::Vite;
 use somalab_brains::plan::{MapGraph, PlanError};
 use somalab_brains::som::lattice::Adjacency;
+use somalab_brains::som::llm::{Llm, LlmConfig};
 use somalab_brains::som::vqtam::{mask, Vqtam};
 use somalab_brains::som::{Lattice, Neighborhood, Schedule, Som, SomConfig, Topology};
 use somalab_core::{Error, Rng};
@@ -131,6 +133,83 @@ pub(super) fn run(
                 }
             }
         }
+    }
+    // SO-BoS/VITE: a forward local linear map θ → x (trained with the motor part as input)
+    // drives the joints along the diffusion path's nodes as waypoints.
+    if let Ok(path) = graph.diffusion(start, goal) {
+        let side_f = 8;
+        let w_in: Vec<f64> = (0..side_f * side_f)
+            .flat_map(|_| {
+                let k = ((rng.uniform() * n as f64) as usize).min(n - 1);
+                [data[4 * k + 2], data[4 * k + 3]]
+            })
+            .collect();
+        let cfg = LlmConfig {
+            dim_in: 2,
+            dim_out: 2,
+            epsilon: (0.5, Schedule::Exponential { end: 0.01 }),
+            epsilon_out: (0.5, Schedule::Exponential { end: 0.05 }),
+            sigma: (3.0, Schedule::Exponential { end: 0.3 }),
+            delta: 1e-4,
+        };
+        let mut fwd = Llm::new(
+            cfg,
+            Lattice::new(side_f, side_f, Topology::Rectangular, false)?,
+            w_in,
+        );
+        let steps = 40_000;
+        for t in 0..steps {
+            let k = ((rng.uniform() * n as f64) as usize).min(n - 1);
+            let r = &data[4 * k..4 * k + 4];
+            fwd.step(&r[2..4], &r[0..2], t as f64, steps as f64);
+        }
+        let mut forward = |mu: &[f64]| {
+            let (x, s) = fwd.predict_with_winner(mu);
+            (x, fwd.jacobian(s).to_vec())
+        };
+        let waypoints: Vec<Vec<f64>> = path
+            .iter()
+            .skip(1)
+            .map(|&i| graph.position(i).to_vec())
+            .collect();
+        let mu0 = [map.som.node(start)[2], map.som.node(start)[3]];
+        let vite = Vite {
+            segment_time: 0.5,
+            switch_radius: 0.03,
+            ..Vite::default()
+        };
+        let traj = vite.run(&mut forward, &mu0, &waypoints);
+        let hand: Vec<(f64, f64)> = traj
+            .iter()
+            .map(|q| {
+                let p = chain.position(q);
+                (p[0], p[1])
+            })
+            .collect();
+        let length: f64 = hand
+            .windows(2)
+            .map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1))
+            .sum();
+        let end = hand[hand.len() - 1];
+        let goal_p = graph.position(goal);
+        let clearance = hand
+            .iter()
+            .map(|p| (p.0 - centre[0]).hypot(p.1 - centre[1]) - radius)
+            .fold(f64::INFINITY, f64::min);
+        m.add("path.length_ratio.vite", length / straight, "1", "length of the hand's VITE trajectory along the diffusion waypoints over the start–goal distance");
+        m.add(
+            "path.vite_final_error",
+            (end.0 - goal_p[0]).hypot(end.1 - goal_p[1]),
+            "1",
+            "distance of the hand from the goal node at the end",
+        );
+        m.add(
+            "path.vite_clearance",
+            clearance,
+            "1",
+            "smallest distance of the hand from the obstacle's edge (negative: inside)",
+        );
+        drawn.push(("vite".into(), hand.iter().step_by(10).copied().collect()));
     }
     if let Some(h) = graph.shortest_hops(start, goal) {
         m.add(
