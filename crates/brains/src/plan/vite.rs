@@ -9,6 +9,9 @@
 //!
 //! Waypoints (e.g. the nodes of a diffusion path) are reached one after the other.
 
+/// A forward map: `μ ↦ (x_ef(μ), B(μ))`, `B` row-major `dim_x × dim_μ`.
+pub type ForwardMap<'a> = dyn FnMut(&[f64]) -> (Vec<f64>, Vec<f64>) + 'a;
+
 /// Parameters of the flow.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Vite {
@@ -45,7 +48,7 @@ impl Vite {
     /// motor trajectory, one state per step.
     pub fn run(
         &self,
-        forward: &mut dyn FnMut(&[f64]) -> (Vec<f64>, Vec<f64>),
+        forward: &mut ForwardMap<'_>,
         mu0: &[f64],
         waypoints: &[Vec<f64>],
     ) -> Vec<Vec<f64>> {
