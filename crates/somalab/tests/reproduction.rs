@@ -333,4 +333,11 @@ fn stereo_servoing_reaches_sub_percent_error() {
         "final {fin} %, coarse {coarse} %"
     );
     assert!(get(&m, "servo.corrective_steps_final") < 10.0);
+    // Neural-gas cooperation in place of the lattice does about as well (review row #10: both
+    // networks reached the same accuracy; seeds 1–3 gave 0.66–0.90 % here).
+    assert!(
+        get(&m, "servo.ng.final_error_pct_workspace") < 1.0,
+        "{}",
+        get(&m, "servo.ng.final_error_pct_workspace")
+    );
 }

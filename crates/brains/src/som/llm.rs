@@ -33,6 +33,11 @@ pub struct Llm {
     w_in: Vec<f64>,
     w_out: Vec<f64>,
     a: Vec<f64>,
+    /// Rank-based (neural-gas) cooperation instead of the lattice: `h_i = exp(−k_i/σ)` with
+    /// `k_i` the distance rank of node i's input centre (review §5.3, Walter & Schulten 1993).
+    ranks: bool,
+    order: Vec<usize>,
+    dist: Vec<f64>,
     h: Vec<f64>,
     scratch: Vec<f64>,
     y_local: Vec<f64>,
@@ -46,6 +51,9 @@ impl Llm {
         Self {
             w_out: vec![0.0; n * cfg.dim_out],
             a: vec![0.0; n * cfg.dim_out * cfg.dim_in],
+            ranks: false,
+            order: (0..n).collect(),
+            dist: vec![0.0; n],
             h: vec![0.0; n],
             scratch: Vec::new(),
             y_local: vec![0.0; cfg.dim_out],
@@ -70,6 +78,34 @@ impl Llm {
         let mut y = vec![0.0; self.cfg.dim_out];
         self.local(s, x, &mut y);
         (y, s)
+    }
+
+    /// Uses neural-gas rank cooperation (`h = exp(−k/σ)`) instead of the lattice neighbourhood.
+    pub fn use_ranks(&mut self, on: bool) {
+        self.ranks = on;
+    }
+
+    /// Fills `h` with the cooperation weights around winner `c` for input `x`.
+    fn neighbourhood(&mut self, x: &[f64], c: usize, sigma: f64) {
+        if !self.ranks {
+            Neighborhood::Gaussian.weights_fast(
+                &self.lattice,
+                c,
+                sigma,
+                &mut self.h,
+                &mut self.scratch,
+            );
+            return;
+        }
+        let n = self.cfg.dim_in;
+        for (i, w) in self.w_in.chunks_exact(n).enumerate() {
+            self.dist[i] = w.iter().zip(x).map(|(a, b)| (a - b) * (a - b)).sum();
+        }
+        let dist = &self.dist;
+        self.order.sort_by(|&a, &b| dist[a].total_cmp(&dist[b]));
+        for (k, &i) in self.order.iter().enumerate() {
+            self.h[i] = (-(k as f64) / sigma).exp();
+        }
     }
 
     /// Sets every node's output and Jacobian, e.g. to random values before visuomotor learning
@@ -134,13 +170,7 @@ impl Llm {
             .1
             .value(self.cfg.epsilon_out.0, t, t_max);
         let sigma = self.cfg.sigma.1.value(self.cfg.sigma.0, t, t_max);
-        Neighborhood::Gaussian.weights_fast(
-            &self.lattice,
-            c,
-            sigma,
-            &mut self.h,
-            &mut self.scratch,
-        );
+        self.neighbourhood(x, c, sigma);
         let mut yi = std::mem::take(&mut self.y_local);
         let mut dx = std::mem::take(&mut self.dx);
         for i in 0..self.lattice.len() {
@@ -228,7 +258,7 @@ pub fn visuomotor_trial(
     let eps = llm.cfg.epsilon.1.value(llm.cfg.epsilon.0, t, t_max);
     let eps_out = llm.cfg.epsilon_out.1.value(llm.cfg.epsilon_out.0, t, t_max);
     let sigma = llm.cfg.sigma.1.value(llm.cfg.sigma.0, t, t_max);
-    Neighborhood::Gaussian.weights_fast(&llm.lattice, s, sigma, &mut llm.h, &mut llm.scratch);
+    llm.neighbourhood(u, s, sigma);
     for i in 0..llm.lattice.len() {
         let h = llm.h[i];
         if h < 1e-12 {

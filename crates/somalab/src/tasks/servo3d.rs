@@ -54,26 +54,19 @@ impl Rig {
     }
 }
 
-pub(super) fn run(
-    sc: &Scenario,
+struct Outcome {
+    final_pct: f64,
+    coarse_pct: f64,
+    steps: f64,
+    curve: Vec<(f64, f64)>,
+}
+
+fn train_and_evaluate(
+    rig: &mut Rig,
+    rng: &mut Rng,
     task: &Section,
-    figs: &Path,
-) -> Result<(Metrics, Vec<String>), Error> {
-    let arm = Chain::puma560_wrist();
-    let centre = arm.position(&[0.0, -std::f64::consts::FRAC_PI_4, 0.0]);
-    let cams = stereo_rig(
-        centre,
-        1.5,
-        12f64.to_radians(),
-        FOCAL,
-        task.params.num("pixel_noise"),
-    );
-    let mut rig = Rig {
-        arm,
-        cams,
-        rng: Rng::derive(sc.seed(), 5),
-    };
-    let mut rng = Rng::new(sc.seed());
+    ranks: bool,
+) -> Result<Outcome, Error> {
     let (side, layers) = (
         task.params.int("side") as usize,
         task.params.int("layers") as usize,
@@ -82,7 +75,7 @@ pub(super) fn run(
     let n = lattice.len();
     let w_in: Vec<f64> = (0..n)
         .flat_map(|_| {
-            let q = rig.random_joints(&mut rng);
+            let q = rig.random_joints(rng);
             let p = rig.arm.position(&q);
             rig.retina(p)
         })
@@ -91,26 +84,31 @@ pub(super) fn run(
     let cfg = LlmConfig {
         dim_in: 4,
         dim_out: 3,
-        // som.md §2.6b's starting values.
+        // som.md §2.6b's starting values; with rank cooperation σ is the NG width λ.
         epsilon: (1.0, Schedule::Exponential { end: 0.005 }),
         epsilon_out: (0.9, Schedule::Exponential { end: 0.5 }),
-        sigma: (3.0, Schedule::Exponential { end: 0.5 }),
+        sigma: if ranks {
+            (10.0, Schedule::Exponential { end: 0.5 })
+        } else {
+            (3.0, Schedule::Exponential { end: 0.5 })
+        },
         delta: 1e-8,
     };
     let mut llm = Llm::new(cfg, lattice, w_in);
-    let w_out: Vec<f64> = (0..n).flat_map(|_| rig.random_joints(&mut rng)).collect();
+    llm.use_ranks(ranks);
+    let w_out: Vec<f64> = (0..n).flat_map(|_| rig.random_joints(rng)).collect();
     let a: Vec<f64> = (0..n * 12).map(|_| 2.0 * (rng.uniform() - 0.5)).collect();
     llm.set_outputs(&w_out, &a);
     let workspace = 1.0;
     let mut curve = Vec::new();
     let mut window = 0.0;
     let every = (trials / 60).max(1);
+    // Skip the Jacobian update for moves within two pixels of noise.
+    let min_dv = 2.0 * task.params.num("pixel_noise").max(0.5) / FOCAL;
     for t in 0..trials {
-        let q_target = rig.random_joints(&mut rng);
+        let q_target = rig.random_joints(rng);
         let p_target = rig.arm.position(&q_target);
         let u = rig.retina(p_target);
-        // Skip the Jacobian update for moves within two pixels of noise.
-        let min_dv = 2.0 * task.params.num("pixel_noise").max(0.5) / FOCAL;
         let _ = visuomotor_trial(
             &mut llm,
             &u,
@@ -137,7 +135,7 @@ pub(super) fn run(
     let (mut err, mut steps, mut coarse) = (0.0, 0.0, 0.0);
     let tests = 300;
     for _ in 0..tests {
-        let q_target = rig.random_joints(&mut rng);
+        let q_target = rig.random_joints(rng);
         let p_target = rig.arm.position(&q_target);
         let u = rig.retina(p_target);
         let (mut q, s) = llm.predict_with_winner(&u);
@@ -167,31 +165,70 @@ pub(super) fn run(
             .sqrt();
         steps += k as f64;
     }
-    let mut m = Metrics::default();
     let t = tests as f64;
-    m.add(
-        "servo.final_error_pct_workspace",
-        100.0 * err / t / workspace,
-        "%",
-        "mean 3-D wrist error after the corrective moves, % of the 1 m workspace",
+    Ok(Outcome {
+        final_pct: 100.0 * err / t / workspace,
+        coarse_pct: 100.0 * coarse / t / workspace,
+        steps: steps / t,
+        curve,
+    })
+}
+
+pub(super) fn run(
+    sc: &Scenario,
+    task: &Section,
+    figs: &Path,
+) -> Result<(Metrics, Vec<String>), Error> {
+    let arm = Chain::puma560_wrist();
+    let centre = arm.position(&[0.0, -std::f64::consts::FRAC_PI_4, 0.0]);
+    let cams = stereo_rig(
+        centre,
+        1.5,
+        12f64.to_radians(),
+        FOCAL,
+        task.params.num("pixel_noise"),
     );
-    m.add(
-        "servo.coarse_error_pct_workspace",
-        100.0 * coarse / t / workspace,
-        "%",
-        "mean 3-D wrist error after the coarse move alone",
-    );
-    m.add(
-        "servo.corrective_steps_final",
-        steps / t,
-        "1",
-        "mean corrective moves to an image error below 1.5 px (at most 20)",
-    );
+    let mut rig = Rig {
+        arm,
+        cams,
+        rng: Rng::derive(sc.seed(), 5),
+    };
+    let mut rng = Rng::new(sc.seed());
+    let som = train_and_evaluate(&mut rig, &mut rng, task, false)?;
+    let ng = train_and_evaluate(&mut rig, &mut rng, task, true)?;
+    let mut m = Metrics::default();
+    for (prefix, o) in [("servo", &som), ("servo.ng", &ng)] {
+        let how = if prefix == "servo" {
+            "3-D lattice"
+        } else {
+            "neural-gas ranks in place of the lattice"
+        };
+        m.add(
+            &format!("{prefix}.final_error_pct_workspace"),
+            o.final_pct,
+            "%",
+            &format!(
+                "mean 3-D wrist error after the corrective moves, % of the 1 m workspace ({how})"
+            ),
+        );
+        m.add(
+            &format!("{prefix}.coarse_error_pct_workspace"),
+            o.coarse_pct,
+            "%",
+            &format!("mean 3-D wrist error after the coarse move alone ({how})"),
+        );
+        m.add(
+            &format!("{prefix}.corrective_steps_final"),
+            o.steps,
+            "1",
+            &format!("mean corrective moves to an image error below 1.5 px, at most 20 ({how})"),
+        );
+    }
     m.add(
         "paper.servo.final_error_pct_workspace",
         0.1,
         "%",
-        "review row #10 (Walter & Schulten 1993, real PUMA): 1.3 mm ≈ 0.1 %",
+        "review row #10 (Walter & Schulten 1993, real PUMA, SOM and NG alike): 1.3 mm ≈ 0.1 %",
     );
     m.add(
         "paper.servo.trials_to_organise",
@@ -205,7 +242,10 @@ pub(super) fn run(
         &format!("{} — coarse positioning error while learning", sc.name),
         "trials",
         "error [% of workspace]",
-        &[("coarse move".into(), curve)],
+        &[
+            ("3-D lattice".into(), som.curve),
+            ("neural gas".into(), ng.curve),
+        ],
     )
     .map_err(Error::Other)?;
     Ok((m, vec![format!("figures/{file}.png")]))
