@@ -11,6 +11,7 @@ pub mod nnls;
 pub mod oscillators;
 pub mod peg_contact;
 pub mod planar_dynamics;
+pub mod pulse_arm;
 pub mod registry;
 pub mod tendon;
 pub mod vec3;

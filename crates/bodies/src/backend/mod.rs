@@ -65,6 +65,10 @@ pub trait Physics: Send {
     fn point_velocity(&self, link: LinkId, local: V3) -> V3;
     /// Adds a world-frame force at a world point for the next step (ignored on the base).
     fn add_force(&mut self, link: LinkId, point: V3, force: V3);
+    /// Adds a world-frame torque to a link for the next step (ignored on the base).
+    fn add_torque(&mut self, link: LinkId, torque: V3);
+    /// World angular velocity of a link.
+    fn angular_velocity(&self, link: LinkId) -> V3;
     /// Clears the forces added so far.
     fn clear_forces(&mut self);
     /// One physics step of the spec's `dt`.

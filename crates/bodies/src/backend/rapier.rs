@@ -148,6 +148,24 @@ impl Physics for RapierChain {
         }
     }
 
+    fn add_torque(&mut self, link: LinkId, torque: V3) {
+        if link == 0 {
+            return;
+        }
+        if let Some(h) = self.bodies.get(link) {
+            if let Some(rb) = self.world.bodies.get_mut(*h) {
+                rb.add_torque(v(torque), false);
+            }
+        }
+    }
+
+    fn angular_velocity(&self, link: LinkId) -> V3 {
+        match self.rb(link) {
+            Some(rb) => a(rb.angvel()),
+            None => [f64::NAN; 3],
+        }
+    }
+
     fn clear_forces(&mut self) {
         for h in &self.bodies[1..] {
             if let Some(rb) = self.world.bodies.get_mut(*h) {

@@ -8,6 +8,7 @@ use std::path::Path;
 
 use somalab_analysis::figures;
 use somalab_bodies::planar_dynamics::TwoLink;
+use somalab_bodies::pulse_arm::PulseArm3;
 use somalab_brains::som::pulses::PulseMap;
 use somalab_brains::som::{Lattice, Topology};
 use somalab_core::{Error, Rng};
@@ -15,31 +16,72 @@ use somalab_core::{Error, Rng};
 use crate::analyses::Metrics;
 use crate::scenario::{Scenario, Section};
 
-fn config(rng: &mut Rng) -> [f64; 2] {
-    [-1.0 + 2.0 * rng.uniform(), 0.4 + 2.0 * rng.uniform()]
+/// The plant: the analytic 2R point-mass arm (task x, y) or the rapier 3R arm (task x, y, φ).
+enum Plant {
+    Analytic(TwoLink),
+    Rapier(PulseArm3),
 }
 
-fn desired(rng: &mut Rng) -> [f64; 2] {
-    let a = std::f64::consts::TAU * rng.uniform();
-    let r = 0.5 + rng.uniform();
-    [r * a.cos(), r * a.sin()]
+impl Plant {
+    fn dim(&self) -> usize {
+        match self {
+            Plant::Analytic(_) => 2,
+            Plant::Rapier(_) => 3,
+        }
+    }
+
+    fn config(&self, rng: &mut Rng) -> Vec<f64> {
+        match self {
+            Plant::Analytic(_) => vec![-1.0 + 2.0 * rng.uniform(), 0.4 + 2.0 * rng.uniform()],
+            Plant::Rapier(_) => vec![
+                -1.0 + 2.0 * rng.uniform(),
+                0.4 + 1.6 * rng.uniform(),
+                -1.5 + 1.0 * rng.uniform(),
+            ],
+        }
+    }
+
+    fn desired(&self, rng: &mut Rng) -> Vec<f64> {
+        let a = std::f64::consts::TAU * rng.uniform();
+        let r = 0.5 + rng.uniform();
+        match self {
+            Plant::Analytic(_) => vec![r * a.cos(), r * a.sin()],
+            Plant::Rapier(_) => vec![r * a.cos(), r * a.sin(), 4.0 * (rng.uniform() - 0.5)],
+        }
+    }
+
+    fn response(&self, q: &[f64], tau: &[f64], width: f64) -> Result<Vec<f64>, Error> {
+        match self {
+            Plant::Analytic(arm) => Ok(arm
+                .pulse_response(&[q[0], q[1]], &[tau[0], tau[1]], width)
+                .to_vec()),
+            Plant::Rapier(arm) => arm
+                .pulse_response(&[q[0], q[1], q[2]], &[tau[0], tau[1], tau[2]], width)
+                .map(|a| a.to_vec())
+                .map_err(Error::Other),
+        }
+    }
 }
 
 fn response_error(
     map: &PulseMap,
-    arm: &TwoLink,
-    tests: &[([f64; 2], [f64; 2])],
+    plant: &Plant,
+    tests: &[(Vec<f64>, Vec<f64>)],
     width: f64,
-) -> f64 {
-    tests
-        .iter()
-        .map(|(q, z)| {
-            let (tau, _) = map.command(q, z);
-            let a = arm.pulse_response(q, &[tau[0], tau[1]], width);
-            (a[0] - z[0]).hypot(a[1] - z[1]) / z[0].hypot(z[1])
-        })
-        .sum::<f64>()
-        / tests.len() as f64
+) -> Result<f64, Error> {
+    let mut s = 0.0;
+    for (q, z) in tests {
+        let (tau, _) = map.command(q, z);
+        let a = plant.response(q, &tau, width)?;
+        let e: f64 = a
+            .iter()
+            .zip(z)
+            .map(|(x, y)| (x - y) * (x - y))
+            .sum::<f64>()
+            .sqrt();
+        s += e / z.iter().map(|v| v * v).sum::<f64>().sqrt();
+    }
+    Ok(s / tests.len() as f64)
 }
 
 pub(super) fn run(
@@ -47,34 +89,40 @@ pub(super) fn run(
     task: &Section,
     figs: &Path,
 ) -> Result<(Metrics, Vec<String>), Error> {
-    let arm = TwoLink::default();
+    let plant = match task.params.text("arm") {
+        "rapier3r" => Plant::Rapier(PulseArm3::default()),
+        _ => Plant::Analytic(TwoLink::default()),
+    };
+    let d = plant.dim();
     let width = task.params.num("pulse_width");
     let side = task.params.int("side") as usize;
     let trials = task.params.int("trials") as usize;
     let mut rng = Rng::new(sc.seed());
     let lattice = Lattice::new(side, side, Topology::Rectangular, false)?;
-    let w: Vec<f64> = (0..lattice.len()).flat_map(|_| config(&mut rng)).collect();
-    // Start from a diagonal guess of the right order (0.05 N·m per m/s² per joint).
+    let w: Vec<f64> = (0..lattice.len())
+        .flat_map(|_| plant.config(&mut rng))
+        .collect();
+    // Start from a diagonal guess of the right order (0.05 N·m per unit of task acceleration).
     let a: Vec<f64> = (0..lattice.len())
-        .flat_map(|_| [0.05, 0.0, 0.0, 0.05])
+        .flat_map(|_| (0..d * d).map(|k| if k % (d + 1) == 0 { 0.05 } else { 0.0 }))
         .collect();
-    let mut map = PulseMap::new(lattice, 2, 2, w, a);
-    let tests: Vec<([f64; 2], [f64; 2])> = (0..300)
-        .map(|_| (config(&mut rng), desired(&mut rng)))
+    let mut map = PulseMap::new(lattice, d, d, w, a);
+    let tests: Vec<(Vec<f64>, Vec<f64>)> = (0..200)
+        .map(|_| (plant.config(&mut rng), plant.desired(&mut rng)))
         .collect();
-    let before = response_error(&map, &arm, &tests, width);
+    let before = response_error(&map, &plant, &tests, width)?;
     let mut curve = vec![(0.0, before)];
     for t in 0..trials {
-        let q = config(&mut rng);
-        let z = desired(&mut rng);
+        let q = plant.config(&mut rng);
+        let z = plant.desired(&mut rng);
         let (tau, s) = map.command(&q, &z);
-        let resp = arm.pulse_response(&q, &[tau[0], tau[1]], width);
+        let resp = plant.response(&q, &tau, width)?;
         map.learn(&q, s, &tau, &resp, t as f64, trials as f64);
-        if (t + 1) % (trials / 20).max(1) == 0 {
-            curve.push(((t + 1) as f64, response_error(&map, &arm, &tests, width)));
+        if (t + 1) % (trials / 10).max(1) == 0 {
+            curve.push(((t + 1) as f64, response_error(&map, &plant, &tests, width)?));
         }
     }
-    let after = response_error(&map, &arm, &tests, width);
+    let after = response_error(&map, &plant, &tests, width)?;
     let mut m = Metrics::default();
     m.add(
         "dynamics.response_error_before",
