@@ -333,13 +333,20 @@ fn task_scenarios_are_deterministic_for_a_seed() {
     let mut out = Vec::new();
     for k in 0..2 {
         let dir = d.join(format!("r{k}"));
-        let (code, _, err) = run(&["run", "som-contact", "--out", dir.to_str().unwrap(), "--quiet"]);
+        let (code, _, err) = run(&[
+            "run",
+            "som-contact",
+            "--out",
+            dir.to_str().unwrap(),
+            "--quiet",
+        ]);
         assert_eq!(code, 0, "{err}");
         out.push(std::fs::read(dir.join("metrics.json")).unwrap());
     }
     assert_eq!(out[0], out[1]);
     let manifest: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.join("r0/manifest.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(d.join("r0/manifest.json")).unwrap())
+            .unwrap();
     assert_eq!(manifest["task"], "som-contact");
     assert_eq!(manifest["complete"], true);
 }
