@@ -16,6 +16,10 @@ use somalab_core::{Error, Rng};
 use crate::analyses::Metrics;
 use crate::scenario::{Scenario, Section};
 
+/// The tip angle enters the 3R task vector times the last link's length (0.15 m), so that all
+/// three components are accelerations in m/s² and the rank-one step is not dominated by φ̈.
+const PHI_SCALE: f64 = 0.15;
+
 /// The plant: the analytic 2R point-mass arm (task x, y) or the rapier 3R arm (task x, y, φ).
 enum Plant {
     Analytic(TwoLink),
@@ -46,7 +50,11 @@ impl Plant {
         let r = 0.5 + rng.uniform();
         match self {
             Plant::Analytic(_) => vec![r * a.cos(), r * a.sin()],
-            Plant::Rapier(_) => vec![r * a.cos(), r * a.sin(), 4.0 * (rng.uniform() - 0.5)],
+            Plant::Rapier(_) => vec![
+                r * a.cos(),
+                r * a.sin(),
+                PHI_SCALE * 4.0 * (rng.uniform() - 0.5),
+            ],
         }
     }
 
@@ -57,7 +65,7 @@ impl Plant {
                 .to_vec()),
             Plant::Rapier(arm) => arm
                 .pulse_response(&[q[0], q[1], q[2]], &[tau[0], tau[1], tau[2]], width)
-                .map(|a| a.to_vec())
+                .map(|a| vec![a[0], a[1], PHI_SCALE * a[2]])
                 .map_err(Error::Other),
         }
     }

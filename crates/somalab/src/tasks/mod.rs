@@ -168,7 +168,7 @@ pub fn task_registry(kind: &str) -> Result<(Registry, &'static [&'static str]), 
                     "arm",
                     "analytic2r",
                     &["analytic2r", "rapier3r"],
-                    "analytic 2R point-mass arm (task x, y), or the rapier 3R arm (task x, y, φ; its map does not converge yet, see docs/som-robots.md)",
+                    "analytic 2R point-mass arm (task x, y), or the rapier 3R arm (task x, y, 0.15 m·φ; wants side ≈ 20, see docs/som-robots.md)",
                 ))
                 .with(ParamSpec::int("side", 10, 2, 100, "1", "map side"))
                 .with(ParamSpec::int(
