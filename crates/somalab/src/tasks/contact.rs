@@ -8,7 +8,7 @@ use std::path::Path;
 
 use somalab_analysis::figures;
 use somalab_bodies::peg_contact::{ContactModel, STATES};
-use somalab_brains::som::{Lattice, Neighborhood, Schedule, Som, SomConfig, Topology};
+use somalab_brains::som::{Lattice, Som, Topology};
 use somalab_core::{Error, Rng};
 
 use crate::analyses::Metrics;
@@ -72,15 +72,7 @@ pub(super) fn run(
     let (train, test, unknown) = (scale(&train), scale(&test), scale(&unknown));
     let side = task.params.int("side") as usize;
     let lattice = Lattice::new(side, side, Topology::Rectangular, false)?;
-    let mut som = Som::new(SomConfig {
-        lattice,
-        dim: 6,
-        learning_rate: 0.5,
-        sigma: side as f64 / 2.0,
-        neighborhood: Neighborhood::Gaussian,
-        eta_schedule: Schedule::Exponential { end: 0.01 },
-        sigma_schedule: Schedule::Exponential { end: 0.5 },
-    })?;
+    let mut som = super::square_map(side, 6, 0.5)?;
     som.init_random_samples(&train, &mut rng);
     let steps = task.params.int("steps") as usize;
     let n = train_y.len();

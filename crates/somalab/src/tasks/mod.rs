@@ -282,6 +282,21 @@ pub fn task_registry(kind: &str) -> Result<(Registry, &'static [&'static str]), 
     })
 }
 
+/// The square map the tasks train: Gaussian kernel, η 0.5 → 0.01 and σ side/2 → `sigma_end`,
+/// both exponential (som.md §2.1's recommended defaults for robot maps).
+fn square_map(side: usize, dim: usize, sigma_end: f64) -> Result<somalab_brains::som::Som, Error> {
+    use somalab_brains::som::{Lattice, Neighborhood, Schedule, Som, SomConfig, Topology};
+    Som::new(SomConfig {
+        lattice: Lattice::new(side, side, Topology::Rectangular, false)?,
+        dim,
+        learning_rate: 0.5,
+        sigma: (side as f64 / 2.0).max(1.0),
+        neighborhood: Neighborhood::Gaussian,
+        eta_schedule: Schedule::Exponential { end: 0.01 },
+        sigma_schedule: Schedule::Exponential { end: sigma_end },
+    })
+}
+
 /// Runs the task of a scenario, writing figures into `dir/figures`.
 pub fn run(sc: &Scenario, task: &Section, dir: &Path) -> Result<(Metrics, Vec<String>), Error> {
     let figs = dir.join("figures");

@@ -13,7 +13,7 @@ use somalab_brains::plan::{MapGraph, PlanError};
 use somalab_brains::som::lattice::Adjacency;
 use somalab_brains::som::llm::{Llm, LlmConfig};
 use somalab_brains::som::vqtam::{mask, Vqtam};
-use somalab_brains::som::{Lattice, Neighborhood, Schedule, Som, SomConfig, Topology};
+use somalab_brains::som::{Lattice, Schedule, Topology};
 use somalab_core::{Error, Rng};
 
 use crate::analyses::Metrics;
@@ -38,15 +38,7 @@ pub(super) fn run(
         .collect();
     let side = task.params.int("side") as usize;
     let lattice = Lattice::new(side, side, Topology::Rectangular, false)?;
-    let mut som = Som::new(SomConfig {
-        lattice,
-        dim: 4,
-        learning_rate: 0.5,
-        sigma: side as f64 / 2.0,
-        neighborhood: Neighborhood::Gaussian,
-        eta_schedule: Schedule::Exponential { end: 0.01 },
-        sigma_schedule: Schedule::Exponential { end: 0.5 },
-    })?;
+    let mut som = super::square_map(side, 4, 0.5)?;
     som.init_random_samples(&data, &mut rng);
     let mut map = Vqtam::new(som, mask(4, &[0, 1]));
     let steps = 60 * lattice.len();

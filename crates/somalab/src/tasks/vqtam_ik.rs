@@ -8,7 +8,7 @@ use std::path::Path;
 use somalab_analysis::figures;
 use somalab_bodies::kinematics::Chain;
 use somalab_brains::som::vqtam::{mask, Vqtam};
-use somalab_brains::som::{metrics, Lattice, Neighborhood, Schedule, Som, SomConfig, Topology};
+use somalab_brains::som::{metrics, Lattice, Topology};
 use somalab_core::{Error, Rng};
 
 use crate::analyses::Metrics;
@@ -45,18 +45,7 @@ pub(super) fn run(
     let train_mask = mask(4, &[2, 3]);
     for &side in &sides {
         let lattice = Lattice::new(side, side, Topology::Rectangular, false)?;
-        let cfg = SomConfig {
-            lattice,
-            dim: 4,
-            learning_rate: 0.5,
-            sigma: (side as f64 / 2.0).max(1.0),
-            neighborhood: Neighborhood::Gaussian,
-            eta_schedule: Schedule::Exponential { end: 0.01 },
-            sigma_schedule: Schedule::Exponential {
-                end: task.params.num("sigma_end"),
-            },
-        };
-        let mut som = Som::new(cfg)?;
+        let mut som = super::square_map(side, 4, task.params.num("sigma_end"))?;
         som.init_random_samples(&data, &mut rng);
         let mut v = Vqtam::new(som, train_mask.clone());
         let steps = task.params.int("updates_per_node") as usize * lattice.len();
