@@ -13,6 +13,7 @@ pub mod peg_contact;
 pub mod planar_dynamics;
 pub mod pulse_arm;
 pub mod registry;
+pub mod soft_arm;
 pub mod tendon;
 pub mod vec3;
 
