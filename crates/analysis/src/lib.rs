@@ -6,6 +6,7 @@ pub mod figures;
 pub mod frequency;
 pub mod hilbert;
 pub mod lag;
+pub mod orbit;
 pub mod path;
 pub mod spectrum;
 pub mod stats;

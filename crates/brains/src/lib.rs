@@ -6,6 +6,7 @@
 pub mod dep;
 pub mod plan;
 pub mod registry;
+pub mod reservoir;
 pub mod som;
 
 pub use dep::{Dep, DepConfig};
