@@ -370,3 +370,109 @@ mod tests {
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
+
+/// A line of a [`three_panel`] figure: solid, or dash-dotted for targets as in [E18].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trace {
+    /// Legend text.
+    pub name: String,
+    /// Points.
+    pub points: Vec<(f64, f64)>,
+    /// Draw dashed (targets).
+    pub dashed: bool,
+}
+
+fn draw_traces<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    traces: &[Trace],
+    labels: (&str, &str),
+    equal: bool,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let series: Vec<Series> = traces
+        .iter()
+        .map(|t| (t.name.clone(), t.points.clone()))
+        .collect();
+    let ((mut x0, mut x1), (mut y0, mut y1)) = bounds(&series);
+    if equal {
+        let half = 0.5 * (x1 - x0).max(y1 - y0);
+        let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+        (x0, x1, y0, y1) = (cx - half, cx + half, cy - half, cy + half);
+    }
+    let mut chart = ChartBuilder::on(area)
+        .margin(10)
+        .x_label_area_size(36)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc(labels.0)
+        .y_desc(labels.1)
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(err)?;
+    for (i, t) in traces.iter().enumerate() {
+        // A target shares the colour of the output in the same position.
+        let nth = traces[..i].iter().filter(|u| u.dashed == t.dashed).count();
+        let color = PALETTE[nth % PALETTE.len()];
+        let anno = if t.dashed {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    t.points.iter().copied(),
+                    6,
+                    4,
+                    color.stroke_width(2),
+                ))
+                .map_err(err)?
+        } else {
+            chart
+                .draw_series(LineSeries::new(
+                    t.points.iter().copied(),
+                    color.stroke_width(1),
+                ))
+                .map_err(err)?
+        };
+        anno.label(t.name.as_str())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color));
+    }
+    if traces.len() > 1 {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 12))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(err)?;
+    }
+    Ok(())
+}
+
+/// The three-panel plot of [E18]'s Figs. 6–8: outputs and targets over time, the muscle
+/// pressures over time, and the output against the target in the plane.
+pub fn three_panel(
+    path: &Path,
+    title: &str,
+    xlabel: &str,
+    outputs: &[Trace],
+    pressures: &[Trace],
+    plane: &[Trace],
+) -> Result<(), String> {
+    ensure_font();
+    let tmp = tmp_path(path);
+    {
+        let root = BitMapBackend::new(&tmp, (1500, 700)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let root = root.titled(title, ("sans-serif", 22)).map_err(err)?;
+        let (left, right) = root.split_horizontally(860);
+        let rows = left.split_evenly((2, 1));
+        draw_traces(&rows[0], outputs, (xlabel, "output"), false)?;
+        draw_traces(&rows[1], pressures, (xlabel, "pressure (bar)"), false)?;
+        draw_traces(&right, plane, ("x", "y"), true)?;
+        root.present().map_err(err)?;
+    }
+    finish(&tmp, path)
+}

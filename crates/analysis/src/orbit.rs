@@ -104,12 +104,13 @@ pub struct Cycle {
     pub centre: P2,
 }
 
-/// Cycles cut at the upward zero crossings of y − c_y (c the window mean), with per-cycle
-/// radius r_n = mean‖p − c_n‖ (reservoir.md §6.4).
-pub fn cycles(out: &[P2]) -> Vec<Cycle> {
+/// Cycles cut at the upward zero crossings of coordinate `axis` minus its window mean (y, axis
+/// 1, in reservoir.md §6.4; x for targets that hardly move in y), with per-cycle radius
+/// r_n = mean‖p − c_n‖.
+pub fn cycles(out: &[P2], axis: usize) -> Vec<Cycle> {
     let c = mean(out);
     let cuts: Vec<usize> = (1..out.len())
-        .filter(|&t| out[t - 1][1] - c[1] < 0.0 && out[t][1] - c[1] >= 0.0)
+        .filter(|&t| out[t - 1][axis] - c[axis] < 0.0 && out[t][axis] - c[axis] >= 0.0)
         .collect();
     cuts.windows(2)
         .map(|w| {
@@ -149,7 +150,7 @@ pub fn decay_rate(cycles: &[Cycle]) -> f64 {
 /// when the output does not turn.
 pub fn period_by_angle(out: &[P2]) -> f64 {
     // The centre of whole cycles: a window mean over a fractional cycle is off-centre.
-    let cyc = cycles(out);
+    let cyc = cycles(out, 1);
     let c = if cyc.is_empty() {
         mean(out)
     } else {
@@ -371,7 +372,7 @@ mod tests {
                 [-r * a.sin(), r * a.cos()]
             })
             .collect();
-        let cyc = cycles(&out);
+        let cyc = cycles(&out, 1);
         assert!(cyc.len() >= 6);
         assert!(cyc.windows(2).all(|w| w[1].radius < w[0].radius));
         assert!(

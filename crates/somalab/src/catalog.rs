@@ -31,6 +31,7 @@ pub const CATALOG: &[(&str, &str)] = &[
     entry!("som-dynamics"),
     entry!("som-contact"),
     entry!("som-servo-llm"),
+    entry!("soft-circle"),
 ];
 
 /// Text and display name of a catalog entry or a scenario file.

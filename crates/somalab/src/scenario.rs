@@ -305,7 +305,17 @@ const SECTIONS: &[&str] = &[
 ];
 
 /// List keys whose items are numbers.
-const NUMBER_LISTS: &[&str] = &["times", "grids", "sides"];
+const NUMBER_LISTS: &[&str] = &[
+    "times",
+    "grids",
+    "sides",
+    "seeds",
+    "ratios",
+    "impulses",
+    "tau_ps",
+    "heterogeneities",
+    "amplitudes",
+];
 
 fn to_value(key: &str, v: &toml::Value) -> Result<Value, Error> {
     match v {

@@ -1,7 +1,8 @@
-//! Offline experiments of the self-organizing-map review (Barreto, Araújo & Ritter 2003, §5),
-//! run from a scenario's `[task]` table instead of the closed sensorimotor loop: a learner
-//! (`somalab-brains`) is trained on a body's kinematics (`somalab-bodies`) and evaluated against
-//! the review's numbers, which the metrics carry under `paper.*`.
+//! Experiments run from a scenario's `[task]` table instead of the closed sensorimotor loop: a
+//! learner (`somalab-brains`) is trained on a body (`somalab-bodies`) and evaluated against the
+//! paper's numbers. The `som-*` kinds are the self-organizing-map review's (Barreto, Araújo &
+//! Ritter 2003, §5; metrics under `paper.*`); the `soft-*` kinds are the soft-arm reservoir
+//! experiments of Eder, Hisch & Hauser 2018 ([`soft`]).
 
 mod contact;
 mod dynamics;
@@ -10,6 +11,7 @@ mod psom_ik;
 mod redundant;
 mod servo;
 mod servo3d;
+mod soft;
 mod vqtam_ik;
 
 use std::path::Path;
@@ -26,12 +28,32 @@ pub const TASK_KINDS: &[&str] = &[
     "som-path",
     "som-servo-repeat",
     "som-adapt",
+    "som-redundant",
+    "som-dynamics",
+    "som-contact",
+    "som-servo-llm",
+    "soft-circle",
+    "soft-clamp",
+    "soft-weight-after",
+    "soft-weight-both",
+    "soft-weight-removed",
+    "soft-axial",
+    "soft-oval",
+    "soft-spiral",
+    "soft-tip-path",
+    "soft-ablation",
+    "soft-sweep",
+    "soft-return-map",
+    "soft-online",
 ];
 
 /// The keys of a task kind: its registry and its list keys.
 pub fn task_registry(kind: &str) -> Result<(Registry, &'static [&'static str]), Error> {
     let base = |r: Registry| r.with(ParamSpec::choice("kind", "", TASK_KINDS, "task kind"));
     let r = Registry::new(format!("task.{kind}"));
+    if soft::SOFT_KINDS.contains(&kind) {
+        return Ok(soft::registry(base(r), kind));
+    }
     Ok(match kind {
         "som-ik-psom" => (
             base(r)
@@ -310,6 +332,7 @@ pub fn run(sc: &Scenario, task: &Section, dir: &Path) -> Result<(Metrics, Vec<St
         "som-dynamics" => dynamics::run(sc, task, &figs),
         "som-redundant" => redundant::run(sc, task, &figs),
         "som-servo-repeat" | "som-adapt" => servo::run(sc, task, &figs),
+        k if soft::SOFT_KINDS.contains(&k) => soft::run(sc, task, &figs),
         other => Err(Error::Other(format!("unknown task `{other}`"))),
     }
 }
