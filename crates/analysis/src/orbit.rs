@@ -157,9 +157,9 @@ pub fn period_by_angle(out: &[P2]) -> f64 {
         mean(&cyc.iter().map(|c| c.centre).collect::<Vec<_>>())
     };
     let mut total = 0.0;
-    let mut prev = (out
+    let mut prev = out
         .first()
-        .map_or(0.0, |p| (p[1] - c[1]).atan2(p[0] - c[0]))) as f64;
+        .map_or(0.0, |p| (p[1] - c[1]).atan2(p[0] - c[0]));
     for p in out.iter().skip(1) {
         let a = (p[1] - c[1]).atan2(p[0] - c[0]);
         let mut d = a - prev;

@@ -32,6 +32,18 @@ pub const CATALOG: &[(&str, &str)] = &[
     entry!("som-contact"),
     entry!("som-servo-llm"),
     entry!("soft-circle"),
+    entry!("soft-clamp"),
+    entry!("soft-weight-after"),
+    entry!("soft-weight-both"),
+    entry!("soft-weight-removed"),
+    entry!("soft-axial"),
+    entry!("soft-oval"),
+    entry!("soft-spiral"),
+    entry!("soft-tip-path"),
+    entry!("soft-ablation"),
+    entry!("soft-sweep"),
+    entry!("soft-return-map"),
+    entry!("soft-online"),
 ];
 
 /// Text and display name of a catalog entry or a scenario file.

@@ -422,7 +422,8 @@ pub fn apply_set(doc: &mut toml::Table, assignment: &str) -> Result<(), Error> {
         v @ (toml::Value::Integer(_)
         | toml::Value::Float(_)
         | toml::Value::Boolean(_)
-        | toml::Value::String(_)) => v,
+        | toml::Value::String(_)
+        | toml::Value::Array(_)) => v,
         _ => toml::Value::String(raw.trim_matches('"').to_string()),
     };
     let entry = doc

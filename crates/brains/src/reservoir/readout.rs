@@ -186,13 +186,18 @@ impl Readout {
         let cut = rcond * smax;
         let rank = sigma.iter().filter(|&&v| v > cut).count();
         let full = m.min(n + 1);
-        if rank < n + 1 && rcond == 0.0 && fit.ridge == 0.0 {
+        // Numerical rank at the default tolerance: with no cut and no ridge, singular values at
+        // round-off level would be inverted into huge weights.
+        let tolerance = m.max(n + 1) as f64 * f64::EPSILON * smax;
+        let numerical_rank = sigma.iter().filter(|&&v| v > tolerance).count();
+        if numerical_rank < n + 1 && rcond == 0.0 && fit.ridge == 0.0 {
             return Err(Error::BadValue {
                 key: "task.rcond".into(),
                 value: "0".into(),
                 expected: format!(
-                    "a cut > 0 or a ridge > 0: the {m}×{} design matrix has rank {rank} \
-                     (smallest singular value {:.3e}), so an exact inverse does not exist",
+                    "a cut > 0 or a ridge > 0: the {m}×{} design matrix has numerical rank \
+                     {numerical_rank} (smallest singular value {:.3e}), so an exact inverse does \
+                     not exist",
                     n + 1,
                     sigma.min()
                 ),
@@ -445,7 +450,7 @@ mod tests {
             },
         )
         .unwrap_err();
-        assert!(e.to_string().contains("rank 7"), "{e}");
+        assert!(e.to_string().contains("numerical rank 7"), "{e}");
         assert!(Readout::fit_ridge_centred(&x, &y, 0.0).is_err());
         assert!(Readout::fit_ridge_centred(&x, &y, 1e-6).is_ok());
     }

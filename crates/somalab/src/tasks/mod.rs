@@ -50,7 +50,7 @@ pub const TASK_KINDS: &[&str] = &[
 /// The keys of a task kind: its registry and its list keys.
 pub fn task_registry(kind: &str) -> Result<(Registry, &'static [&'static str]), Error> {
     let base = |r: Registry| r.with(ParamSpec::choice("kind", "", TASK_KINDS, "task kind"));
-    let r = Registry::new(format!("task.{kind}"));
+    let r = Registry::new("task");
     if soft::SOFT_KINDS.contains(&kind) {
         return Ok(soft::registry(base(r), kind));
     }

@@ -91,19 +91,68 @@ pub fn registry(r: Registry, kind: &str) -> (Registry, &'static [&'static str]) 
         .with(ParamSpec::int("substeps", 100, 25, 10_000, "1", "integrator steps per 0.1 s control period"));
     match kind {
         "soft-clamp" => (
-            r.with(ParamSpec::int("clamp_steps", 250, 1, 100_000, "steps", "closed-loop steps the tip is held at rest"))
-                .with(ParamSpec::int("impulse_at", 260, 0, 100_000, "steps", "step of the push (variant E3b)"))
-                .with(ParamSpec::num("impulse", 1.0, 0.0, 100.0, "N·s", "size of the push, tangent to the learned circle")),
+            r.with(ParamSpec::int(
+                "clamp_steps",
+                250,
+                1,
+                100_000,
+                "steps",
+                "closed-loop steps the tip is held at rest",
+            ))
+            .with(ParamSpec::int(
+                "impulse_at",
+                260,
+                0,
+                100_000,
+                "steps",
+                "step of the push (variant E3b)",
+            ))
+            .with(ParamSpec::num(
+                "impulse",
+                1.0,
+                0.0,
+                100.0,
+                "N·s",
+                "size of the push, tangent to the learned circle",
+            )),
             &["impulses"],
         ),
         "soft-oval" => (r, &["ratios"]),
         "soft-sweep" => (r, &["tau_ps", "heterogeneities"]),
         "soft-return-map" => (r, &["amplitudes"]),
         "soft-online" => (
-            r.with(ParamSpec::int("force_steps", 1500, 10, 1_000_000, "steps", "FORCE training steps in closed loop (O2)"))
-                .with(ParamSpec::num("rls_alpha", 1.0, 1e-6, 1e6, "1", "RLS P₀ = I/α"))
-                .with(ParamSpec::num("forgetting", 0.997, 0.9, 1.0, "1", "RLS forgetting factor of the adaptation (O3)"))
-                .with(ParamSpec::int("adapt_steps", 750, 10, 1_000_000, "steps", "closed-loop steps of adaptation after the payload (O3)")),
+            r.with(ParamSpec::int(
+                "force_steps",
+                1500,
+                10,
+                1_000_000,
+                "steps",
+                "FORCE training steps in closed loop (O2)",
+            ))
+            .with(ParamSpec::num(
+                "rls_alpha",
+                1.0,
+                1e-6,
+                1e6,
+                "1",
+                "RLS P₀ = I/α",
+            ))
+            .with(ParamSpec::num(
+                "forgetting",
+                0.997,
+                0.9,
+                1.0,
+                "1",
+                "RLS forgetting factor of the adaptation (O3)",
+            ))
+            .with(ParamSpec::int(
+                "adapt_steps",
+                750,
+                10,
+                1_000_000,
+                "steps",
+                "closed-loop steps of adaptation after the payload (O3)",
+            )),
             &[],
         ),
         _ => (r, &["seeds"]),
@@ -162,7 +211,10 @@ pub fn setup(task: &Section) -> Result<Setup, Error> {
         return Err(Error::BadValue {
             key: "task.window_from".into(),
             value: from.to_string(),
-            expected: format!("at most eval − 20 = {} so that a window is left to score", s.eval.saturating_sub(20)),
+            expected: format!(
+                "at most eval − 20 = {} so that a window is left to score",
+                s.eval.saturating_sub(20)
+            ),
         });
     }
     s.arm.validate()?;

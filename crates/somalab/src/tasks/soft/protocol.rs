@@ -142,7 +142,7 @@ pub struct Sample {
     pub command: [f64; 3],
     /// Measured pressures of segment 1, bar.
     pub pressure: [f64; 3],
-    /// Ground-truth tip position (x, y), m.
+    /// Tracker reading of the tip (x, y), m (0.5 mm noise; evaluation only).
     pub tip: [f64; 2],
     /// Whether the mapping clipped the command.
     pub clipped: bool,
@@ -160,6 +160,8 @@ pub struct Loop {
     features: Features,
     noise: Rng,
     teacher_noise: f64,
+    /// Tip position (x, y) at command (0, 0) after the pre-roll, m.
+    pub rest_tip: [f64; 2],
 }
 
 impl Loop {
@@ -176,7 +178,9 @@ impl Loop {
         for _ in 0..setup.preroll {
             arm.advance().map_err(Error::Sim)?;
         }
+        let t = arm.tip();
         Ok(Self {
+            rest_tip: [t.x, t.y],
             arm,
             map: setup.map,
             queue: std::iter::repeat_n([0.0, 0.0], setup.extra_delay).collect(),
@@ -207,14 +211,14 @@ impl Loop {
         let (command, clipped) = self.map.map(issued);
         self.arm.command(command);
         self.last_command = command;
+        let tip = self.arm.tracker();
         let p = self.arm.pressures();
-        let tip = self.arm.tip();
         let sample = Sample {
             target,
             output: value,
             command,
             pressure: [p[0], p[1], p[2]],
-            tip: [tip.x, tip.y],
+            tip,
             clipped,
             features,
         };
@@ -271,7 +275,11 @@ pub fn closed_loop(
         let t = if restart { tau } else { setup.collect + tau };
         let target = setup.trajectory.at(t as f64);
         let (s, _) = lp.step(target, &mut |f| policy(tau, f), false)?;
-        if let Some(k) = s.output.iter().position(|v| !v.is_finite() || v.abs() > 1e6) {
+        if let Some(k) = s
+            .output
+            .iter()
+            .position(|v| !v.is_finite() || v.abs() > 1e6)
+        {
             return Err(Error::Other(format!(
                 "the closed loop diverged at τ = {tau}: output {} = {}; lower the ridge cut \
                  (task.rcond) or add task.ridge",

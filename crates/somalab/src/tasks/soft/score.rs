@@ -78,7 +78,9 @@ pub fn score(eval: &[Sample], traj: &Trajectory, from: usize, collect: usize) ->
         0.5 * (recent[n - 1].radius + recent[n - 2].radius) / target_radius
     } else {
         // Fewer than two cycles: the mean distance from the centre over the window.
-        let c = window.iter().fold([0.0, 0.0], |s, p| [s[0] + p[0], s[1] + p[1]]);
+        let c = window
+            .iter()
+            .fold([0.0, 0.0], |s, p| [s[0] + p[0], s[1] + p[1]]);
         let n = window.len().max(1) as f64;
         let c = [c[0] / n, c[1] / n];
         window
@@ -97,16 +99,17 @@ pub fn score(eval: &[Sample], traj: &Trajectory, from: usize, collect: usize) ->
         .map(|k| traj.at((collect + from + k) as f64))
         .collect();
     let phase_error = orbit::phase_aligned(window, &reference, 75);
-    let max_radius = window
-        .iter()
-        .map(|p| p[0].hypot(p[1]))
-        .fold(0.0, f64::max);
+    let max_radius = window.iter().map(|p| p[0].hypot(p[1])).fold(0.0, f64::max);
     let channels: Vec<Vec<f64>> = (0..3)
-        .map(|i| eval[from.min(eval.len())..].iter().map(|s| s.command[i]).collect())
+        .map(|i| {
+            eval[from.min(eval.len())..]
+                .iter()
+                .map(|s| s.command[i])
+                .collect()
+        })
         .collect();
     let chattering = orbit::chattering(&channels, Trajectory::PERIOD);
-    let saturation =
-        eval.iter().filter(|s| s.clipped).count() as f64 / eval.len().max(1) as f64;
+    let saturation = eval.iter().filter(|s| s.clipped).count() as f64 / eval.len().max(1) as f64;
     let last_first = match (all.first(), all.last()) {
         (Some(f), Some(l)) if all.len() >= 2 => l.radius / f.radius,
         _ => f64::NAN,
