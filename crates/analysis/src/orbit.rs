@@ -105,13 +105,27 @@ pub struct Cycle {
 }
 
 /// Cycles cut at the upward zero crossings of coordinate `axis` minus its window mean (y, axis
-/// 1, in reservoir.md §6.4; x for targets that hardly move in y), with per-cycle radius
-/// r_n = mean‖p − c_n‖.
+/// 1, in reservoir.md §6.4; x for targets that hardly move in y), with a hysteresis of a quarter
+/// standard deviation, and per-cycle radius r_n = mean‖p − c_n‖.
 pub fn cycles(out: &[P2], axis: usize) -> Vec<Cycle> {
     let c = mean(out);
-    let cuts: Vec<usize> = (1..out.len())
-        .filter(|&t| out[t - 1][axis] - c[axis] < 0.0 && out[t][axis] - c[axis] >= 0.0)
-        .collect();
+    let n = out.len().max(1) as f64;
+    let sd = (out.iter().map(|p| (p[axis] - c[axis]).powi(2)).sum::<f64>() / n).sqrt();
+    // Hysteresis: a crossing counts only once the signal has been below −sd/4 since the last
+    // one, so that jitter around the mean does not cut spurious short cycles.
+    let h = 0.25 * sd;
+    let mut armed = false;
+    let mut cuts = Vec::new();
+    for t in 1..out.len() {
+        let v = out[t][axis] - c[axis];
+        if v < -h {
+            armed = true;
+        }
+        if armed && out[t - 1][axis] - c[axis] < 0.0 && v >= 0.0 {
+            cuts.push(t);
+            armed = false;
+        }
+    }
     cuts.windows(2)
         .map(|w| {
             let seg = &out[w[0]..w[1]];
@@ -383,6 +397,20 @@ mod tests {
         assert!(cyc
             .iter()
             .all(|c| c.len == 75 || c.len == 74 || c.len == 76));
+    }
+
+    #[test]
+    fn jitter_at_the_crossing_does_not_cut_extra_cycles() {
+        let out: Vec<P2> = (0..750)
+            .map(|t| {
+                let a = TAU * t as f64 / 75.0;
+                let jitter = if t % 2 == 0 { 0.03 } else { -0.03 };
+                [-a.sin(), a.cos() + jitter]
+            })
+            .collect();
+        let cyc = cycles(&out, 1);
+        assert_eq!(cyc.len(), 9);
+        assert!(cyc.iter().all(|c| (c.len as i64 - 75).abs() <= 2));
     }
 
     #[test]

@@ -82,6 +82,37 @@ fn write_trace(figs: &Path, train: &[Sample], eval: &[Sample]) -> Result<String,
     Ok("trace.csv".into())
 }
 
+/// Writes the fitted readout (weights, input scaling, singular values) as JSON, so that it can
+/// be inspected or reused on another body.
+fn write_readout(figs: &Path, r: &Readout, features: &str) -> Result<String, Error> {
+    let column = |c: usize| {
+        (0..r.weights.nrows())
+            .map(|k| r.weights[(k, c)])
+            .collect::<Vec<_>>()
+    };
+    let doc = serde_json::json!({
+        "format": "somalab-readout/1",
+        "features": features,
+        "input": "r = [1, (s - mean) / scale]; output = [w_x · r, w_y · r]",
+        "mean": r.scaler.mean,
+        "scale": r.scaler.scale,
+        "w_x": column(0),
+        "w_y": column(1),
+        "singular_values": r.diagnostics.as_ref().map(|d| d.singular_values.clone()),
+        "rank": r.diagnostics.as_ref().map(|d| d.rank),
+        "rcond": r.diagnostics.as_ref().map(|d| d.rcond),
+        "ridge": r.diagnostics.as_ref().map(|d| d.ridge),
+    });
+    let dir = figs.parent().unwrap_or(figs);
+    crate::rundir::write_atomic(
+        &dir.join("readout.json"),
+        serde_json::to_string_pretty(&doc)
+            .unwrap_or_default()
+            .as_bytes(),
+    )?;
+    Ok("readout.json".into())
+}
+
 fn diagnostics(m: &mut Metrics, r: &Readout) {
     if let Some(d) = &r.diagnostics {
         m.add(
@@ -183,6 +214,8 @@ fn headline(
     score::add(m, "closed_loop", &sc_);
     diagnostics(m, &readout);
     out.files.push(write_trace(out.figs, &train, &eval)?);
+    out.files
+        .push(write_readout(out.figs, &readout, s.features.name())?);
     out.three_panel(
         "offline",
         "teacher forcing, offline readout (phase A)",
@@ -382,11 +415,19 @@ fn oval(
     Ok(())
 }
 
-fn spiral(sc: &Scenario, s: &Setup, out: &mut Out, m: &mut Metrics) -> Result<(), Error> {
+fn spiral(
+    sc: &Scenario,
+    window_from: usize,
+    s: &Setup,
+    out: &mut Out,
+    m: &mut Metrics,
+) -> Result<(), Error> {
     let (train, readout, eval) = protocol::standard(s, sc.seed(), &mut no_perturbation)?;
     offline(m, s, &train);
     diagnostics(m, &readout);
     out.files.push(write_trace(out.figs, &train, &eval)?);
+    out.files
+        .push(write_readout(out.figs, &readout, s.features.name())?);
     out.three_panel(
         "offline",
         "teacher forcing, offline readout (phase A)",
@@ -457,12 +498,76 @@ fn spiral(sc: &Scenario, s: &Setup, out: &mut Out, m: &mut Metrics) -> Result<()
             }
         }
     }
-    let cyc = somalab_analysis::orbit::cycles(&p, 1);
+    // §6's closed-loop scores against the restarted spiral.
+    use somalab_analysis::orbit;
+    let from = window_from.min(p.len().saturating_sub(20));
+    let window = &p[from..];
+    let curve = s
+        .trajectory
+        .dense(from as f64, (p.len() - from) as f64, 2000);
+    let (sym, to_curve, to_output) = orbit::orbit_error(window, &curve);
+    let cyc = orbit::cycles(&p, 1);
+    let recent = orbit::cycles(window, 1);
+    let centre = s.trajectory.at(1e9);
+    let ref_radius = |a: usize, b: usize| {
+        (a..b)
+            .map(|t| {
+                let q = s.trajectory.at(t as f64);
+                (q[0] - centre[0]).hypot(q[1] - centre[1])
+            })
+            .sum::<f64>()
+            / (b - a).max(1) as f64
+    };
+    let amplitude = if recent.len() >= 2 {
+        let (a, b) = (&recent[recent.len() - 2], &recent[recent.len() - 1]);
+        let start = from + a.start;
+        let end = from + b.start + b.len;
+        0.5 * (a.radius + b.radius) / ref_radius(start, end)
+    } else {
+        f64::NAN
+    };
+    let period = orbit::period_by_angle(window);
+    let decay = orbit::decay_rate(&cyc);
+    let last_first = match (cyc.first(), cyc.last()) {
+        (Some(f), Some(l)) if cyc.len() >= 2 => l.radius / f.radius,
+        _ => f64::NAN,
+    };
+    m.add(
+        "closed_loop.orbit_error",
+        sym,
+        "1",
+        "symmetric Chamfer distance to the restarted spiral over the window, / its R̂ (§6.3)",
+    );
+    m.add(
+        "closed_loop.orbit_error_to_curve",
+        to_curve,
+        "1",
+        "output → spiral side",
+    );
+    m.add(
+        "closed_loop.orbit_error_to_output",
+        to_output,
+        "1",
+        "spiral → output side",
+    );
+    m.add("closed_loop.amplitude_ratio", amplitude, "1", "mean radius of the output's last two cycles over the spiral's radius at those steps (NaN: fewer than two cycles)");
+    m.add(
+        "closed_loop.period_steps",
+        period,
+        "steps",
+        "period from the output's mean angular speed",
+    );
     m.add(
         "closed_loop.decay_rate",
-        somalab_analysis::orbit::decay_rate(&cyc),
+        decay,
         "1/step",
         "slope of ln(cycle radius) of the output (the target's is −2π/1500 = −0.0042)",
+    );
+    m.add(
+        "closed_loop.last_first_radius_ratio",
+        last_first,
+        "1",
+        "radius of the output's last cycle over its first",
     );
     m.add(
         "closed_loop.cycles",
@@ -763,20 +868,24 @@ fn ablation(
         orbit.extend(t.iter().map(|r| r.orbit.min(2.0)));
         amp.extend(t.iter().map(|r| r.amplitude_ratio.min(3.0)));
     }
+    headline(sc, task, s, out, m)?;
     let file = "ablation";
     somalab_analysis::figures::heatmaps(
         &out.figs.join(format!("{file}.png")),
-        &format!("{} — rows: all, pressure, stretch+IMU, IMU, no body; columns: circle, weight after, axial", out.title),
+        &format!(
+            "{}: rows (top down) all, pressure, stretch+IMU, IMU, no body",
+            out.title
+        ),
         &[
             somalab_analysis::figures::Heat {
-                label: "orbit error (capped at 2)".into(),
+                label: "orbit error (≤ 2); columns circle, weight after, axial".into(),
                 rows: sets.len(),
                 cols: 3,
                 data: &orbit,
                 axes: ("experiment", "feature set"),
             },
             somalab_analysis::figures::Heat {
-                label: "amplitude ratio (capped at 3)".into(),
+                label: "amplitude ratio (≤ 3)".into(),
                 rows: sets.len(),
                 cols: 3,
                 data: &amp,
@@ -812,6 +921,7 @@ fn sweep(
             grids[2].push(t[2].orbit.min(2.0));
         }
     }
+    headline(sc, task, s, out, m)?;
     let file = "sweep";
     fn heat<'a>(
         label: &str,
@@ -831,7 +941,7 @@ fn sweep(
     somalab_analysis::figures::heatmaps(
         &out.figs.join(format!("{file}.png")),
         &format!(
-            "{} — τ_p {:?} s × heterogeneity {:?}",
+            "{}: rows (top down) τ_p {:?} s, columns heterogeneity {:?}",
             out.title, taus, hets
         ),
         &[
@@ -859,6 +969,7 @@ fn return_map(
     let amplitudes = list(task, "amplitudes", &[0.1, 0.25, 0.5, 0.75, 1.0, 1.25]);
     let mut series = Vec::new();
     let mut pairs = Vec::new();
+    let mut best: Option<(f64, score::Score)> = None;
     for &a in &amplitudes {
         let mut x = s.clone();
         x.collect = 150;
@@ -878,6 +989,19 @@ fn return_map(
             &mut |_, f| readout.predict(f),
             &mut no_perturbation,
         )?;
+        let r = score::score(
+            &e,
+            &s.trajectory,
+            task.params.int("window_from") as usize,
+            x.collect,
+        );
+        score::add(m, &format!("return_map.a_{}", tag(a)), &r);
+        if best
+            .as_ref()
+            .is_none_or(|(b, _)| (a - 1.0).abs() < (b - 1.0f64).abs())
+        {
+            best = Some((a, r));
+        }
         let out_p: Vec<[f64; 2]> = e.iter().map(|z| z.output).collect();
         let cyc = somalab_analysis::orbit::cycles(&out_p, 1);
         let radii: Vec<f64> = cyc.iter().map(|c| c.radius).collect();
@@ -913,6 +1037,15 @@ fn return_map(
             radii.windows(2).map(|w| (w[0], w[1])).collect::<Vec<_>>(),
         ));
     }
+    if let Some((a, r)) = &best {
+        score::add(m, "closed_loop", r);
+        m.add(
+            "closed_loop.start_amplitude",
+            *a,
+            "1",
+            "the start amplitude nearest 1, whose run the closed_loop scores describe",
+        );
+    }
     let (lo, hi) = pairs.iter().fold((f64::INFINITY, 0.0f64), |(l, h), p| {
         (l.min(p.0).min(p.1), h.max(p.0).max(p.1))
     });
@@ -947,6 +1080,7 @@ fn online(
     let mut lp = protocol::Loop::start(s, sc.seed())?;
     let mut train = protocol::teacher_force(s, &mut lp)?;
     let batch = protocol::fit(s, &mut train)?;
+    offline(m, s, &train);
     let rows = &train[s.washout..];
     let mut rls = Rls::new(batch.scaler.clone(), alpha, 1.0)?;
     for r in rows {
@@ -1034,6 +1168,7 @@ fn online(
     )?;
     let r = score::score(&e, &s.trajectory, from, fs.collect);
     score::add(m, "online.force", &r);
+    score::add(m, "closed_loop", &r);
     out.three_panel(
         "force_closed_loop",
         "FORCE-trained readout, frozen, closed loop",
@@ -1149,7 +1284,13 @@ pub fn run(sc: &Scenario, task: &Section, figs: &Path) -> Result<(Metrics, Vec<S
         }
         "soft-axial" => axial(sc, task, &s, &mut out, &mut m)?,
         "soft-oval" => oval(sc, task, &mut s, &mut out, &mut m)?,
-        "soft-spiral" => spiral(sc, &s, &mut out, &mut m)?,
+        "soft-spiral" => spiral(
+            sc,
+            task.params.int("window_from") as usize,
+            &s,
+            &mut out,
+            &mut m,
+        )?,
         "soft-tip-path" => tip_path(sc, task, &s, &mut out, &mut m)?,
         "soft-clamp" => clamp(sc, task, &s, &mut out, &mut m)?,
         "soft-ablation" => ablation(sc, task, &s, &mut out, &mut m)?,
