@@ -476,3 +476,69 @@ pub fn three_panel(
     }
     finish(&tmp, path)
 }
+
+/// Groups of line segments, one colour per group, each segment with a dot at its end (motor
+/// traces from rest, fields with the arm drawn, stage timelines). `equal` keeps the axes'
+/// scales equal.
+pub fn segment_groups(
+    path: &Path,
+    title: &str,
+    labels: (&str, &str),
+    groups: &[(String, Vec<Segment>)],
+    equal: bool,
+) -> Result<(), String> {
+    ensure_font();
+    let tmp = tmp_path(path);
+    {
+        let root = BitMapBackend::new(&tmp, (900, 760)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let all: Vec<Series> = groups
+            .iter()
+            .map(|(n, s)| (n.clone(), s.iter().flat_map(|(a, b)| [*a, *b]).collect()))
+            .collect();
+        let ((mut x0, mut x1), (mut y0, mut y1)) = bounds(&all);
+        if equal {
+            let half = 0.5 * (x1 - x0).max(y1 - y0);
+            let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+            (x0, x1, y0, y1) = (cx - half, cx + half, cy - half, cy + half);
+        }
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc(labels.0)
+            .y_desc(labels.1)
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(err)?;
+        for (i, (name, segs)) in groups.iter().enumerate() {
+            let color = PALETTE[i % PALETTE.len()];
+            for &(a, b) in segs {
+                chart
+                    .draw_series(LineSeries::new([a, b], color.mix(0.6).stroke_width(1)))
+                    .map_err(err)?;
+            }
+            chart
+                .draw_series(segs.iter().map(|&(_, b)| Circle::new(b, 3, color.filled())))
+                .map_err(err)?
+                .label(name.as_str())
+                .legend(move |(x, y)| Circle::new((x + 8, y), 4, color.filled()));
+        }
+        if groups.len() > 1 {
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 12))
+                .draw()
+                .map_err(err)?;
+        }
+        root.present().map_err(err)?;
+    }
+    finish(&tmp, path)
+}

@@ -4,6 +4,7 @@
 //! code drives a simulated body or a real robot.
 
 pub mod dep;
+pub mod develop;
 pub mod plan;
 pub mod registry;
 pub mod reservoir;

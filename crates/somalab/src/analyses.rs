@@ -38,6 +38,22 @@ impl Metrics {
         );
     }
 
+    /// Adds a list-valued metric (e.g. a sequence of stage numbers).
+    pub fn add_list(&mut self, name: &str, values: &[f64], unit: &str, definition: &str) {
+        self.add(name, f64::NAN, unit, definition);
+        let mut node = &mut self.root;
+        let parts: Vec<&str> = name.split('.').collect();
+        for p in &parts[..parts.len() - 1] {
+            node = node
+                .get_mut(*p)
+                .and_then(Json::as_object_mut)
+                .expect("made by add");
+        }
+        if let Some(Json::Object(o)) = node.get_mut(parts[parts.len() - 1]) {
+            o.insert("value".into(), json!(values));
+        }
+    }
+
     /// A metric's value by dotted name.
     pub fn get(&self, name: &str) -> Option<f64> {
         get_metric(&Json::Object(self.root.clone()), name)

@@ -44,6 +44,10 @@ pub const CATALOG: &[(&str, &str)] = &[
     entry!("soft-sweep"),
     entry!("soft-return-map"),
     entry!("soft-online"),
+    entry!("dev-stages"),
+    entry!("dev-scales"),
+    entry!("dev-encodings"),
+    entry!("dev-spindle"),
 ];
 
 /// Text and display name of a catalog entry or a scenario file.

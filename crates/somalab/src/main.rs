@@ -390,9 +390,16 @@ fn print_metrics(v: &serde_json::Value, prefix: &str) {
     if let Some(o) = v.as_object() {
         if let Some(val) = o.get("value") {
             let unit = o.get("unit").and_then(|u| u.as_str()).unwrap_or("");
-            match val.as_f64() {
-                Some(x) => println!("  {prefix} = {x:.4} {unit}"),
-                None => println!("  {prefix} = (undefined)"),
+            match (val.as_f64(), val.as_array()) {
+                (Some(x), _) => println!("  {prefix} = {x:.4} {unit}"),
+                (None, Some(list)) => println!(
+                    "  {prefix} = [{}] {unit}",
+                    list.iter()
+                        .map(|v| v.to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+                _ => println!("  {prefix} = (undefined)"),
             }
             return;
         }

@@ -5,6 +5,7 @@
 //! experiments of Eder, Hisch & Hauser 2018 ([`soft`]).
 
 mod contact;
+mod dev;
 mod dynamics;
 mod path;
 mod psom_ik;
@@ -45,6 +46,10 @@ pub const TASK_KINDS: &[&str] = &[
     "soft-sweep",
     "soft-return-map",
     "soft-online",
+    "dev-stages",
+    "dev-scales",
+    "dev-encodings",
+    "dev-spindle",
 ];
 
 /// The keys of a task kind: its registry and its list keys.
@@ -53,6 +58,9 @@ pub fn task_registry(kind: &str) -> Result<(Registry, &'static [&'static str]), 
     let r = Registry::new("task");
     if soft::SOFT_KINDS.contains(&kind) {
         return Ok(soft::registry(base(r), kind));
+    }
+    if dev::DEV_KINDS.contains(&kind) {
+        return Ok(dev::registry(base(r), kind));
     }
     Ok(match kind {
         "som-ik-psom" => (
@@ -333,6 +341,7 @@ pub fn run(sc: &Scenario, task: &Section, dir: &Path) -> Result<(Metrics, Vec<St
         "som-redundant" => redundant::run(sc, task, &figs),
         "som-servo-repeat" | "som-adapt" => servo::run(sc, task, &figs),
         k if soft::SOFT_KINDS.contains(&k) => soft::run(sc, task, &figs),
+        k if dev::DEV_KINDS.contains(&k) => dev::run(sc, task, &figs),
         other => Err(Error::Other(format!("unknown task `{other}`"))),
     }
 }

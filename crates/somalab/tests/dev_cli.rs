@@ -1,0 +1,141 @@
+//! The developmental-learning scenarios as a user runs them: the paper's shape in dev-stages
+//! (boundary first, internal fields only after contact sensing, the stages in order), the two
+//! coarse-to-fine switches, the spindle numbers of developmental.md §7, determinism, bad input.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("somalab-dev-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn run(args: &[&str]) -> (i32, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_somalab"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn scenario(name: &str, dir: &Path, sets: &[&str]) -> serde_json::Value {
+    let mut args = vec!["run", name, "--out", dir.to_str().unwrap(), "--quiet"];
+    for s in sets {
+        args.push("--set");
+        args.push(s);
+    }
+    let (code, err) = run(&args);
+    assert_eq!(code, 0, "{name}: {err}");
+    serde_json::from_str(&std::fs::read_to_string(dir.join("metrics.json")).unwrap()).unwrap()
+}
+
+fn metric(m: &serde_json::Value, key: &str) -> f64 {
+    let mut v = m;
+    for p in key.split('.') {
+        v = &v[p];
+    }
+    v["value"].as_f64().unwrap_or(f64::NAN)
+}
+
+#[test]
+fn dev_stages_grows_boundary_first_and_passes_the_stages_in_order() {
+    let d = tmp("stages");
+    let m = scenario("dev-stages", &d.join("a"), &[]);
+    // D1: boundary fields saturate first (developmental.md D1 accepts 0.70–0.90; paper 0.85).
+    let f = metric(&m, "fields.boundary_fraction_at_trial_100");
+    assert!((0.70..=0.90).contains(&f), "{f}");
+    assert!(metric(&m, "actions.reflex_at_start") >= 3.0);
+    // No internal field before contact sensing; internal growth after the objects.
+    assert_eq!(metric(&m, "fields.internal_before_contact"), 0.0);
+    assert!(metric(&m, "fields.internal_final") > 20.0);
+    assert!(metric(&m, "constraint.contact_enabled_trial") < 106.0);
+    let seq: Vec<f64> = m["stages"]["sequence"]["value"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(seq, vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+    // Attention moves among several objects once four are on the table.
+    assert!(metric(&m, "attention.objects_after_400") >= 2.0);
+    assert!(d.join("a/trials.csv").is_file() && d.join("a/figures/growth.png").is_file());
+    let again = scenario("dev-stages", &d.join("b"), &[]);
+    assert_eq!(m, again);
+}
+
+#[test]
+fn dev_scales_switches_twice_coarse_to_fine() {
+    let d = tmp("scales");
+    let m = scenario("dev-scales", &d, &[]);
+    let s: Vec<f64> = m["scales"]["switch_trials"]["value"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(s.len(), 2);
+    // developmental.md D9's acceptance (paper: 34 and 68).
+    assert!(
+        (20.0..=60.0).contains(&s[0]) && (45.0..=110.0).contains(&s[1]),
+        "{s:?}"
+    );
+    assert!(metric(&m, "scales.switch_1.small_filled") > 0.0);
+}
+
+#[test]
+fn dev_spindle_reproduces_the_linearity_table() {
+    let d = tmp("spindle");
+    let m = scenario("dev-spindle", &d, &[]);
+    // developmental.md §7, tolerance 1e-3 on R².
+    for (k, want) in [
+        ("spindle.joint_0_60.r2", 0.9397),
+        ("spindle.spindle_0_60.r2", 0.9998),
+        ("spindle.composite_0_60.r2", 0.9785),
+        ("spindle.joint_120_180.r2", 0.9997),
+        ("spindle.spindle_120_180.r2", 0.9400),
+        ("spindle.joint_0_180.r2", 0.9584),
+        ("spindle.spindle_0_180.r2", 0.9555),
+        ("body.joint.r2", 0.970),
+        ("body.stretch.r2", 0.987),
+    ] {
+        let got = metric(&m, k);
+        assert!((got - want).abs() < 1e-3, "{k}: {got} against {want}");
+    }
+}
+
+#[test]
+fn dev_encodings_maps_all_four_continuously() {
+    let d = tmp("enc");
+    let m = scenario("dev-encodings", &d, &["task.trials=80"]);
+    for e in ["joint", "shoulder", "body", "cartesian"] {
+        assert_eq!(metric(&m, &format!("encodings.{e}.continuity")), 1.0, "{e}");
+        assert!(d.join(format!("figures/map_{e}.png")).is_file());
+    }
+}
+
+#[test]
+fn bad_developmental_values_are_named() {
+    let d = tmp("bad");
+    for (sets, key) in [
+        (vec!["task.medium=-20"], "task.medium"),
+        (vec!["task.spacing_ratio=5"], "task.spacing_ratio"),
+        (
+            vec!["task.objects=[55, 40, 30, 170, 70, 25, 20, 50, 45, 60, 80, 60]"],
+            "task.objects",
+        ),
+        (vec!["task.encoding=\"polar\""], "task.encoding"),
+    ] {
+        let mut args = vec!["run", "dev-stages", "--out", d.to_str().unwrap(), "--quiet"];
+        for s in &sets {
+            args.push("--set");
+            args.push(s);
+        }
+        let (code, err) = run(&args);
+        assert_eq!(code, 2, "{sets:?}: {err}");
+        assert!(err.contains(key), "{sets:?}: {err}");
+    }
+}
