@@ -585,3 +585,66 @@ mod tests {
         assert_eq!(lifted, Some(11));
     }
 }
+
+impl somalab_core::Inspect for DevAgent {
+    fn inspectables(&self) -> Vec<&'static str> {
+        vec![
+            "trial",
+            "reflex_drive",
+            "contact_enabled",
+            "driving_diameter",
+            "global_excitation",
+            "max_excitation",
+            "fields_small",
+            "fields_medium",
+            "fields_large",
+            "internal_driving",
+        ]
+    }
+
+    fn inspect(&self, name: &str) -> Option<somalab_core::Inspection<'_>> {
+        use somalab_core::Inspection::Scalar;
+        let d = &self.maps[self.driving];
+        Some(Scalar(match name {
+            "trial" => f64::from(self.trial),
+            "reflex_drive" => self.reflex,
+            "contact_enabled" => f64::from(u8::from(self.contact_enabled)),
+            "driving_diameter" => d.diameter,
+            "global_excitation" => d.global_excitation(),
+            "max_excitation" => d
+                .sensory
+                .values()
+                .map(Field::excitation)
+                .fold(0.0, f64::max),
+            "fields_small" => self.maps[0].sensory.len() as f64,
+            "fields_medium" => self.maps[1].sensory.len() as f64,
+            "fields_large" => self.maps[2].sensory.len() as f64,
+            "internal_driving" => d.count(FieldKind::Internal) as f64,
+            _ => return None,
+        }))
+    }
+}
+
+#[cfg(test)]
+mod inspect_tests {
+    use super::*;
+    use somalab_core::{Inspect, Inspection};
+
+    #[test]
+    fn every_inspectable_answers() {
+        let mut a = DevAgent::new(AgentConfig::default()).unwrap();
+        a.select();
+        a.observe(&Outcome {
+            q: [1.0, 1.0],
+            touch: false,
+            stop: StopReason::Limit,
+            extent: [1.27, 1.27],
+        });
+        for name in a.inspectables() {
+            assert!(a.inspect(name).is_some(), "{name}");
+        }
+        assert_eq!(a.inspect("fields_medium"), Some(Inspection::Scalar(1.0)));
+        assert_eq!(a.inspect("reflex_drive"), Some(Inspection::Scalar(0.75)));
+        assert!(a.inspect("nothing").is_none());
+    }
+}

@@ -847,8 +847,8 @@ fn line_fit(x: &[f64], y: &[f64]) -> (f64, f64) {
     )
 }
 
-/// Least squares of y on [1, x₁, x₂]: (R², max |residual|).
-fn plane_fit(x: &[[f64; 2]], y: &[f64]) -> (f64, f64) {
+/// Least squares of y on [1, x₁, x₂]: (R², max |residual|, fitted values).
+fn plane_fit(x: &[[f64; 2]], y: &[f64]) -> (f64, f64, Vec<f64>) {
     let mut a = [[0.0; 3]; 3];
     let mut b = [0.0; 3];
     for (xi, yi) in x.iter().zip(y) {
@@ -873,9 +873,11 @@ fn plane_fit(x: &[[f64; 2]], y: &[f64]) -> (f64, f64) {
         .collect();
     let ss_res: f64 = res.iter().map(|r| r * r).sum();
     let ss_tot: f64 = y.iter().map(|v| (v - my).powi(2)).sum();
+    let fitted = y.iter().zip(&res).map(|(v, r)| v - r).collect();
     (
         1.0 - ss_res / ss_tot,
         res.iter().fold(0.0, |m, r| m.max(r.abs())),
+        fitted,
     )
 }
 
@@ -976,12 +978,21 @@ fn dev_spindle(
             q.push(qq);
         }
     }
+    let mut fig12 = Vec::new();
     for (name, x) in [
         ("joint", &q),
         ("stretch", &stretch_medial),
         ("stretch_lateral_origin", &stretch_lateral),
     ] {
-        let (r2, err) = plane_fit(x, &db);
+        let (r2, err, fitted) = plane_fit(x, &db);
+        if name != "stretch_lateral_origin" {
+            let pts: Vec<Segment> = db
+                .iter()
+                .zip(&fitted)
+                .map(|(a, b)| ((*a, *b), (*a, *b)))
+                .collect();
+            fig12.push((format!("{name} fit (R² {r2:.3})"), pts));
+        }
         m.add(&format!("body.{name}.r2"), r2, "1", "R² of a linear fit of the body–hand distance on the two signals (developmental.md §7, D11)");
         m.add(
             &format!("body.{name}.max_error"),
@@ -990,7 +1001,18 @@ fn dev_spindle(
             "largest |residual| of that fit",
         );
     }
-    let _ = sc;
+    figures::segment_groups(
+        &figs.join("body_hand.png"),
+        &format!(
+            "{} — body–hand distance, fitted against actual (Fig. 12)",
+            sc.name
+        ),
+        ("actual body–hand distance", "linear fit"),
+        &fig12,
+        true,
+    )
+    .map_err(Error::Other)?;
+    files.push("figures/body_hand.png".into());
     Ok(())
 }
 
