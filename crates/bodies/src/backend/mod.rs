@@ -3,6 +3,7 @@
 //! it, and applies forces at points. Engine types never leave this module.
 
 pub(crate) mod rapier;
+pub(crate) mod table;
 
 use crate::vec3::V3;
 

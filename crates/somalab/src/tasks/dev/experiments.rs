@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use somalab_analysis::figures::{self, Segment};
-use somalab_bodies::dev_arm::{DevArm, DevArmConfig};
+use somalab_bodies::dev_arm::{DevArm, DevArmConfig, TablePhysics};
 use somalab_brains::develop::agent::Replay;
 use somalab_brains::develop::stages::{self, TrialSummary};
 use somalab_brains::develop::{
@@ -63,6 +63,11 @@ fn arm(task: &Section) -> Result<DevArm, Error> {
     DevArm::new(DevArmConfig {
         gap: p.num("gap"),
         table_margin: p.num("table_margin"),
+        physics: if p.text("table") == "geometric" {
+            TablePhysics::Geometric
+        } else {
+            TablePhysics::Rapier
+        },
         ..Default::default()
     })
 }

@@ -78,6 +78,12 @@ pub fn registry(r: Registry, kind: &str) -> (Registry, &'static [&'static str]) 
         .with(ParamSpec::num("object_radius", 1.5, 0.1, 20.0, "unit", "radius of the objects"))
         .with(ParamSpec::num("object_height", 0.5, 0.01, 100.0, "unit", "height of the low objects (below the gap)"))
         .with(ParamSpec::num("gap", 1.0, 0.01, 100.0, "unit", "arm–table gap"))
+        .with(ParamSpec::choice(
+            "table",
+            "rapier",
+            &["rapier", "geometric"],
+            "table physics: rapier (slab, friction, gravity, a fingertip rod) or geometric (a pushed object stays touching the probe)",
+        ))
         .with(ParamSpec::num("table_margin", 1.0, 0.0, 100.0, "unit", "how far the table reaches beyond the reachable hand area"))
         .with(ParamSpec::choice(
             "schedule",
