@@ -177,6 +177,39 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
                 );
             }
             "eigen" => eigen(sc, &w, sec, &mut m)?,
+            "window" => {
+                let name = sec.word("name", "window");
+                let (from, to) = (sec.params.num("from"), sec.params.num("to").min(end));
+                if to <= from {
+                    return Err(Error::BadValue {
+                        key: "analysis.window.from".into(),
+                        value: format!("{from} s to {to} s"),
+                        expected: format!("a window inside the run (0 to {end:.2} s)"),
+                    });
+                }
+                let ww = rec.window(from, to);
+                let chans: Vec<Vec<f64>> = select(&ww, sec, "x").into_iter().map(|c| c.1).collect();
+                let sd =
+                    chans.iter().map(|c| stats::std(c)).sum::<f64>() / chans.len().max(1) as f64;
+                m.add(
+                    &format!("{name}.std"),
+                    sd,
+                    "channel unit",
+                    &format!("mean over the selected channels of their standard deviation over {from}–{to} s"),
+                );
+                let f = frequency::dominant_frequency(
+                    &chans,
+                    dt,
+                    sec.params.num("f_min"),
+                    sec.params.num("f_max"),
+                );
+                m.add(
+                    &format!("{name}.dominant_frequency_hz"),
+                    f.unwrap_or(f64::NAN),
+                    "Hz",
+                    &format!("peak of the summed Hann-windowed power spectra of the selected channels over {from}–{to} s"),
+                );
+            }
             "activity" => {
                 let ys: Vec<f64> = select(&w, sec, "y").into_iter().flat_map(|c| c.1).collect();
                 m.add(

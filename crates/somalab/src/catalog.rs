@@ -22,6 +22,7 @@ pub const CATALOG: &[(&str, &str)] = &[
     entry!("dep-rest"),
     entry!("dep-oscillators"),
     entry!("dep-delay-oscillators"),
+    entry!("dep-pendulum-released"),
     entry!("som-ik-psom"),
     entry!("som-ik-vqtam"),
     entry!("som-path"),

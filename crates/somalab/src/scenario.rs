@@ -202,6 +202,42 @@ pub fn analysis_registry(kind: &str) -> Result<(Registry, &'static [&'static str
         "phase" => (base(r), &["channels"]),
         "delta_c" => (base(r), &[]),
         "slack" => (base(r), &[]),
+        "window" => (
+            base(r)
+                .with(ParamSpec::num(
+                    "from",
+                    0.0,
+                    0.0,
+                    1e9,
+                    "s",
+                    "start of the window",
+                ))
+                .with(ParamSpec::num(
+                    "to",
+                    1e9,
+                    0.0,
+                    1e9,
+                    "s",
+                    "end of the window (clipped to the run)",
+                ))
+                .with(ParamSpec::num(
+                    "f_min",
+                    0.1,
+                    0.0,
+                    1e3,
+                    "Hz",
+                    "lowest frequency searched",
+                ))
+                .with(ParamSpec::num(
+                    "f_max",
+                    10.0,
+                    0.0,
+                    1e3,
+                    "Hz",
+                    "highest frequency searched",
+                )),
+            &["name", "channels"],
+        ),
         other => {
             return Err(Error::BadValue {
                 key: "analysis.kind".into(),
@@ -222,6 +258,7 @@ pub const ANALYSIS_KINDS: &[&str] = &[
     "phase",
     "delta_c",
     "slack",
+    "window",
 ];
 /// Figure kinds.
 pub const FIGURE_KINDS: &[&str] = &[

@@ -106,6 +106,14 @@ pub fn registry() -> Registry {
             "force weight β in x = l + β f",
         ))
         .with(ParamSpec::num(
+            "bob_hold",
+            0.0,
+            0.0,
+            1e4,
+            "N·s/m",
+            "viscous hold of the pendulum bob relative to the tip (a hand stopping it; settable during a run)",
+        ))
+        .with(ParamSpec::num(
             "servo_tau",
             0.02,
             1e-3,
@@ -205,6 +213,8 @@ pub struct MuscleArm {
     bob_local: V3,
     pendulum_length: f64,
     push: Option<Push>,
+    /// Viscous hold on the bob relative to the tip, N·s/m (a hand stopping it; 0: free).
+    bob_hold: f64,
     sensors: Vec<Channel>,
     motors: Vec<Channel>,
     probes: Vec<Channel>,
@@ -378,6 +388,7 @@ impl MuscleArm {
             bob_local: [0.0; 3],
             pendulum_length: pend_len,
             push: None,
+            bob_hold: p.num("bob_hold"),
             sensors,
             motors,
             probes,
@@ -490,6 +501,13 @@ impl MuscleArm {
                         .add_force(m.path[k + 1].0, m.points[k + 1], scale(fu, -1.0));
                 }
             }
+        }
+        if self.bob_hold > 0.0 && self.has_bob {
+            let vb = self.physics.point_velocity(link::BOB, self.bob_local);
+            let vt = self.physics.point_velocity(link::FORE, TIP);
+            let at = self.physics.point_world(link::BOB, self.bob_local);
+            let f = [0, 1, 2].map(|k| -self.bob_hold * (vb[k] - vt[k]));
+            self.physics.add_force(link::BOB, at, f);
         }
         if let Some(push) = self.push {
             if self.t < push.until {
@@ -682,11 +700,15 @@ impl Body for MuscleArm {
                 self.beta = *b;
                 Ok(())
             }
+            ("bob_hold", Value::Num(c)) if *c >= 0.0 && c.is_finite() && self.has_bob => {
+                self.bob_hold = *c;
+                Ok(())
+            }
             _ => Err(Error::BadValue {
                 key: format!("body.{key}"),
                 value: value.to_string(),
                 expected:
-                    "a run-time change of `beta` (≥ 0); other arm parameters are fixed at build"
+                    "a run-time change of `beta` (≥ 0) or, with the pendulum, `bob_hold` (≥ 0 N·s/m); other arm parameters are fixed at build"
                         .into(),
             }),
         }

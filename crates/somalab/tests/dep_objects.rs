@@ -1,0 +1,45 @@
+//! The musculoskeletal-arm experiments with objects (Der & Martius 2017, Table 1), shortened
+//! for CI. dep-pendulum-released (Fig. 5): with the motors stopped, the tendon forces feel the
+//! swinging weight at the pendulum's frequency and fall quiet when it is held.
+
+use std::process::Command;
+
+fn metric(m: &serde_json::Value, key: &str) -> f64 {
+    let mut v = m;
+    for p in key.split('.') {
+        v = &v[p];
+    }
+    v["value"].as_f64().unwrap_or(f64::NAN)
+}
+
+#[test]
+fn with_the_motors_stopped_the_forces_feel_the_weight_until_it_is_held() {
+    let d = std::env::temp_dir().join(format!("somalab-held-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    let out = Command::new(env!("CARGO_BIN_EXE_somalab"))
+        .args([
+            "run",
+            "dep-pendulum-released",
+            "--out",
+            d.to_str().unwrap(),
+            "--quiet",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("metrics.json")).unwrap()).unwrap();
+    assert_eq!(metric(&m, "motors.std"), 0.0, "the motors are stopped");
+    // The pivot (the arm's tip) gives a little: the swing is slightly slower than the fixed-
+    // pivot √(g/L)/2π = 0.91 Hz; the frequency resolution over 24 s is 0.04 Hz.
+    let f = metric(&m, "swinging.dominant_frequency_hz");
+    assert!((0.8..=0.95).contains(&f), "force frequency {f} Hz");
+    let (swing, held) = (metric(&m, "swinging.std"), metric(&m, "held.std"));
+    // Held, only sensor noise (1e-4 of the range, averaged) and the settling tail remain.
+    assert!(swing > 100.0 * held, "swinging {swing}, held {held}");
+    assert!(d.join("figures/forces.png").is_file());
+}
