@@ -238,6 +238,32 @@ struct Noise {
     tracker: f64,
 }
 
+/// Buffers the integrator reuses every substep, so that it allocates nothing.
+struct Work {
+    tau: DVector<f64>,
+    damping: DMatrix<f64>,
+    mass: DMatrix<f64>,
+    tmp: DMatrix<f64>,
+    q: Vec<f64>,
+    plus: Vec<(Vector3<f64>, Matrix3<f64>)>,
+    minus: Vec<(Vector3<f64>, Matrix3<f64>)>,
+}
+
+impl Work {
+    fn new(segments: usize) -> Self {
+        let dof = 3 * segments;
+        Self {
+            tau: DVector::zeros(dof),
+            damping: DMatrix::zeros(dof, dof),
+            mass: DMatrix::zeros(dof, dof),
+            tmp: DMatrix::zeros(3, dof),
+            q: vec![0.0; dof],
+            plus: Vec::with_capacity(segments),
+            minus: Vec::with_capacity(segments),
+        }
+    }
+}
+
 /// The simulated arm.
 pub struct SoftArm {
     cfg: SoftArmConfig,
@@ -264,6 +290,7 @@ pub struct SoftArm {
     acc_bias: Vec<Vector3<f64>>,
     muscle_rate: Vec<f64>,
     noise: Noise,
+    work: Work,
     rng_stretch: Rng,
     rng_pressure: Rng,
     rng_imu: Rng,
@@ -332,6 +359,7 @@ impl SoftArm {
             acc_bias,
             muscle_rate: vec![0.0; muscles],
             noise,
+            work: Work::new(n),
             rng_stretch: Rng::derive(cfg.seed, 102),
             rng_pressure: Rng::derive(cfg.seed, 103),
             rng_imu,
@@ -565,10 +593,12 @@ impl SoftArm {
     /// Plate poses and their Jacobians by central differences of the forward kinematics.
     fn kinematics(&mut self) {
         let n = self.cfg.segments;
-        let mut q = self.q.as_slice().to_vec();
+        let mut q = std::mem::take(&mut self.work.q);
+        let mut plus = std::mem::take(&mut self.work.plus);
+        let mut minus = std::mem::take(&mut self.work.minus);
+        q.clear();
+        q.extend_from_slice(self.q.as_slice());
         forward(&q, self.chord, &self.base, &mut self.poses);
-        let mut plus = Vec::with_capacity(n);
-        let mut minus = Vec::with_capacity(n);
         for j in 0..3 * n {
             let q0 = q[j];
             q[j] = q0 + FD_STEP;
@@ -599,11 +629,13 @@ impl SoftArm {
                 }
             }
         }
+        self.work.q = q;
+        self.work.plus = plus;
+        self.work.minus = minus;
     }
 
-    fn mass_matrix(&self) -> DMatrix<f64> {
-        let n = self.cfg.segments;
-        let dof = 3 * n;
+    /// M = Σ_b m_b J_vᵀJ_v + J_ωᵀ (R I Rᵀ) J_ω into `m`, with `tmp` (3 × dof) as scratch.
+    fn fill_mass_matrix(&self, m: &mut DMatrix<f64>, tmp: &mut DMatrix<f64>) {
         let r = self.cfg.plate_radius;
         let mp = self.cfg.plate_mass;
         let inertia = Matrix3::from_diagonal(&Vector3::new(
@@ -611,14 +643,21 @@ impl SoftArm {
             mp * r * r / 4.0,
             mp * r * r / 2.0,
         ));
-        let mut m = DMatrix::zeros(dof, dof);
-        for b in 0..n {
+        m.fill(0.0);
+        for b in 0..self.cfg.segments {
             let rot = self.poses[b].1;
             let iw = rot * inertia * rot.transpose();
-            let iw = DMatrix::from_column_slice(3, 3, iw.as_slice());
-            m += self.jv[b].transpose() * &self.jv[b] * self.body_mass(b);
-            m += self.jw[b].transpose() * iw * &self.jw[b];
+            m.gemm_tr(self.body_mass(b), &self.jv[b], &self.jv[b], 1.0);
+            tmp.gemm(1.0, &iw, &self.jw[b], 0.0);
+            m.gemm_tr(1.0, &self.jw[b], tmp, 1.0);
         }
+    }
+
+    fn mass_matrix(&self) -> DMatrix<f64> {
+        let dof = 3 * self.cfg.segments;
+        let mut m = DMatrix::zeros(dof, dof);
+        let mut tmp = DMatrix::zeros(3, dof);
+        self.fill_mass_matrix(&mut m, &mut tmp);
         m
     }
 
@@ -677,9 +716,12 @@ impl SoftArm {
 
     fn substep(&mut self, dt: f64, acc_sum: &mut [Vector3<f64>], gyro_sum: &mut [Vector3<f64>]) {
         let n = self.cfg.segments;
-        let dof = 3 * n;
-        let mut tau = DVector::zeros(dof);
-        let mut damping = DMatrix::zeros(dof, dof);
+        let mut tau = std::mem::take(&mut self.work.tau);
+        let mut damping = std::mem::take(&mut self.work.damping);
+        let mut mass = std::mem::take(&mut self.work.mass);
+        let mut tmp = std::mem::take(&mut self.work.tmp);
+        tau.fill(0.0);
+        damping.fill(0.0);
         for s in 0..n {
             self.line_forces(s, &mut tau);
             let (a, b, e) = (self.q[3 * s], self.q[3 * s + 1], self.q[3 * s + 2]);
@@ -700,8 +742,7 @@ impl SoftArm {
         }
         let gravity = Vector3::new(0.0, 0.0, -G);
         for b in 0..n {
-            tau += self.jv[b].transpose()
-                * DVector::from_column_slice((gravity * self.body_mass(b)).as_slice());
+            tau.gemv_tr(1.0, &self.jv[b], &(gravity * self.body_mass(b)), 1.0);
         }
         if let Some(c) = self.clamp {
             let tip = n - 1;
@@ -711,20 +752,33 @@ impl SoftArm {
                 -c.stiffness * (p.y - c.target[1]),
                 0.0,
             );
-            tau += self.jv[tip].transpose() * DVector::from_column_slice(f.as_slice());
+            tau.gemv_tr(1.0, &self.jv[tip], &f, 1.0);
             let jxy = self.jv[tip].rows(0, 2);
-            damping += jxy.transpose() * jxy * c.damping;
+            damping.gemm_tr(c.damping, &jxy, &jxy, 1.0);
         }
         // Damping is integrated implicitly, (M + dt C) Δq̇ = dt (τ − C q̇): the light tip plate
         // makes c/m of the bending modes exceed 2/dt, where an explicit step would blow up.
-        tau -= &damping * &self.qd;
-        let m = self.mass_matrix() + damping * dt;
-        let dqd = match m.cholesky() {
-            Some(ch) => ch.solve(&tau) * dt,
-            None => DVector::from_element(dof, f64::NAN),
-        };
-        self.qd += dqd;
-        self.q += &self.qd * dt;
+        tau.gemv(-1.0, &damping, &self.qd, 1.0);
+        self.fill_mass_matrix(&mut mass, &mut tmp);
+        for (m, c) in mass.iter_mut().zip(damping.iter()) {
+            *m += dt * c;
+        }
+        let dof = 3 * n;
+        match nalgebra::Cholesky::new(mass) {
+            Some(ch) => {
+                ch.solve_mut(&mut tau);
+                self.work.mass = ch.unpack_dirty();
+            }
+            None => {
+                tau.fill(f64::NAN);
+                self.work.mass = DMatrix::zeros(dof, dof);
+            }
+        }
+        self.qd.axpy(dt, &tau, 1.0);
+        self.q.axpy(dt, &self.qd, 1.0);
+        self.work.tau = tau;
+        self.work.damping = damping;
+        self.work.tmp = tmp;
         self.time += dt;
         // Pressures: exact first-order step towards the command, then the optional slew limit
         // and volume coupling.
@@ -742,8 +796,10 @@ impl SoftArm {
         self.kinematics();
         for b in 0..n {
             let rot_t = self.poses[b].1.transpose();
-            let v = Vector3::from_iterator((&self.jv[b] * &self.qd).iter().copied());
-            let w = Vector3::from_iterator((&self.jw[b] * &self.qd).iter().copied());
+            let mut v = Vector3::zeros();
+            let mut w = Vector3::zeros();
+            v.gemv(1.0, &self.jv[b], &self.qd, 0.0);
+            w.gemv(1.0, &self.jw[b], &self.qd, 0.0);
             let a = (v - self.last_v[b]) / dt;
             self.last_v[b] = v;
             acc_sum[b] += rot_t * (a - gravity);
