@@ -23,6 +23,7 @@ pub const CATALOG: &[(&str, &str)] = &[
     entry!("dep-oscillators"),
     entry!("dep-delay-oscillators"),
     entry!("dep-pendulum-released"),
+    entry!("dep-handshake"),
     entry!("som-ik-psom"),
     entry!("som-ik-vqtam"),
     entry!("som-path"),

@@ -202,6 +202,34 @@ pub fn analysis_registry(kind: &str) -> Result<(Registry, &'static [&'static str
         "phase" => (base(r), &["channels"]),
         "delta_c" => (base(r), &[]),
         "slack" => (base(r), &[]),
+        "handshake" => (
+            base(r)
+                .with(ParamSpec::num(
+                    "from",
+                    10.0,
+                    0.0,
+                    1e9,
+                    "s",
+                    "start of the driven window",
+                ))
+                .with(ParamSpec::num(
+                    "release",
+                    60.0,
+                    0.0,
+                    1e9,
+                    "s",
+                    "time the hand lets go",
+                ))
+                .with(ParamSpec::num(
+                    "frequency",
+                    0.8,
+                    0.01,
+                    100.0,
+                    "Hz",
+                    "the hand's frequency",
+                )),
+            &["channels"],
+        ),
         "window" => (
             base(r)
                 .with(ParamSpec::num(
@@ -259,6 +287,7 @@ pub const ANALYSIS_KINDS: &[&str] = &[
     "delta_c",
     "slack",
     "window",
+    "handshake",
 ];
 /// Figure kinds.
 pub const FIGURE_KINDS: &[&str] = &[

@@ -43,3 +43,32 @@ fn with_the_motors_stopped_the_forces_feel_the_weight_until_it_is_held() {
     assert!(swing > 100.0 * held, "swinging {swing}, held {held}");
     assert!(d.join("figures/forces.png").is_file());
 }
+
+#[test]
+fn the_arm_keeps_the_hands_rhythm_after_the_handshake() {
+    let d = std::env::temp_dir().join(format!("somalab-handshake-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    let out = Command::new(env!("CARGO_BIN_EXE_somalab"))
+        .args([
+            "run",
+            "dep-handshake",
+            "--out",
+            d.to_str().unwrap(),
+            "--quiet",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("metrics.json")).unwrap()).unwrap();
+    // Driven, the arm's phase follows the hand's.
+    assert!(metric(&m, "handshake.phase_locking") > 0.9);
+    // Released, it keeps the rhythm for several periods (the paper: "continues").
+    assert!(metric(&m, "handshake.periods_after_release") >= 5.0);
+    let f = metric(&m, "handshake.frequency_after_release_hz");
+    assert!((f - 0.8).abs() < 0.08, "after the release {f} Hz");
+}

@@ -106,6 +106,44 @@ pub fn registry() -> Registry {
             "force weight β in x = l + β f",
         ))
         .with(ParamSpec::num(
+            "hand_stiffness",
+            0.0,
+            0.0,
+            1e5,
+            "N/m",
+            "a hand holding the tip through a spring (the handshake; 0: no hand, settable during a run to release)",
+        ))
+        .with(ParamSpec::num(
+            "hand_damping",
+            10.0,
+            0.0,
+            1e4,
+            "N·s/m",
+            "damping of the hand's spring",
+        ))
+        .with(ParamSpec::num(
+            "hand_amplitude",
+            0.05,
+            0.0,
+            0.5,
+            "m",
+            "amplitude of the hand's periodic motion",
+        ))
+        .with(ParamSpec::num(
+            "hand_frequency",
+            0.8,
+            0.01,
+            10.0,
+            "Hz",
+            "frequency of the hand's motion, x = A sin(2π f t) along hand_axis",
+        ))
+        .with(ParamSpec::choice(
+            "hand_axis",
+            "y",
+            &["x", "y", "z"],
+            "direction of the hand's motion",
+        ))
+        .with(ParamSpec::num(
             "bob_hold",
             0.0,
             0.0,
@@ -199,6 +237,18 @@ struct Push {
     until: f64,
 }
 
+/// A hand holding the tip through a spring-damper to a point that moves periodically.
+#[derive(Debug, Clone, Copy)]
+struct Hand {
+    stiffness: f64,
+    damping: f64,
+    amplitude: f64,
+    frequency: f64,
+    axis: usize,
+    /// Where the tip was when the hand took it.
+    origin: Option<[f64; 3]>,
+}
+
 /// The muscle-tendon arm body.
 pub struct MuscleArm {
     physics: Box<dyn Physics>,
@@ -215,6 +265,8 @@ pub struct MuscleArm {
     push: Option<Push>,
     /// Viscous hold on the bob relative to the tip, N·s/m (a hand stopping it; 0: free).
     bob_hold: f64,
+    /// The handshake: spring to a point moving as A sin(2π f t) along an axis.
+    hand: Hand,
     sensors: Vec<Channel>,
     motors: Vec<Channel>,
     probes: Vec<Channel>,
@@ -389,6 +441,18 @@ impl MuscleArm {
             pendulum_length: pend_len,
             push: None,
             bob_hold: p.num("bob_hold"),
+            hand: Hand {
+                stiffness: p.num("hand_stiffness"),
+                damping: p.num("hand_damping"),
+                amplitude: p.num("hand_amplitude"),
+                frequency: p.num("hand_frequency"),
+                axis: match p.text("hand_axis") {
+                    "x" => 0,
+                    "z" => 2,
+                    _ => 1,
+                },
+                origin: None,
+            },
             sensors,
             motors,
             probes,
@@ -501,6 +565,20 @@ impl MuscleArm {
                         .add_force(m.path[k + 1].0, m.points[k + 1], scale(fu, -1.0));
                 }
             }
+        }
+        if self.hand.stiffness > 0.0 {
+            let tip = self.physics.point_world(link::FORE, TIP);
+            let v = self.physics.point_velocity(link::FORE, TIP);
+            let origin = *self.hand.origin.get_or_insert(tip);
+            let w = std::f64::consts::TAU * self.hand.frequency;
+            let mut target = origin;
+            let mut vt = [0.0; 3];
+            target[self.hand.axis] += self.hand.amplitude * (w * self.t).sin();
+            vt[self.hand.axis] = self.hand.amplitude * w * (w * self.t).cos();
+            let f = [0, 1, 2].map(|k| {
+                self.hand.stiffness * (target[k] - tip[k]) + self.hand.damping * (vt[k] - v[k])
+            });
+            self.physics.add_force(link::FORE, tip, f);
         }
         if self.bob_hold > 0.0 && self.has_bob {
             let vb = self.physics.point_velocity(link::BOB, self.bob_local);
@@ -700,6 +778,10 @@ impl Body for MuscleArm {
                 self.beta = *b;
                 Ok(())
             }
+            ("hand_stiffness", Value::Num(k)) if *k >= 0.0 && k.is_finite() => {
+                self.hand.stiffness = *k;
+                Ok(())
+            }
             ("bob_hold", Value::Num(c)) if *c >= 0.0 && c.is_finite() && self.has_bob => {
                 self.bob_hold = *c;
                 Ok(())
@@ -708,7 +790,7 @@ impl Body for MuscleArm {
                 key: format!("body.{key}"),
                 value: value.to_string(),
                 expected:
-                    "a run-time change of `beta` (≥ 0) or, with the pendulum, `bob_hold` (≥ 0 N·s/m); other arm parameters are fixed at build"
+                    "a run-time change of `beta` (≥ 0), `hand_stiffness` (≥ 0 N/m; 0 releases the hand) or, with the pendulum, `bob_hold` (≥ 0 N·s/m); other arm parameters are fixed at build"
                         .into(),
             }),
         }
