@@ -24,6 +24,7 @@ pub const CATALOG: &[(&str, &str)] = &[
     entry!("dep-delay-oscillators"),
     entry!("dep-pendulum-released"),
     entry!("dep-handshake"),
+    entry!("dep-handshake-frozen"),
     entry!("som-ik-psom"),
     entry!("som-ik-vqtam"),
     entry!("som-path"),

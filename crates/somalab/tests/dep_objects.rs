@@ -46,16 +46,19 @@ fn with_the_motors_stopped_the_forces_feel_the_weight_until_it_is_held() {
 
 #[test]
 fn the_arm_keeps_the_hands_rhythm_after_the_handshake() {
-    let d = std::env::temp_dir().join(format!("somalab-handshake-{}", std::process::id()));
+    handshake("dep-handshake");
+}
+
+#[test]
+fn a_controller_frozen_at_the_release_keeps_the_rhythm_too() {
+    handshake("dep-handshake-frozen");
+}
+
+fn handshake(name: &str) {
+    let d = std::env::temp_dir().join(format!("somalab-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     let out = Command::new(env!("CARGO_BIN_EXE_somalab"))
-        .args([
-            "run",
-            "dep-handshake",
-            "--out",
-            d.to_str().unwrap(),
-            "--quiet",
-        ])
+        .args(["run", name, "--out", d.to_str().unwrap(), "--quiet"])
         .output()
         .unwrap();
     assert!(
