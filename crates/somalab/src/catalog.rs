@@ -25,6 +25,8 @@ pub const CATALOG: &[(&str, &str)] = &[
     entry!("dep-pendulum-released"),
     entry!("dep-handshake"),
     entry!("dep-handshake-frozen"),
+    entry!("dep-wheel-frontal"),
+    entry!("dep-wheel-parallel"),
     entry!("som-ik-psom"),
     entry!("som-ik-vqtam"),
     entry!("som-path"),

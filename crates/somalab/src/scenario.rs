@@ -202,6 +202,34 @@ pub fn analysis_registry(kind: &str) -> Result<(Registry, &'static [&'static str
         "phase" => (base(r), &["channels"]),
         "delta_c" => (base(r), &[]),
         "slack" => (base(r), &[]),
+        "wheel" => (
+            base(r)
+                .with(ParamSpec::num(
+                    "from",
+                    20.0,
+                    0.0,
+                    1e9,
+                    "s",
+                    "start of the rotation window",
+                ))
+                .with(ParamSpec::num(
+                    "hint_at",
+                    -1.0,
+                    -1.0,
+                    1e9,
+                    "s",
+                    "start of the torque hint (−1: none)",
+                ))
+                .with(ParamSpec::num(
+                    "hint_duration",
+                    0.0,
+                    0.0,
+                    1e9,
+                    "s",
+                    "length of the torque hint",
+                )),
+            &[],
+        ),
         "handshake" => (
             base(r)
                 .with(ParamSpec::num(
@@ -288,6 +316,7 @@ pub const ANALYSIS_KINDS: &[&str] = &[
     "slack",
     "window",
     "handshake",
+    "wheel",
 ];
 /// Figure kinds.
 pub const FIGURE_KINDS: &[&str] = &[

@@ -75,3 +75,38 @@ fn handshake(name: &str) {
     let f = metric(&m, "handshake.frequency_after_release_hz");
     assert!((f - 0.8).abs() < 0.08, "after the release {f} Hz");
 }
+
+fn run_wheel(name: &str) -> serde_json::Value {
+    let d = std::env::temp_dir().join(format!("somalab-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    let out = Command::new(env!("CARGO_BIN_EXE_somalab"))
+        .args(["run", name, "--out", d.to_str().unwrap(), "--quiet"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_str(&std::fs::read_to_string(d.join("metrics.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn dep_turns_the_wheel_one_way_for_more_than_twenty_seconds() {
+    for name in ["dep-wheel-frontal", "dep-wheel-parallel"] {
+        let m = run_wheel(name);
+        // The paper's claim (Fig. 8): after a push the wheel keeps turning in one direction.
+        let s = metric(&m, "wheel.longest_one_way_rotation_s");
+        assert!(s >= 20.0, "{name}: {s} s");
+        // The two largest local exponents stand apart from the rest.
+        let (top, rest) = (
+            metric(&m, "lyapunov.top2_mean_during_rotation"),
+            metric(&m, "lyapunov.rest_max_during_rotation"),
+        );
+        assert!(top > rest + 1.0, "{name}: {top} vs {rest}");
+        if name == "dep-wheel-parallel" {
+            let r = metric(&m, "wheel.reversed_by_torque");
+            assert!(r == 0.0 || r == 1.0);
+        }
+    }
+}

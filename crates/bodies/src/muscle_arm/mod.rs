@@ -30,9 +30,16 @@ pub fn registry() -> Registry {
         .with(ParamSpec::choice(
             "object",
             "pendulum",
-            &["none", "pendulum"],
-            "what hangs from the tip",
+            &["none", "pendulum", "wheel_frontal", "wheel_parallel"],
+            "what hangs from the tip, or the crank wheel the tip is joined to (muscle-arm.md §4.3)",
         ))
+        .with(ParamSpec::num("wheel_inertia", 0.02, 1e-4, 10.0, "kg·m²", "wheel inertia about its axle"))
+        .with(ParamSpec::num("crank_radius", 0.08, 0.01, 0.5, "m", "crank pin distance from the axle"))
+        .with(ParamSpec::num("wheel_friction", 0.005, 0.0, 10.0, "N·m·s/rad", "viscous axle friction"))
+        .with(ParamSpec::num("wheel_coulomb", 0.02, 0.0, 10.0, "N·m", "Coulomb axle friction"))
+        .with(ParamSpec::num("crank_stiffness", 2000.0, 1.0, 1e6, "N/m", "spring joining the tip to the crank pin"))
+        .with(ParamSpec::num("crank_damping", 20.0, 0.0, 1e4, "N·s/m", "damping of that spring"))
+        .with(ParamSpec::num("wheel_torque", 0.0, -100.0, 100.0, "N·m", "external torque on the axle (the direction hint; settable during a run)"))
         .with(ParamSpec::num(
             "pendulum_length",
             0.3,
@@ -249,6 +256,38 @@ struct Hand {
     origin: Option<[f64; 3]>,
 }
 
+/// A crank wheel (muscle-arm.md §4.3) joined to the tip through a stiff spring: a 1-DOF
+/// rotor with viscous and Coulomb axle friction, integrated with the arm's substeps.
+#[derive(Debug, Clone, Copy)]
+struct Wheel {
+    /// Wheel in the sagittal x–z plane (axle along y); else frontal, in the y–z plane.
+    parallel: bool,
+    inertia: f64,
+    radius: f64,
+    friction: f64,
+    coulomb: f64,
+    stiffness: f64,
+    damping: f64,
+    torque: f64,
+    /// Crank angle (unwrapped), rad.
+    angle: f64,
+    speed: f64,
+    axle: Option<[f64; 3]>,
+}
+
+impl Wheel {
+    /// The wheel plane: u points from the axle to the pin at angle 0 (down), v a quarter turn on.
+    fn plane(&self) -> ([f64; 3], [f64; 3]) {
+        let u = [0.0, 0.0, -1.0];
+        let v = if self.parallel {
+            [1.0, 0.0, 0.0]
+        } else {
+            [0.0, 1.0, 0.0]
+        };
+        (u, v)
+    }
+}
+
 /// The muscle-tendon arm body.
 pub struct MuscleArm {
     physics: Box<dyn Physics>,
@@ -267,6 +306,8 @@ pub struct MuscleArm {
     bob_hold: f64,
     /// The handshake: spring to a point moving as A sin(2π f t) along an axis.
     hand: Hand,
+    /// The crank wheel joined to the tip, if any.
+    wheel: Option<Wheel>,
     sensors: Vec<Channel>,
     motors: Vec<Channel>,
     probes: Vec<Channel>,
@@ -425,6 +466,11 @@ impl MuscleArm {
                 probes.push(Channel::new(c, "m", (-2.0, 2.0)));
             }
         }
+        let has_wheel = p.text("object").starts_with("wheel");
+        if has_wheel {
+            probes.push(Channel::new("wheel_angle", "rad", (-1e4, 1e4)));
+            probes.push(Channel::new("wheel_speed", "rad/s", (-100.0, 100.0)));
+        }
         probes.push(Channel::new("slack", "1", (0.0, n as f64)));
         let physics_dt = p.num("physics_dt");
         let mut arm = MuscleArm {
@@ -441,6 +487,22 @@ impl MuscleArm {
             pendulum_length: pend_len,
             push: None,
             bob_hold: p.num("bob_hold"),
+            wheel: match p.text("object") {
+                "wheel_frontal" | "wheel_parallel" => Some(Wheel {
+                    parallel: p.text("object") == "wheel_parallel",
+                    inertia: p.num("wheel_inertia"),
+                    radius: p.num("crank_radius"),
+                    friction: p.num("wheel_friction"),
+                    coulomb: p.num("wheel_coulomb"),
+                    stiffness: p.num("crank_stiffness"),
+                    damping: p.num("crank_damping"),
+                    torque: p.num("wheel_torque"),
+                    angle: 0.0,
+                    speed: 0.0,
+                    axle: None,
+                }),
+                _ => None,
+            },
             hand: Hand {
                 stiffness: p.num("hand_stiffness"),
                 damping: p.num("hand_damping"),
@@ -565,6 +627,36 @@ impl MuscleArm {
                         .add_force(m.path[k + 1].0, m.points[k + 1], scale(fu, -1.0));
                 }
             }
+        }
+        if let Some(w) = self.wheel.as_mut() {
+            let tip = self.physics.point_world(link::FORE, TIP);
+            let vt = self.physics.point_velocity(link::FORE, TIP);
+            // At angle 0 the pin is at the tip's start position and the axle r_c above it.
+            let axle = *w.axle.get_or_insert([tip[0], tip[1], tip[2] + w.radius]);
+            let (u, v) = w.plane();
+            let (c, sn) = (w.angle.cos(), w.angle.sin());
+            let pin = [0, 1, 2].map(|k| axle[k] + w.radius * (c * u[k] + sn * v[k]));
+            let pin_v = [0, 1, 2].map(|k| w.radius * w.speed * (-sn * u[k] + c * v[k]));
+            let f =
+                [0, 1, 2].map(|k| w.stiffness * (pin[k] - tip[k]) + w.damping * (pin_v[k] - vt[k]));
+            self.physics.add_force(link::FORE, tip, f);
+            // The reaction −f acts on the pin: torque about the axle (u × v).
+            let r = [0, 1, 2].map(|k| pin[k] - axle[k]);
+            let axis = [
+                u[1] * v[2] - u[2] * v[1],
+                u[2] * v[0] - u[0] * v[2],
+                u[0] * v[1] - u[1] * v[0],
+            ];
+            let rxf = [
+                r[1] * -f[2] - r[2] * -f[1],
+                r[2] * -f[0] - r[0] * -f[2],
+                r[0] * -f[1] - r[1] * -f[0],
+            ];
+            let tau = rxf[0] * axis[0] + rxf[1] * axis[1] + rxf[2] * axis[2] + w.torque
+                - w.friction * w.speed
+                - w.coulomb * (w.speed / 0.05).tanh();
+            w.speed += tau / w.inertia * h;
+            w.angle += w.speed * h;
         }
         if self.hand.stiffness > 0.0 {
             let tip = self.physics.point_world(link::FORE, TIP);
@@ -714,6 +806,11 @@ impl Body for MuscleArm {
                 k += 1;
             }
         }
+        if let Some(w) = &self.wheel {
+            out[k] = w.angle;
+            out[k + 1] = w.speed;
+            k += 2;
+        }
         out[k] = self
             .muscles
             .iter()
@@ -776,6 +873,12 @@ impl Body for MuscleArm {
         match (key, value) {
             ("beta", Value::Num(b)) if *b >= 0.0 => {
                 self.beta = *b;
+                Ok(())
+            }
+            ("wheel_torque", Value::Num(t)) if t.is_finite() && self.wheel.is_some() => {
+                if let Some(w) = self.wheel.as_mut() {
+                    w.torque = *t;
+                }
                 Ok(())
             }
             ("hand_stiffness", Value::Num(k)) if *k >= 0.0 && k.is_finite() => {
