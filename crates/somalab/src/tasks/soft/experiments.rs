@@ -733,7 +733,7 @@ fn clamp(
     );
     m.add(
         "no_push.final_radius",
-        radius(&free, s.eval - 75, s.eval),
+        radius(&free, s.eval.saturating_sub(75), s.eval),
         "1",
         "mean output radius over the last 75 steps",
     );
@@ -907,6 +907,13 @@ fn sweep(
 ) -> Result<(), Error> {
     let taus = list(task, "tau_ps", &[0.02, 0.1, 0.3, 0.5]);
     let hets = list(task, "heterogeneities", &[0.0, 0.03, 0.1]);
+    if taus.is_empty() || hets.is_empty() {
+        return Err(Error::BadValue {
+            key: "task.tau_ps / task.heterogeneities".into(),
+            value: "[]".into(),
+            expected: "at least one value in each list".into(),
+        });
+    }
     let mut grids: [Vec<f64>; 3] = Default::default();
     for &tau in &taus {
         for &het in &hets {
@@ -1018,11 +1025,8 @@ fn return_map(
             "1",
             "radius of the last closed-loop cycle (NaN: no cycle, the output stopped turning)",
         );
-        let mean_r = out_p[out_p.len() - 75..]
-            .iter()
-            .map(|p| p[0].hypot(p[1]))
-            .sum::<f64>()
-            / 75.0;
+        let last = &out_p[out_p.len().saturating_sub(75)..];
+        let mean_r = last.iter().map(|p| p[0].hypot(p[1])).sum::<f64>() / last.len().max(1) as f64;
         m.add(
             &format!("{k}.final_mean_norm"),
             mean_r,
@@ -1225,6 +1229,13 @@ fn seeds(sc: &Scenario, task: &Section, s: &Setup, m: &mut Metrics) -> Result<()
     let Some(list) = task.numbers.get("seeds") else {
         return Ok(());
     };
+    if list.is_empty() {
+        return Err(Error::BadValue {
+            key: "task.seeds".into(),
+            value: "[]".into(),
+            expected: "at least one seed, or no `seeds` key".into(),
+        });
+    }
     let _ = sc;
     let from = task.params.int("window_from") as usize;
     let mut orbit = Vec::new();
