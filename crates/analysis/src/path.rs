@@ -1,4 +1,5 @@
-//! The shape of a planar path (the bob seen from above): principal axes of its covariance.
+//! The shape of a path (the bob seen from above, the tip in space): principal axes of its
+//! covariance.
 //! For an ellipse `x = a cos ωt, y = b sin ωt` the variances along the axes are a²/2 and b²/2,
 //! so the semi-axes are `√(2 λ)`.
 
@@ -23,9 +24,65 @@ pub fn principal_axes(x: &[f64], y: &[f64]) -> (f64, f64) {
     ((2.0 * l1).sqrt(), (2.0 * l2).sqrt())
 }
 
+/// Principal axes of a 3-D path, mean removed: the variances along them, largest first, and
+/// the unit direction of each (eigen-decomposition of the 3 × 3 covariance).
+pub fn principal_axes_3d(p: [&[f64]; 3]) -> ([f64; 3], [[f64; 3]; 3]) {
+    let n = p.iter().map(|c| c.len()).min().unwrap_or(0);
+    if n == 0 {
+        return ([f64::NAN; 3], [[f64::NAN; 3]; 3]);
+    }
+    let m = p.map(|c| c[..n].iter().sum::<f64>() / n as f64);
+    let cov = nalgebra::Matrix3::from_fn(|i, j| {
+        (0..n)
+            .map(|k| (p[i][k] - m[i]) * (p[j][k] - m[j]))
+            .sum::<f64>()
+            / n as f64
+    });
+    let eig = nalgebra::SymmetricEigen::new(cov);
+    let mut order = [0usize, 1, 2];
+    order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
+    let var = order.map(|i| eig.eigenvalues[i].max(0.0));
+    let dirs = order.map(|i| {
+        let c = eig.eigenvectors.column(i);
+        [c[0], c[1], c[2]]
+    });
+    (var, dirs)
+}
+
+/// Angle between two lines (not directed), degrees in [0, 90].
+pub fn line_angle_deg(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let dot = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let na = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+    let nb = (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]).sqrt();
+    (dot.abs() / (na * nb)).clamp(0.0, 1.0).acos().to_degrees()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn line_along_a_known_direction() {
+        // Points on a line along (1, 2, 2)/3 with a small circle across it: the first axis is
+        // the line, its variance the line's (L²/12 for a uniform segment of length L = 3).
+        let (mut x, mut y, mut z) = (Vec::new(), Vec::new(), Vec::new());
+        for k in 0..3000 {
+            let s = 3.0 * (k as f64 / 3000.0 - 0.5);
+            let t = k as f64 * 0.37;
+            let (u, v) = (0.01 * t.cos(), 0.01 * t.sin());
+            // (2, −1, 0)/√5 and (2, 4, −5)/√45 span the plane normal to the line.
+            let e1 = [2.0 / 5f64.sqrt(), -1.0 / 5f64.sqrt(), 0.0];
+            let e2 = [2.0 / 45f64.sqrt(), 4.0 / 45f64.sqrt(), -5.0 / 45f64.sqrt()];
+            x.push(s / 3.0 + u * e1[0] + v * e2[0]);
+            y.push(2.0 * s / 3.0 + u * e1[1] + v * e2[1]);
+            z.push(2.0 * s / 3.0 + u * e1[2] + v * e2[2]);
+        }
+        let (var, dirs) = principal_axes_3d([&x, &y, &z]);
+        assert!((var[0] - 0.75).abs() < 1e-3, "{var:?}");
+        assert!(line_angle_deg(dirs[0], [1.0, 2.0, 2.0]) < 0.1);
+        assert!(var[1] < 1e-4 && var[2] < 1e-4);
+        assert!((line_angle_deg([1.0, 0.0, 0.0], [0.0, -3.0, 0.0]) - 90.0).abs() < 1e-9);
+    }
 
     #[test]
     fn rotated_ellipse_axes() {

@@ -27,6 +27,8 @@ pub const CATALOG: &[(&str, &str)] = &[
     entry!("dep-handshake-frozen"),
     entry!("dep-wheel-frontal"),
     entry!("dep-wheel-parallel"),
+    entry!("dep-bottle-horizontal"),
+    entry!("dep-bottle-vertical"),
     entry!("som-ik-psom"),
     entry!("som-ik-vqtam"),
     entry!("som-path"),

@@ -258,6 +258,15 @@ pub fn analysis_registry(kind: &str) -> Result<(Registry, &'static [&'static str
                 )),
             &["channels"],
         ),
+        "bottle" => (
+            base(r).with(ParamSpec::choice(
+                "bottle_axis",
+                "forearm",
+                &["forearm", "vertical"],
+                "the bottle's axis at rest: along the forearm (world x) or upright",
+            )),
+            &[],
+        ),
         "window" => (
             base(r)
                 .with(ParamSpec::num(
@@ -317,6 +326,7 @@ pub const ANALYSIS_KINDS: &[&str] = &[
     "window",
     "handshake",
     "wheel",
+    "bottle",
 ];
 /// Figure kinds.
 pub const FIGURE_KINDS: &[&str] = &[

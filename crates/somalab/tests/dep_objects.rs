@@ -110,3 +110,37 @@ fn dep_turns_the_wheel_one_way_for_more_than_twenty_seconds() {
         }
     }
 }
+
+#[test]
+fn a_bottle_on_the_tip_gives_a_standing_shake_with_locked_motor_pairs() {
+    let mut axes = Vec::new();
+    for name in ["dep-bottle-horizontal", "dep-bottle-vertical"] {
+        let m = run_wheel(name);
+        // DEP from C = 0 grows a mode: centimetres of tip motion, not sensor noise.
+        let rms = metric(&m, "tip.rms_amplitude_m");
+        assert!(rms > 0.01, "{name}: tip rms {rms} m");
+        // One real eigenvalue of R dominates: a standing shake, the tip on a line and the
+        // motor pairs in or against phase (the parametric plots are lines, Fig. 7C–F).
+        assert!(metric(&m, "tip.principal_share") > 0.8, "{name}");
+        for pair in ["y1_y3", "y6_y9"] {
+            let sd = metric(&m, &format!("motor.phase_{pair}_std_deg"));
+            assert!(sd < 5.0, "{name}: {pair} phase wanders by {sd}°");
+        }
+        let angle = metric(&m, "tip.principal_axis_angle_to_bottle_deg");
+        assert!((0.0..=90.0).contains(&angle), "{name}: {angle}");
+        let axis: Vec<f64> = m["tip"]["principal_axis"]["value"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        axes.push(axis);
+    }
+    // The two mounts pilot the arm into different shakes (Table 1), at least 20° apart.
+    let dot: f64 = axes[0].iter().zip(&axes[1]).map(|(a, b)| a * b).sum();
+    let between = dot.abs().min(1.0).acos().to_degrees();
+    assert!(
+        between > 20.0,
+        "the two mounts shake the same way ({between}°)"
+    );
+}

@@ -22,6 +22,12 @@ pub enum JointSpec {
     },
     /// Three rotational DOFs (no limits; angles are not read from it).
     Spherical,
+    /// One translational DOF along `axis` (unit, in both link frames); stops are left to the
+    /// body, which applies its own contact forces.
+    Prismatic {
+        /// Sliding axis.
+        axis: V3,
+    },
 }
 
 /// One moving link.
@@ -74,7 +80,7 @@ pub trait Physics: Send {
     fn clear_forces(&mut self);
     /// One physics step of the spec's `dt`.
     fn step(&mut self);
-    /// Angle and rate of a revolute link's joint.
+    /// Coordinate and rate of a revolute (angle) or prismatic (displacement) link's joint.
     fn joint_state(&self, link: LinkId) -> (f64, f64);
     /// Every generalized coordinate and velocity, for state hashes and failure checks.
     fn state(&self, out: &mut Vec<f64>);

@@ -22,6 +22,8 @@ pub struct RapierChain {
     bodies: Vec<RigidBodyHandle>,
     /// Joint handle of each moving link (index 0 unused).
     joints: Vec<Option<MultibodyJointHandle>>,
+    /// Whether each link's joint slides (its coordinate is a translation).
+    prismatic: Vec<bool>,
 }
 
 impl RapierChain {
@@ -33,6 +35,7 @@ impl RapierChain {
         let base = world.insert_body(RigidBodyBuilder::fixed().build());
         let mut bodies = vec![base];
         let mut joints = vec![None];
+        let mut prismatic = vec![false];
         for (i, l) in spec.links.iter().enumerate() {
             let mprops = MassProperties::new(v(l.com), l.mass, v(l.inertia));
             let rb = RigidBodyBuilder::dynamic()
@@ -53,6 +56,11 @@ impl RapierChain {
                     }
                     b.build().into()
                 }
+                JointSpec::Prismatic { axis } => PrismaticJointBuilder::new(v(*axis))
+                    .local_anchor1(v(l.anchor_parent))
+                    .local_anchor2(v(l.anchor_child))
+                    .build()
+                    .into(),
                 JointSpec::Spherical => SphericalJointBuilder::new()
                     .local_anchor1(v(l.anchor_parent))
                     .local_anchor2(v(l.anchor_child))
@@ -65,11 +73,13 @@ impl RapierChain {
                 .ok_or_else(|| format!("rapier refused the joint of link {}", i + 1))?;
             bodies.push(h);
             joints.push(Some(jh));
+            prismatic.push(matches!(l.joint, JointSpec::Prismatic { .. }));
         }
         let mut chain = Self {
             world,
             bodies,
             joints,
+            prismatic,
         };
         // A zero-length step lets the root collapse to 0 DOF before damping is set (gotcha 2).
         chain.world.integration_parameters.dt = 0.0;
@@ -185,7 +195,12 @@ impl Physics for RapierChain {
         };
         match self.world.multibody_joints.get(*jh) {
             Some((mb, id)) => match mb.link(id) {
-                Some(l) => (l.joint().coords()[3], mb.joint_velocity(l)[0]),
+                // Joint coordinates are [translations; rotations] of the joint frame, whose
+                // first axis is the free one.
+                Some(l) => {
+                    let k = if self.prismatic[link] { 0 } else { 3 };
+                    (l.joint().coords()[k], mb.joint_velocity(l)[0])
+                }
                 None => (f64::NAN, f64::NAN),
             },
             None => (f64::NAN, f64::NAN),

@@ -4,6 +4,7 @@
 //! by default), position control of the tendon rest lengths, sensors `x_i = l_i + β f_i`
 //! (paper Eq. 9), gravity, and an optional pendulum hanging from the tip.
 
+pub mod bottle;
 pub mod geometry;
 
 use nalgebra::{DMatrix, DVector};
@@ -30,8 +31,15 @@ pub fn registry() -> Registry {
         .with(ParamSpec::choice(
             "object",
             "pendulum",
-            &["none", "pendulum", "wheel_frontal", "wheel_parallel"],
-            "what hangs from the tip, or the crank wheel the tip is joined to (muscle-arm.md §4.3)",
+            &[
+                "none",
+                "pendulum",
+                "bottle_horizontal",
+                "bottle_vertical",
+                "wheel_frontal",
+                "wheel_parallel",
+            ],
+            "what hangs from the tip (a pendulum, or a half-filled bottle along the forearm or upright, §4.2), or the crank wheel the tip is joined to (muscle-arm.md §4.3)",
         ))
         .with(ParamSpec::num("wheel_inertia", 0.02, 1e-4, 10.0, "kg·m²", "wheel inertia about its axle"))
         .with(ParamSpec::num("crank_radius", 0.08, 0.01, 0.5, "m", "crank pin distance from the axle"))
@@ -308,6 +316,8 @@ pub struct MuscleArm {
     hand: Hand,
     /// The crank wheel joined to the tip, if any.
     wheel: Option<Wheel>,
+    /// The half-filled bottle under the tip, if any.
+    bottle: Option<bottle::Bottle>,
     sensors: Vec<Channel>,
     motors: Vec<Channel>,
     probes: Vec<Channel>,
@@ -370,6 +380,31 @@ impl MuscleArm {
             rf[2][1] * pend_len,
             rf[2][2] * pend_len,
         ];
+        let world_in_f = |k: usize| [rf[k][0], rf[k][1], rf[k][2]];
+        let bottle = match p.text("object") {
+            "bottle_horizontal" | "bottle_vertical" => {
+                let mount = if p.text("object") == "bottle_vertical" {
+                    bottle::Mount::Vertical
+                } else {
+                    bottle::Mount::Horizontal
+                };
+                let down = scale(world_in_f(2), -1.0);
+                let (b, slosh) = bottle::Bottle::build(
+                    mount,
+                    p.num("gravity"),
+                    link::FORE,
+                    links.len() + 1,
+                    TIP,
+                    down,
+                    world_in_f(0),
+                    world_in_f(1),
+                );
+                lump(&mut links[link::FORE - 1], b.fixed.0, b.fixed.1);
+                links.extend(slosh);
+                Some(b)
+            }
+            _ => None,
+        };
         if has_bob {
             let r = 0.02f64;
             let i = 0.4 * pend_mass * r * r;
@@ -410,11 +445,12 @@ impl MuscleArm {
         // Start-up tensioning: every tendon at least at pretension, gravity balanced (NNLS).
         let paths: Vec<&[(usize, V3)]> = specs.iter().map(|m| m.path.as_slice()).collect();
         let arms = geometry::moment_arms(&q_rest, &paths);
-        let tau_g = gravity_torque(
-            &q_rest,
-            p.num("gravity"),
-            if has_bob { pend_mass } else { 0.0 },
-        );
+        let loads = match &bottle {
+            Some(b) => b.loads.clone(),
+            None if has_bob => vec![(pend_mass, TIP)],
+            None => Vec::new(),
+        };
+        let tau_g = gravity_torque(&q_rest, p.num("gravity"), &loads);
         let n = specs.len();
         let a = DMatrix::from_fn(4, n, |j, i| arms[i][j]);
         let f_pre = tendon.stiffness * tendon.rho * tendon.travel;
@@ -471,6 +507,11 @@ impl MuscleArm {
             probes.push(Channel::new("wheel_angle", "rad", (-1e4, 1e4)));
             probes.push(Channel::new("wheel_speed", "rad/s", (-100.0, 100.0)));
         }
+        if let Some(b) = &bottle {
+            for i in 0..b.dofs.len() {
+                probes.push(Channel::new(format!("slosh{i}"), "m", (-0.3, 0.3)));
+            }
+        }
         probes.push(Channel::new("slack", "1", (0.0, n as f64)));
         let physics_dt = p.num("physics_dt");
         let mut arm = MuscleArm {
@@ -487,6 +528,7 @@ impl MuscleArm {
             pendulum_length: pend_len,
             push: None,
             bob_hold: p.num("bob_hold"),
+            bottle,
             wheel: match p.text("object") {
                 "wheel_frontal" | "wheel_parallel" => Some(Wheel {
                     parallel: p.text("object") == "wheel_parallel",
@@ -679,6 +721,9 @@ impl MuscleArm {
             let f = [0, 1, 2].map(|k| -self.bob_hold * (vb[k] - vt[k]));
             self.physics.add_force(link::BOB, at, f);
         }
+        if let Some(b) = &self.bottle {
+            b.apply(self.physics.as_mut(), link::FORE);
+        }
         if let Some(push) = self.push {
             if self.t < push.until {
                 let at = self.physics.point_world(push.link, push.local);
@@ -716,6 +761,21 @@ impl MuscleArm {
                 ));
             }
         }
+        if let Some(b) = &self.bottle {
+            for (i, s) in b
+                .displacements(self.physics.as_ref())
+                .into_iter()
+                .enumerate()
+            {
+                if !s.is_finite() || s.abs() > 0.5 {
+                    return Err(fail(
+                        format!("slosh{i}"),
+                        s,
+                        "slosh mass non-finite or more than 0.5 m from its rest inside a 0.25 m bottle",
+                    ));
+                }
+            }
+        }
         if let Some(v) = self.bob_velocity() {
             let s = norm(v);
             if !s.is_finite() || s > 50.0 {
@@ -726,13 +786,30 @@ impl MuscleArm {
     }
 }
 
-/// Generalised gravity force `−∂V/∂q` at `q` (N·m) for the arm plus a point load at the tip.
-fn gravity_torque(q: &[f64; 4], g: f64, tip_mass: f64) -> [f64; 4] {
-    let masses: [(usize, f64, V3); 3] = [
+/// Adds a point mass `m` at `p` (link frame) to a link: mass, centre of mass and the
+/// parallel-axis terms of the principal inertia (off-diagonal products are dropped).
+fn lump(l: &mut LinkSpec, m: f64, p: V3) {
+    let total = l.mass + m;
+    let com = [0, 1, 2].map(|k| (l.mass * l.com[k] + m * p[k]) / total);
+    let d_old = sub(l.com, com);
+    let d_new = sub(p, com);
+    for k in 0..3 {
+        let (a, b) = ((k + 1) % 3, (k + 2) % 3);
+        l.inertia[k] += l.mass * (d_old[a].powi(2) + d_old[b].powi(2))
+            + m * (d_new[a].powi(2) + d_new[b].powi(2));
+    }
+    l.mass = total;
+    l.com = com;
+}
+
+/// Generalised gravity force `−∂V/∂q` at `q` (N·m) for the arm plus point loads on the forearm
+/// (kg, forearm-frame point).
+fn gravity_torque(q: &[f64; 4], g: f64, loads: &[(f64, V3)]) -> [f64; 4] {
+    let mut masses: Vec<(usize, f64, V3)> = vec![
         (link::UPPER, 1.6, [0.0, 0.0, -0.15]),
         (link::FORE, 1.2, [0.0, 0.0, -0.163_333]),
-        (link::FORE, tip_mass, TIP),
     ];
+    masses.extend(loads.iter().map(|(m, p)| (link::FORE, *m, *p)));
     let potential = |q: &[f64; 4]| -> f64 {
         masses
             .iter()
@@ -810,6 +887,12 @@ impl Body for MuscleArm {
             out[k] = w.angle;
             out[k + 1] = w.speed;
             k += 2;
+        }
+        if let Some(b) = &self.bottle {
+            for s in b.displacements(self.physics.as_ref()) {
+                out[k] = s;
+                k += 1;
+            }
         }
         out[k] = self
             .muscles

@@ -116,3 +116,64 @@ fn unknown_push_part_is_an_error() {
     let e = a.push("bob", [1.0, 0.0, 0.0], 0.1).unwrap_err().to_string();
     assert!(e.contains("tip or elbow"), "{e}");
 }
+
+#[test]
+fn slosh_modes_match_the_spec_table() {
+    // muscle-arm.md §4.2: upright ω = 21.3 rad/s with share 0.18 at h = 0.10 m (the exact
+    // h = 0.0995 m gives 21.25); the shallow layer (πR/4 deep, 0.25 m long) ω = 6.8 rad/s with
+    // share 0.77.
+    let h = 0.5 / (1000.0 * std::f64::consts::PI * 0.04f64.powi(2));
+    assert!((h - 0.0995).abs() < 1e-3, "{h}");
+    assert!((bottle::upright_lateral_omega(9.81, h) - 21.3).abs() < 0.1);
+    assert!((bottle::upright_lateral_share(h) - 0.18).abs() < 0.005);
+    let shallow = std::f64::consts::PI * 0.04 / 4.0;
+    assert!((bottle::shallow_axial_omega(9.81, shallow, 0.25) - 6.8).abs() < 0.05);
+    assert!((bottle::shallow_axial_share(shallow, 0.25) - 0.77).abs() < 0.01);
+}
+
+fn slosh_after_push(object: &str, force: [f64; 3], seconds: f64) -> (MuscleArm, Vec<Vec<f64>>) {
+    let mut a = arm(&[("object", Value::Text(object.into()))]);
+    let n = a.probes().len();
+    let first = a.probes().iter().position(|c| c.name == "slosh0").unwrap();
+    let mut out = vec![0.0; n];
+    let mut rows = Vec::new();
+    a.push("tip", force, 0.05).unwrap();
+    for _ in 0..(seconds * 100.0) as usize {
+        a.step(0.01).unwrap();
+        a.read_probes(&mut out);
+        rows.push(out[first..first + a.bottle.as_ref().unwrap().dofs.len()].to_vec());
+    }
+    (a, rows)
+}
+
+#[test]
+fn bottles_rest_where_they_start() {
+    // The start-up tensions balance the bottle: left alone, the tip stays within 1 mm and the
+    // upright bottle's free water sinks m g / k_c = 0.2 mm into the bottom's contact spring.
+    for object in ["bottle_horizontal", "bottle_vertical"] {
+        let (a, rows) = slosh_after_push(object, [0.0; 3], 2.0);
+        let tip = a.tip();
+        for (x, e) in tip.iter().zip([0.28, 0.0, -0.30]) {
+            assert!((x - e).abs() < 1e-3, "{object}: tip {tip:?}");
+        }
+        for s in rows.last().unwrap() {
+            assert!(s.abs() < 1e-3, "{object}: slosh {:?}", rows.last());
+        }
+    }
+}
+
+#[test]
+fn horizontal_slosh_rings_near_its_mode() {
+    // A 50 ms, 20 N shove along the bottle axis: the axial mass swings near the 1.1 Hz first
+    // mode (the arm's own compliance and the stops shift it by a few per cent at most).
+    let (_, rows) = slosh_after_push("bottle_horizontal", [20.0, 0.0, 0.0], 6.0);
+    let s: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    let crossings: Vec<usize> = (1..s.len())
+        .filter(|&k| s[k - 1] < 0.0 && s[k] >= 0.0)
+        .collect();
+    assert!(crossings.len() >= 4, "{crossings:?}");
+    let period = (crossings[crossings.len() - 1] - crossings[0]) as f64 * 0.01
+        / (crossings.len() - 1) as f64;
+    let f = 1.0 / period;
+    assert!((f / 1.08 - 1.0).abs() < 0.1, "{f} Hz");
+}

@@ -7,6 +7,8 @@ use somalab_core::{Error, Recording};
 
 use crate::scenario::{Scenario, Section};
 
+pub mod objects;
+
 /// Collected metrics, nested by dotted name.
 #[derive(Debug, Default, Clone)]
 pub struct Metrics {
@@ -177,8 +179,9 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
                 );
             }
             "eigen" => eigen(sc, &w, sec, &mut m)?,
-            "handshake" => handshake(sec, rec, dt, end, &mut m)?,
-            "wheel" => wheel(sec, rec, end, &mut m)?,
+            "handshake" => objects::handshake(sec, rec, dt, end, &mut m)?,
+            "wheel" => objects::wheel(sec, rec, end, &mut m)?,
+            "bottle" => objects::bottle(sec, &w, dt, last, &mut m)?,
             "window" => {
                 let name = sec.word("name", "window");
                 let (from, to) = (sec.params.num("from"), sec.params.num("to").min(end));
@@ -456,224 +459,5 @@ fn eigen(_sc: &Scenario, w: &Recording, sec: &Section, m: &mut Metrics) -> Resul
         "1/tick",
         "mean of the largest local Lyapunov exponent ln|λ_1| (dep.md §8.2)",
     );
-    Ok(())
-}
-
-/// The handshake (Der & Martius 2017 §3.4): phase locking of the arm to the hand while it
-/// drives, and how many periods the arm keeps the hand's rhythm after the release.
-fn handshake(
-    sec: &Section,
-    rec: &Recording,
-    dt: f64,
-    end: f64,
-    m: &mut Metrics,
-) -> Result<(), Error> {
-    let (from, release, f) = (
-        sec.params.num("from"),
-        sec.params.num("release"),
-        sec.params.num("frequency"),
-    );
-    let ch = sec.word("channels", "tip_y");
-    if !(from < release && release < end) {
-        return Err(Error::BadValue {
-            key: "analysis.handshake.release".into(),
-            value: format!("from {from} s, release {release} s"),
-            expected: format!("from < release < the end of the run ({end:.1} s)"),
-        });
-    }
-    let driven = rec.window(from, release);
-    let (Some(x), Some(t)) = (driven.column(&ch), driven.column("t")) else {
-        return Err(Error::Other(format!(
-            "analysis `handshake` needs the recorded channel `{ch}`"
-        )));
-    };
-    let mean = stats::mean(&x);
-    let xd: Vec<f64> = x.iter().map(|v| v - mean).collect();
-    let phase = hilbert::phase(&xd);
-    let trim = xd.len() / 20;
-    let (mut c, mut s) = (0.0, 0.0);
-    let mut n = 0.0f64;
-    for k in trim..xd.len().saturating_sub(trim) {
-        let d = phase[k] - std::f64::consts::TAU * f * t[k];
-        c += d.cos();
-        s += d.sin();
-        n += 1.0;
-    }
-    let plv = (c * c + s * s).sqrt() / n.max(1.0);
-    m.add(
-        "handshake.phase_locking",
-        plv,
-        "1",
-        &format!("|mean e^(i(φ_arm − 2πf t))| of the Hilbert phase of {ch} against the hand's, {from}–{release} s (1: locked)"),
-    );
-    let tail = rec.window(release - 5.0, release);
-    let amp = tail.column(&ch).map_or(0.0, |v| {
-        let (lo, hi) = v
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
-                (l.min(*x), h.max(*x))
-            });
-        0.5 * (hi - lo)
-    });
-    m.add(
-        "handshake.driven_amplitude_m",
-        amp,
-        "m",
-        "half the peak-to-peak of the channel over the last 5 s of driving",
-    );
-    let after = rec.window(release, end);
-    let y = after.column(&ch).unwrap_or_default();
-    let ym = stats::mean(&y);
-    let cuts: Vec<usize> = (1..y.len())
-        .filter(|&k| y[k - 1] < ym && y[k] >= ym)
-        .collect();
-    // The longest run of cycles at the hand's rhythm (the release itself jolts the arm, so
-    // the first cycle or two may not count).
-    let (mut periods, mut run) = (0, 0);
-    for w in cuts.windows(2) {
-        let cyc = &y[w[0]..w[1]];
-        let period = (w[1] - w[0]) as f64 * dt;
-        let (lo, hi) = cyc
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
-                (l.min(*x), h.max(*x))
-            });
-        if (period * f - 1.0).abs() < 0.15 && 0.5 * (hi - lo) > 0.3 * amp {
-            run += 1;
-            periods = periods.max(run);
-        } else {
-            run = 0;
-        }
-    }
-    m.add(
-        "handshake.periods_after_release",
-        periods as f64,
-        "1",
-        "longest run of consecutive periods after the release within 15 % of the hand's period and above 30 % of the driven amplitude",
-    );
-    m.add(
-        "handshake.seconds_after_release",
-        periods as f64 / f,
-        "s",
-        "the same, in seconds",
-    );
-    let chans = vec![y.clone()];
-    let fa = frequency::dominant_frequency(&chans, dt, 0.1, 10.0);
-    m.add(
-        "handshake.frequency_after_release_hz",
-        fa.unwrap_or(f64::NAN),
-        "Hz",
-        "dominant frequency of the channel after the release",
-    );
-    Ok(())
-}
-
-/// The crank wheel (Der & Martius 2017 §3.6, Fig. 8): how long it turns one way, the local
-/// Lyapunov exponents of R = Ĉ Mᵀ while it turns, and whether a torque hint reversed it.
-fn wheel(sec: &Section, rec: &Recording, end: f64, m: &mut Metrics) -> Result<(), Error> {
-    let from = sec.params.num("from");
-    let hint_at = sec.params.num("hint_at");
-    let hint_end = hint_at + sec.params.num("hint_duration");
-    let (Some(angle), Some(t)) = (rec.column("wheel_angle"), rec.column("t")) else {
-        return Err(Error::Other(
-            "analysis `wheel` needs a body with a wheel (object = \"wheel_…\")".into(),
-        ));
-    };
-    // The angle once a second; a second counts as turning when it moves by more than 0.3 rad.
-    let mut samples = Vec::new();
-    let mut next = 0.0;
-    for (a, tt) in angle.iter().zip(&t) {
-        if *tt >= next {
-            samples.push(*a);
-            next += 1.0;
-        }
-    }
-    let (mut best, mut run, mut dir) = (0usize, 0usize, 0.0f64);
-    for w in samples.windows(2) {
-        let d = w[1] - w[0];
-        if d.abs() > 0.3 && d.signum() == dir {
-            run += 1;
-        } else if d.abs() > 0.3 {
-            dir = d.signum();
-            run = 1;
-        } else {
-            run = 0;
-            dir = 0.0;
-        }
-        best = best.max(run);
-    }
-    m.add("wheel.longest_one_way_rotation_s", best as f64, "s", "longest stretch of whole seconds in which the wheel turned one way by more than 0.3 rad each second");
-    let turns = (angle.last().copied().unwrap_or(0.0) - angle.first().copied().unwrap_or(0.0))
-        / std::f64::consts::TAU;
-    m.add(
-        "wheel.net_revolutions",
-        turns,
-        "1",
-        "net crank revolutions over the run (sign: direction)",
-    );
-    let speed_over = |a: f64, b: f64| -> f64 {
-        let w = rec.window(a, b.min(end));
-        match (w.column("wheel_angle"), w.column("t")) {
-            (Some(x), Some(tt)) if x.len() > 1 => {
-                (x[x.len() - 1] - x[0]) / (tt[tt.len() - 1] - tt[0])
-            }
-            _ => f64::NAN,
-        }
-    };
-    let stop = if hint_at >= 0.0 { hint_at } else { end };
-    m.add(
-        "wheel.mean_speed_rad_s",
-        speed_over(from, stop),
-        "rad/s",
-        "mean crank speed over the rotation window",
-    );
-    // Local Lyapunov exponents of R over the rotation window.
-    let w = rec.window(from, stop);
-    if let (Some(c), Some(mm)) = (w.matrix("C_hat"), rec.constant("M")) {
-        let spectra = somalab_analysis::spectrum::spectrum_over_time(c, mm);
-        let mut top2 = Vec::new();
-        let mut rest = Vec::new();
-        for (_, ev) in &spectra {
-            let l = somalab_analysis::spectrum::lyapunov(ev);
-            if l.len() >= 3 {
-                top2.push(0.5 * (l[0] + l[1]));
-                rest.push(l[2]);
-            }
-        }
-        m.add(
-            "lyapunov.top2_mean_during_rotation",
-            stats::mean(&top2),
-            "1/tick",
-            "mean of the two largest ln|λ(R)| over the rotation window (paper: slightly above 0)",
-        );
-        m.add(
-            "lyapunov.rest_max_during_rotation",
-            stats::mean(&rest),
-            "1/tick",
-            "mean of the third largest ln|λ(R)|, the largest of the rest (paper: below 0)",
-        );
-    }
-    if hint_at >= 0.0 {
-        let before = speed_over(hint_at - 10.0, hint_at);
-        let after = speed_over(hint_end + 5.0, hint_end + 25.0);
-        m.add(
-            "wheel.speed_before_hint_rad_s",
-            before,
-            "rad/s",
-            "mean crank speed over the 10 s before the hint",
-        );
-        m.add(
-            "wheel.speed_after_hint_rad_s",
-            after,
-            "rad/s",
-            "mean crank speed 5–25 s after the hint ends",
-        );
-        m.add(
-            "wheel.reversed_by_torque",
-            f64::from(u8::from(before * after < 0.0 && after.abs() > 0.3)),
-            "1",
-            "1 when the wheel turns the other way, faster than 0.3 rad/s, 5–25 s after the hint",
-        );
-    }
     Ok(())
 }
