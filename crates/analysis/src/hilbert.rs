@@ -40,6 +40,32 @@ pub fn phase_difference(a: &[f64], b: &[f64], trim: usize) -> Vec<f64> {
     (trim..n - trim).map(|k| wrap(pa[k] - pb[k])).collect()
 }
 
+/// Sliding circular medians of the Hilbert phase difference of `a` and `b` (Der & Martius
+/// 2017, Fig. 9): one `(time of the window's centre, rad)` per `step` seconds over windows of
+/// `window` seconds, for samples `dt` apart starting at `t0`. The first and last 2 s are
+/// dropped against the transform's edge effects.
+pub fn sliding_phase_difference(
+    a: &[f64],
+    b: &[f64],
+    t0: f64,
+    dt: f64,
+    window: f64,
+    step: f64,
+) -> Vec<(f64, f64)> {
+    let trim = ((2.0 / dt) as usize).min(a.len() / 4);
+    let d = phase_difference(a, b, trim);
+    let w = ((window / dt) as usize).max(1);
+    let s = ((step / dt) as usize).max(1);
+    let mut out = Vec::new();
+    let mut k = 0;
+    while k + w <= d.len() {
+        let centre = t0 + (trim + k + w / 2) as f64 * dt;
+        out.push((centre, crate::stats::circular_median(&d[k..k + w])));
+        k += s;
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -54,6 +80,30 @@ mod tests {
         let (m, s) = circular(&d);
         assert!((m - std::f64::consts::FRAC_PI_2).abs() < 0.02, "{m}");
         assert!(s < 0.05);
+    }
+
+    #[test]
+    fn sliding_median_follows_a_phase_switch() {
+        // 0° for the first 100 s, then b lags by 120°: the medians read 0° and 120° away from
+        // the switch, within the 0.5° a finite window of a pure tone allows.
+        let dt = 0.01;
+        let w = std::f64::consts::TAU * 0.9;
+        let lag = 120f64.to_radians();
+        let a: Vec<f64> = (0..20_000).map(|k| (w * k as f64 * dt).sin()).collect();
+        let b: Vec<f64> = (0..20_000)
+            .map(|k| {
+                let t = k as f64 * dt;
+                (w * t - if t >= 100.0 { lag } else { 0.0 }).sin()
+            })
+            .collect();
+        let s = sliding_phase_difference(&a, &b, 0.0, dt, 10.0, 5.0);
+        for (t, d) in &s {
+            if *t < 90.0 {
+                assert!(d.abs() < 0.5f64.to_radians(), "{t}: {d}");
+            } else if *t > 110.0 && *t < 190.0 {
+                assert!((d - lag).abs() < 0.5f64.to_radians(), "{t}: {d}");
+            }
+        }
     }
 
     #[test]

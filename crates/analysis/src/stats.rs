@@ -70,9 +70,26 @@ pub fn circular(angles: &[f64]) -> (f64, f64) {
     (s.atan2(c), (-2.0 * r.max(1e-300).ln()).sqrt())
 }
 
+/// Circular median: the median of the angles' offsets from their circular mean, added back
+/// to it and wrapped (robust to the phase slips a sliding window straddles).
+pub fn circular_median(angles: &[f64]) -> f64 {
+    let (m, _) = circular(angles);
+    let offsets: Vec<f64> = angles.iter().map(|a| wrap(a - m)).collect();
+    wrap(m + median(&offsets))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn circular_median_straddles_the_wrap() {
+        let pi = std::f64::consts::PI;
+        // Angles around ±π: the plain median would be near 0, the circular one is near π.
+        let a = [pi - 0.1, -pi + 0.05, pi - 0.02, -pi + 0.2, 1.0];
+        let m = circular_median(&a);
+        assert!((wrap(m - (pi - 0.02))).abs() < 1e-12, "{m}");
+    }
 
     #[test]
     fn basics() {

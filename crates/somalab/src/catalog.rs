@@ -29,6 +29,8 @@ pub const CATALOG: &[(&str, &str)] = &[
     entry!("dep-wheel-parallel"),
     entry!("dep-bottle-horizontal"),
     entry!("dep-bottle-vertical"),
+    entry!("dep-wipe"),
+    entry!("dep-wipe-recall"),
     entry!("som-ik-psom"),
     entry!("som-ik-vqtam"),
     entry!("som-path"),

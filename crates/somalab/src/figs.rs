@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use somalab_analysis::figures::{self, Heat, Series};
-use somalab_analysis::{lag, spectrum};
+use somalab_analysis::{hilbert, lag, spectrum};
 use somalab_core::{Error, Recording};
 
 use crate::analyses::select;
@@ -232,6 +232,50 @@ pub fn draw(sc: &Scenario, rec: &Recording, dir: &Path) -> Result<Vec<String>, E
                     &ch[0].0,
                     &ch[1].0,
                     &[(format!("{} vs {}", ch[1].0, ch[0].0), pts)],
+                )
+            }
+            "phase" => {
+                let ch = select(&w, sec, "x");
+                if ch.len() < 2 || ch.len() % 2 != 0 {
+                    return Err(Error::Other(format!(
+                        "figure phase needs channels in pairs, e.g. [\"x0\", \"x2\", \"x5\", \"x8\"]; got {}",
+                        ch.len()
+                    )));
+                }
+                let t0 = t.first().copied().unwrap_or(0.0);
+                let pairs: Vec<Series> = ch
+                    .chunks(2)
+                    .map(|p| {
+                        let s = hilbert::sliding_phase_difference(
+                            &p[0].1,
+                            &p[1].1,
+                            t0,
+                            dt,
+                            sec.params.num("window"),
+                            sec.params.num("step"),
+                        );
+                        // Phases near ±180° are drawn on [0°, 360°) so that they do not
+                        // jump across the plot.
+                        let angles: Vec<f64> = s.iter().map(|p| p.1).collect();
+                        let (mean, _) = somalab_analysis::stats::circular(&angles);
+                        let shift = mean.abs() > std::f64::consts::FRAC_PI_2;
+                        (
+                            format!("{} − {}", p[0].0, p[1].0),
+                            s.into_iter()
+                                .map(|(t, d)| {
+                                    let deg = d.to_degrees();
+                                    (t, if shift && deg < 0.0 { deg + 360.0 } else { deg })
+                                })
+                                .collect(),
+                        )
+                    })
+                    .collect();
+                figures::lines(
+                    &path,
+                    &title(sec, "Hilbert phase differences, sliding medians", sc),
+                    "t [s]",
+                    "phase difference [deg]",
+                    &pairs,
                 )
             }
             other => return Err(Error::Other(format!("unknown figure kind `{other}`"))),

@@ -258,6 +258,27 @@ pub fn analysis_registry(kind: &str) -> Result<(Registry, &'static [&'static str
                 )),
             &["channels"],
         ),
+        "wipe" => (base(r), &[]),
+        "recall" => (
+            base(r)
+                .with(ParamSpec::num(
+                    "window",
+                    10.0,
+                    1.0,
+                    1e4,
+                    "s",
+                    "length of the window a pattern's signature is taken over",
+                ))
+                .with(ParamSpec::num(
+                    "tolerance_deg",
+                    20.0,
+                    0.1,
+                    180.0,
+                    "deg",
+                    "largest phase difference within one pattern",
+                )),
+            &["channels"],
+        ),
         "bottle" => (
             base(r).with(ParamSpec::choice(
                 "bottle_axis",
@@ -327,6 +348,8 @@ pub const ANALYSIS_KINDS: &[&str] = &[
     "handshake",
     "wheel",
     "bottle",
+    "wipe",
+    "recall",
 ];
 /// Figure kinds.
 pub const FIGURE_KINDS: &[&str] = &[
@@ -338,6 +361,7 @@ pub const FIGURE_KINDS: &[&str] = &[
     "bob_path",
     "parametric",
     "delta_c",
+    "phase",
 ];
 
 /// The `[[figure]]` kinds and their keys.
@@ -395,6 +419,26 @@ pub fn figure_registry(kind: &str) -> Result<(Registry, &'static [&'static str])
             &["file", "force", "motor", "title"],
         ),
         "parametric" => (base(r), &["file", "channels", "title"]),
+        "phase" => (
+            base(r)
+                .with(ParamSpec::num(
+                    "window",
+                    10.0,
+                    0.1,
+                    1e4,
+                    "s",
+                    "sliding-median window",
+                ))
+                .with(ParamSpec::num(
+                    "step",
+                    1.0,
+                    0.01,
+                    1e4,
+                    "s",
+                    "time between medians",
+                )),
+            &["file", "channels", "title"],
+        ),
         other => {
             return Err(Error::BadValue {
                 key: "figure.kind".into(),

@@ -144,3 +144,41 @@ fn a_bottle_on_the_tip_gives_a_standing_shake_with_locked_motor_pairs() {
         "the two mounts shake the same way ({between}°)"
     );
 }
+
+#[test]
+fn dep_wipes_the_table_in_its_plane() {
+    let m = run_wheel("dep-wipe");
+    // The brush travels centimetres over the table, and much more along it than across it.
+    let (along, across) = (
+        metric(&m, "tip.in_plane_rms_m"),
+        metric(&m, "tip.normal_rms_m"),
+    );
+    assert!(along > 0.02, "in-plane rms {along} m");
+    assert!(
+        metric(&m, "tip.in_plane_variance_ratio") > 10.0,
+        "{along} vs {across}"
+    );
+    assert!(
+        metric(&m, "contact.share") > 0.1,
+        "the brush never touches the table"
+    );
+}
+
+#[test]
+fn stored_wiping_controllers_come_back_as_distinct_patterns() {
+    let m = run_wheel("dep-wipe-recall");
+    // Two guided patterns were stored; recalled with learning off (a, b, a), each recall
+    // reproduces its stored pattern and the two differ.
+    assert_eq!(metric(&m, "recall.distinct_stored"), 2.0);
+    assert_eq!(metric(&m, "recall.distinct_patterns"), 2.0);
+    assert_eq!(metric(&m, "recall.matching_stored"), 3.0);
+    let transients = m["recall"]["transient_s"]["value"]
+        .as_array()
+        .unwrap()
+        .clone();
+    assert_eq!(transients.len(), 3);
+    for t in transients {
+        let t = t.as_f64().unwrap();
+        assert!((0.0..10.0).contains(&t), "transient {t} s");
+    }
+}

@@ -307,6 +307,49 @@ mod tests {
         assert!(worst < 0.01 * swing, "worst {worst} of swing {swing}");
     }
 
+    #[test]
+    fn prismatic_slider_on_a_spring_sags_and_rings_as_a_mass_spring() {
+        // 0.4 kg sliding along z under gravity on our own 40 N/m spring: it settles where
+        // k s = −m g (the joint coordinate is signed along the axis) and rings at √(k/m).
+        let (m, k) = (0.4, 40.0);
+        let spec = ChainSpec {
+            links: vec![super::super::LinkSpec {
+                parent: 0,
+                joint: JointSpec::Prismatic {
+                    axis: [0.0, 0.0, 1.0],
+                },
+                anchor_parent: [0.0; 3],
+                anchor_child: [0.0; 3],
+                mass: m,
+                com: [0.0; 3],
+                inertia: [1e-6; 3],
+                damping: 0.0,
+                initial_angle: 0.0,
+            }],
+            dt: 0.001,
+            gravity: 9.81,
+        };
+        let mut p = RapierChain::build(&spec).unwrap();
+        let mut ups = Vec::new();
+        let sag = -m * 9.81 / k;
+        let mut prev = 0.0;
+        for step in 0..5000 {
+            let (s, _) = p.joint_state(1);
+            let z = p.point_world(1, [0.0; 3])[2];
+            assert!((s - z).abs() < 1e-9, "coordinate {s} vs position {z}");
+            p.clear_forces();
+            p.add_force(1, [0.0, 0.0, z], [0.0, 0.0, -k * s]);
+            p.step();
+            if step > 0 && prev < sag && s >= sag {
+                ups.push(step as f64 * 0.001);
+            }
+            prev = s;
+        }
+        let period = (ups[ups.len() - 1] - ups[0]) / (ups.len() - 1) as f64;
+        let ideal = std::f64::consts::TAU * (m / k).sqrt();
+        assert!((period / ideal - 1.0).abs() < 0.01, "{period} vs {ideal}");
+    }
+
     fn energy_at_rest() -> f64 {
         0.5 * 9.81 * -0.3
     }

@@ -5,6 +5,7 @@
 //! (paper Eq. 9), gravity, and an optional pendulum hanging from the tip.
 
 pub mod bottle;
+pub mod brush;
 pub mod geometry;
 
 use nalgebra::{DMatrix, DVector};
@@ -36,10 +37,11 @@ pub fn registry() -> Registry {
                 "pendulum",
                 "bottle_horizontal",
                 "bottle_vertical",
+                "brush",
                 "wheel_frontal",
                 "wheel_parallel",
             ],
-            "what hangs from the tip (a pendulum, or a half-filled bottle along the forearm or upright, §4.2), or the crank wheel the tip is joined to (muscle-arm.md §4.3)",
+            "what hangs from the tip (a pendulum, or a half-filled bottle along the forearm or upright, §4.2), a brush on a table (§4.4), or the crank wheel the tip is joined to (§4.3)",
         ))
         .with(ParamSpec::num("wheel_inertia", 0.02, 1e-4, 10.0, "kg·m²", "wheel inertia about its axle"))
         .with(ParamSpec::num("crank_radius", 0.08, 0.01, 0.5, "m", "crank pin distance from the axle"))
@@ -48,6 +50,9 @@ pub fn registry() -> Registry {
         .with(ParamSpec::num("crank_stiffness", 2000.0, 1.0, 1e6, "N/m", "spring joining the tip to the crank pin"))
         .with(ParamSpec::num("crank_damping", 20.0, 0.0, 1e4, "N·s/m", "damping of that spring"))
         .with(ParamSpec::num("wheel_torque", 0.0, -100.0, 100.0, "N·m", "external torque on the axle (the direction hint; settable during a run)"))
+        .with(ParamSpec::num("table_height", 0.05, -0.05, 0.2, "m", "table top above the brush head's rest height, once raised"))
+        .with(ParamSpec::num("table_rise", 2.0, 0.0, 60.0, "s", "time the table takes to rise from below the brush"))
+        .with(ParamSpec::num("table_friction", 0.5, 0.0, 2.0, "1", "Coulomb friction coefficient μ of bristles on the table"))
         .with(ParamSpec::num(
             "pendulum_length",
             0.3,
@@ -150,13 +155,13 @@ pub fn registry() -> Registry {
             0.01,
             10.0,
             "Hz",
-            "frequency of the hand's motion, x = A sin(2π f t) along hand_axis",
+            "frequency of the hand's motion, x = A sin(2π f t) along hand_axis (settable during a run)",
         ))
         .with(ParamSpec::choice(
             "hand_axis",
             "y",
             &["x", "y", "z"],
-            "direction of the hand's motion",
+            "direction of the hand's motion (settable during a run)",
         ))
         .with(ParamSpec::num(
             "bob_hold",
@@ -318,6 +323,8 @@ pub struct MuscleArm {
     wheel: Option<Wheel>,
     /// The half-filled bottle under the tip, if any.
     bottle: Option<bottle::Bottle>,
+    /// The brush on the tip and its table, if any.
+    brush: Option<brush::Brush>,
     sensors: Vec<Channel>,
     motors: Vec<Channel>,
     probes: Vec<Channel>,
@@ -405,6 +412,18 @@ impl MuscleArm {
             }
             _ => None,
         };
+        let brush = (p.text("object") == "brush").then(|| {
+            // A 0.1 kg head on a 5 cm stalk pointing down; the bristle tips 8 cm under the tip.
+            let down = scale(world_in_f(2), -1.0);
+            let at = |d: f64| [0, 1, 2].map(|k| TIP[k] + d * down[k]);
+            lump(&mut links[link::FORE - 1], 0.1, at(0.065));
+            brush::Brush::new(
+                at(0.08),
+                p.num("table_height"),
+                p.num("table_rise"),
+                p.num("table_friction"),
+            )
+        });
         if has_bob {
             let r = 0.02f64;
             let i = 0.4 * pend_mass * r * r;
@@ -445,11 +464,15 @@ impl MuscleArm {
         // Start-up tensioning: every tendon at least at pretension, gravity balanced (NNLS).
         let paths: Vec<&[(usize, V3)]> = specs.iter().map(|m| m.path.as_slice()).collect();
         let arms = geometry::moment_arms(&q_rest, &paths);
-        let loads = match &bottle {
+        let mut loads = match &bottle {
             Some(b) => b.loads.clone(),
             None if has_bob => vec![(pend_mass, TIP)],
             None => Vec::new(),
         };
+        if let Some(b) = &brush {
+            let d = sub(b.head_f, TIP);
+            loads.push((0.1, [0, 1, 2].map(|k| TIP[k] + d[k] * 0.065 / 0.08)));
+        }
         let tau_g = gravity_torque(&q_rest, p.num("gravity"), &loads);
         let n = specs.len();
         let a = DMatrix::from_fn(4, n, |j, i| arms[i][j]);
@@ -507,6 +530,19 @@ impl MuscleArm {
             probes.push(Channel::new("wheel_angle", "rad", (-1e4, 1e4)));
             probes.push(Channel::new("wheel_speed", "rad/s", (-100.0, 100.0)));
         }
+        if brush.is_some() {
+            for (c, u) in [
+                ("brush_x", "m"),
+                ("brush_y", "m"),
+                ("brush_z", "m"),
+                ("table_z", "m"),
+                ("normal_force", "N"),
+                ("friction_x", "N"),
+                ("friction_y", "N"),
+            ] {
+                probes.push(Channel::new(c, u, (-100.0, 100.0)));
+            }
+        }
         if let Some(b) = &bottle {
             for i in 0..b.dofs.len() {
                 probes.push(Channel::new(format!("slosh{i}"), "m", (-0.3, 0.3)));
@@ -529,6 +565,7 @@ impl MuscleArm {
             push: None,
             bob_hold: p.num("bob_hold"),
             bottle,
+            brush,
             wheel: match p.text("object") {
                 "wheel_frontal" | "wheel_parallel" => Some(Wheel {
                     parallel: p.text("object") == "wheel_parallel",
@@ -565,6 +602,9 @@ impl MuscleArm {
             qd: [0.0; 4],
             tensions: vec![0.0; n],
         };
+        if let Some(b) = arm.brush.as_mut() {
+            b.rest_z = Some(arm.physics.point_world(link::FORE, b.head_f)[2]);
+        }
         arm.evaluate_paths();
         for m in arm.muscles.iter_mut() {
             m.tendon.force(&arm.tendon, m.len, m.len_dot);
@@ -586,6 +626,13 @@ impl MuscleArm {
     /// World position of the forearm tip.
     pub fn tip(&self) -> V3 {
         self.physics.point_world(link::FORE, TIP)
+    }
+
+    /// World position of the brush head's bristle tips, if a brush is attached.
+    pub fn brush_head(&self) -> Option<V3> {
+        self.brush
+            .as_ref()
+            .map(|b| self.physics.point_world(link::FORE, b.head_f))
     }
 
     /// World position of the bob, if a pendulum is attached.
@@ -723,6 +770,14 @@ impl MuscleArm {
         }
         if let Some(b) = &self.bottle {
             b.apply(self.physics.as_mut(), link::FORE);
+        }
+        if let Some(b) = self.brush.as_mut() {
+            let at = self.physics.point_world(link::FORE, b.head_f);
+            let v = self.physics.point_velocity(link::FORE, b.head_f);
+            let f = b.force(self.t, at, v);
+            if f != [0.0; 3] {
+                self.physics.add_force(link::FORE, at, f);
+            }
         }
         if let Some(push) = self.push {
             if self.t < push.until {
@@ -888,6 +943,20 @@ impl Body for MuscleArm {
             out[k + 1] = w.speed;
             k += 2;
         }
+        if let Some(b) = &self.brush {
+            let at = self.physics.point_world(link::FORE, b.head_f);
+            let vals = [
+                at[0],
+                at[1],
+                at[2],
+                b.table_z(self.t),
+                b.normal,
+                b.friction[0],
+                b.friction[1],
+            ];
+            out[k..k + 7].copy_from_slice(&vals);
+            k += 7;
+        }
         if let Some(b) = &self.bottle {
             for s in b.displacements(self.physics.as_ref()) {
                 out[k] = s;
@@ -965,7 +1034,23 @@ impl Body for MuscleArm {
                 Ok(())
             }
             ("hand_stiffness", Value::Num(k)) if *k >= 0.0 && k.is_finite() => {
+                if self.hand.stiffness == 0.0 {
+                    // A new grasp: the hand's motion is centred where it takes the tip.
+                    self.hand.origin = None;
+                }
                 self.hand.stiffness = *k;
+                Ok(())
+            }
+            ("hand_axis", Value::Text(a)) if ["x", "y", "z"].contains(&a.as_str()) => {
+                self.hand.axis = match a.as_str() {
+                    "x" => 0,
+                    "z" => 2,
+                    _ => 1,
+                };
+                Ok(())
+            }
+            ("hand_frequency", Value::Num(f)) if *f > 0.0 && f.is_finite() => {
+                self.hand.frequency = *f;
                 Ok(())
             }
             ("bob_hold", Value::Num(c)) if *c >= 0.0 && c.is_finite() && self.has_bob => {
@@ -976,7 +1061,7 @@ impl Body for MuscleArm {
                 key: format!("body.{key}"),
                 value: value.to_string(),
                 expected:
-                    "a run-time change of `beta` (≥ 0), `hand_stiffness` (≥ 0 N/m; 0 releases the hand) or, with the pendulum, `bob_hold` (≥ 0 N·s/m); other arm parameters are fixed at build"
+                    "a run-time change of `beta` (≥ 0), `hand_stiffness` (≥ 0 N/m; 0 releases the hand, a positive value grasps the tip where it is), `hand_axis` (\"x\", \"y\" or \"z\"), `hand_frequency` (> 0 Hz), with the wheel `wheel_torque` (N·m) or, with the pendulum, `bob_hold` (≥ 0 N·s/m); other arm parameters are fixed at build"
                         .into(),
             }),
         }

@@ -177,3 +177,29 @@ fn horizontal_slosh_rings_near_its_mode() {
     let f = 1.0 / period;
     assert!((f / 1.08 - 1.0).abs() < 0.1, "{f} Hz");
 }
+
+#[test]
+fn the_rising_table_lifts_the_arm_onto_the_brush() {
+    // muscle-arm.md §4.4: the table rises over 2 s to 5 cm above the resting brush head and
+    // lifts the arm, which then rests on it with part of its weight: the bristles are pressed
+    // by less than their 1 cm travel and the normal force is below the whole arm's weight.
+    let mut a = arm(&[("object", Value::Text("brush".into()))]);
+    let rest = a.brush_head().unwrap()[2];
+    for _ in 0..400 {
+        a.step(0.01).unwrap();
+    }
+    let head = a.brush_head().unwrap()[2];
+    let table = rest + 0.05;
+    assert!(
+        head < table && head > table - 0.01,
+        "head {head}, table {table}"
+    );
+    let b = a.brush.as_ref().unwrap();
+    let weight = (1.6 + 1.2 + 0.1) * 9.81;
+    assert!(
+        b.normal > 0.5 && b.normal < weight,
+        "normal force {} N",
+        b.normal
+    );
+    assert!(b.friction[0].hypot(b.friction[1]) <= 0.5 * b.normal + 1e-9);
+}

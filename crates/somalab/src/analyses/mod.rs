@@ -182,6 +182,8 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
             "handshake" => objects::handshake(sec, rec, dt, end, &mut m)?,
             "wheel" => objects::wheel(sec, rec, end, &mut m)?,
             "bottle" => objects::bottle(sec, &w, dt, last, &mut m)?,
+            "wipe" => objects::wipe(&w, last, &mut m)?,
+            "recall" => objects::recall(sec, &sc.events, rec, end, &mut m)?,
             "window" => {
                 let name = sec.word("name", "window");
                 let (from, to) = (sec.params.num("from"), sec.params.num("to").min(end));
