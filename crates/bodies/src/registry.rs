@@ -51,7 +51,7 @@ pub fn build_body(
     let reg = body_registry(kind)?;
     let p = reg.resolve(given)?;
     match kind {
-        "muscle_arm" => Ok(Box::new(muscle_arm::MuscleArm::new(&p)?)),
+        "muscle_arm" => Ok(Box::new(muscle_arm::MuscleArm::new(&p, seed)?)),
         "oscillators" => Ok(Box::new(oscillators::Oscillators::new(&p, seed)?)),
         other => Err(unknown_kind(other)),
     }

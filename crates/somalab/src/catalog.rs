@@ -31,6 +31,8 @@ pub const CATALOG: &[(&str, &str)] = &[
     entry!("dep-bottle-vertical"),
     entry!("dep-wipe"),
     entry!("dep-wipe-recall"),
+    entry!("dep-camera-rotate"),
+    entry!("dep-dummy-fist"),
     entry!("som-ik-psom"),
     entry!("som-ik-vqtam"),
     entry!("som-path"),

@@ -71,6 +71,44 @@ pub fn draw(sc: &Scenario, rec: &Recording, dir: &Path) -> Result<Vec<String>, E
                     &panels,
                 )
             }
+            "c_row" => {
+                let c = rec
+                    .matrix("C_hat")
+                    .ok_or_else(|| Error::Other("figure c_row needs the recorded C_hat".into()))?;
+                let row = sec.params.int("row").max(0) as usize;
+                if row >= c.rows {
+                    return Err(Error::BadValue {
+                        key: "figure.c_row.row".into(),
+                        value: row.to_string(),
+                        expected: format!("a motor row from 0 to {}", c.rows - 1),
+                    });
+                }
+                let picks: Vec<usize> = (0..c.len())
+                    .filter(|&k| c.times[k] >= t0 && c.times[k] <= t1)
+                    .collect();
+                let series: Vec<Series> = (0..c.cols)
+                    .map(|j| {
+                        (
+                            format!("sensor input {j}"),
+                            picks
+                                .iter()
+                                .map(|&k| (c.times[k], c.at(k)[row * c.cols + j]))
+                                .collect(),
+                        )
+                    })
+                    .collect();
+                figures::lines(
+                    &path,
+                    &title(
+                        sec,
+                        &format!("row {row} of Ĉ: every sensor's coupling to motor {row}"),
+                        sc,
+                    ),
+                    "t [s]",
+                    &format!("Ĉ[{row}, j]"),
+                    &series,
+                )
+            }
             "c_heatmap" => {
                 let c = rec.matrix("C_hat").ok_or_else(|| {
                     Error::Other("figure c_heatmap needs the recorded C_hat".into())

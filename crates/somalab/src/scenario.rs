@@ -259,6 +259,46 @@ pub fn analysis_registry(kind: &str) -> Result<(Registry, &'static [&'static str
             &["channels"],
         ),
         "wipe" => (base(r), &[]),
+        "dummy" => (
+            base(r)
+                .with(ParamSpec::num(
+                    "settle",
+                    5.0,
+                    0.0,
+                    1e4,
+                    "s",
+                    "time left out after each dummy starts",
+                ))
+                .with(ParamSpec::num(
+                    "max_lag",
+                    0.25,
+                    0.0,
+                    10.0,
+                    "s",
+                    "largest lag searched between arm and dummy",
+                )),
+            &[],
+        ),
+        "camera" => (
+            base(r)
+                .with(ParamSpec::num(
+                    "from",
+                    30.0,
+                    0.0,
+                    1e9,
+                    "s",
+                    "start of the window for the vision weight share",
+                ))
+                .with(ParamSpec::num(
+                    "settle",
+                    10.0,
+                    1.0,
+                    1e4,
+                    "s",
+                    "how long ‖ΔC‖ must stay low for a mode to count as consistent",
+                )),
+            &[],
+        ),
         "recall" => (
             base(r)
                 .with(ParamSpec::num(
@@ -350,6 +390,8 @@ pub const ANALYSIS_KINDS: &[&str] = &[
     "bottle",
     "wipe",
     "recall",
+    "camera",
+    "dummy",
 ];
 /// Figure kinds.
 pub const FIGURE_KINDS: &[&str] = &[
@@ -362,6 +404,7 @@ pub const FIGURE_KINDS: &[&str] = &[
     "parametric",
     "delta_c",
     "phase",
+    "c_row",
 ];
 
 /// The `[[figure]]` kinds and their keys.
@@ -419,6 +462,17 @@ pub fn figure_registry(kind: &str) -> Result<(Registry, &'static [&'static str])
             &["file", "force", "motor", "title"],
         ),
         "parametric" => (base(r), &["file", "channels", "title"]),
+        "c_row" => (
+            base(r).with(ParamSpec::int(
+                "row",
+                0,
+                0,
+                10_000,
+                "1",
+                "motor row of Ĉ to draw (0-based)",
+            )),
+            &["file", "title"],
+        ),
         "phase" => (
             base(r)
                 .with(ParamSpec::num(

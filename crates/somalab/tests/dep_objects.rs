@@ -182,3 +182,32 @@ fn stored_wiping_controllers_come_back_as_distinct_patterns() {
         assert!((0.0..10.0).contains(&t), "transient {t} s");
     }
 }
+
+#[test]
+fn the_vision_columns_carry_weight_and_a_new_mode_forms_after_each_camera_roll() {
+    let m = run_wheel("dep-camera-rotate");
+    // The vision columns (zero M columns, ×3 before normalisation) hold a large share of Ĉ.
+    let share = metric(&m, "vision.weight_share");
+    assert!(share > 0.3 && share < 1.0, "vision share {share}");
+    // After each of the three rolls ‖ΔC‖ settles again within the phase (the paper: seconds,
+    // about 15 s after the +90° roll).
+    assert_eq!(metric(&m, "camera.reorganized"), 3.0);
+    for t in m["camera"]["reorganize_s"]["value"].as_array().unwrap() {
+        let t = t.as_f64().unwrap();
+        assert!((0.0..40.0).contains(&t), "reorganisation took {t} s");
+    }
+}
+
+#[test]
+fn a_frozen_controller_follows_a_dummy_on_the_learned_path_only() {
+    let m = run_wheel("dep-dummy-fist");
+    let learned = metric(&m, "dummy.follow_learned_path");
+    let unrelated = metric(&m, "dummy.follow_unrelated_path");
+    assert!(learned > 0.9, "learned path: {learned}");
+    assert!(
+        unrelated < learned - 0.2,
+        "unrelated {unrelated} vs learned {learned}"
+    );
+    let reversed = metric(&m, "dummy.follow_reversed_path");
+    assert!((0.0..=1.0).contains(&reversed));
+}

@@ -7,6 +7,7 @@
 pub mod bottle;
 pub mod brush;
 pub mod geometry;
+pub mod vision;
 
 use nalgebra::{DMatrix, DVector};
 use somalab_core::{
@@ -53,6 +54,14 @@ pub fn registry() -> Registry {
         .with(ParamSpec::num("table_height", 0.05, -0.05, 0.2, "m", "table top above the brush head's rest height, once raised"))
         .with(ParamSpec::num("table_rise", 2.0, 0.0, 60.0, "s", "time the table takes to rise from below the brush"))
         .with(ParamSpec::num("table_friction", 0.5, 0.0, 2.0, "1", "Coulomb friction coefficient μ of bristles on the table"))
+        .with(ParamSpec::flag("camera", false, "a camera in front watching a marker on the tip: three more sensors (x, y, size-based z), muscle-arm.md §4.6"))
+        .with(ParamSpec::num("camera_roll", 0.0, -360.0, 360.0, "deg", "camera roll about its optical axis (settable during a run: the camera turns there at camera_roll_rate)"))
+        .with(ParamSpec::num("camera_roll_rate", 30.0, 0.1, 1e4, "deg/s", "how fast the camera rolls to a new angle"))
+        .with(ParamSpec::flag("camera_covered", false, "the marker is covered: the vision sensors hold their last values (settable during a run)"))
+        .with(ParamSpec::choice("dummy", "none", vision::DUMMIES, "a dummy marker in place of the tip's, replaying its last path: learned, reversed, or unrelated (turned 90° in the image); settable during a run"))
+        .with(ParamSpec::num("camera_noise", 0.5, 0.0, 50.0, "px", "Gaussian noise on the marker's centroid"))
+        .with(ParamSpec::num("camera_area_noise", 0.02, 0.0, 1.0, "1", "relative Gaussian noise on the marker's pixel area"))
+        .with(ParamSpec::num("dummy_memory", 10.0, 1.0, 600.0, "s", "how much of the marker's path a dummy replays"))
         .with(ParamSpec::num(
             "pendulum_length",
             0.3,
@@ -325,6 +334,8 @@ pub struct MuscleArm {
     bottle: Option<bottle::Bottle>,
     /// The brush on the tip and its table, if any.
     brush: Option<brush::Brush>,
+    /// The camera watching the tip, if any.
+    vision: Option<vision::Vision>,
     sensors: Vec<Channel>,
     motors: Vec<Channel>,
     probes: Vec<Channel>,
@@ -339,7 +350,7 @@ const TIP: V3 = [0.0, 0.0, -FORE_LEN];
 
 impl MuscleArm {
     /// Builds the arm in its rest pose and tensions every tendon (muscle-arm.md §3.5).
-    pub fn new(p: &Params) -> Result<Self, Error> {
+    pub fn new(p: &Params, seed: u64) -> Result<Self, Error> {
         let q_rest = [0.0, 0.0, 0.0, p.num("elbow_rest").to_radians()];
         let poses = geometry::forward_kinematics(&q_rest);
         let has_bob = p.text("object") == "pendulum";
@@ -501,9 +512,27 @@ impl MuscleArm {
                 units: [[0.0; 3]; 2],
             });
         }
-        let sensors = (0..n)
+        let mut sensors: Vec<Channel> = (0..n)
             .map(|i| Channel::new(format!("x{i}"), "1", (-1.5, 1.5)))
             .collect();
+        let vision = p.flag("camera").then(|| {
+            let mut v = vision::Vision::new(
+                (p.num("dummy_memory") * 100.0).round() as usize,
+                p.num("camera_roll_rate").to_radians(),
+                seed,
+            );
+            v.roll = p.num("camera_roll").to_radians();
+            v.roll_target = v.roll;
+            v.covered = p.flag("camera_covered");
+            v.noise_px = p.num("camera_noise");
+            v.noise_area = p.num("camera_area_noise");
+            v
+        });
+        if vision.is_some() {
+            for c in ["cam_x", "cam_y", "cam_z"] {
+                sensors.push(Channel::new(c, "1", (-1.0, 1.0)));
+            }
+        }
         let motors = (0..n)
             .map(|i| Channel::unit_range(format!("y{i}")))
             .collect();
@@ -548,6 +577,19 @@ impl MuscleArm {
                 probes.push(Channel::new(format!("slosh{i}"), "m", (-0.3, 0.3)));
             }
         }
+        if vision.is_some() {
+            for c in [
+                "cam_true_x",
+                "cam_true_y",
+                "cam_true_z",
+                "dummy_x",
+                "dummy_y",
+                "dummy_z",
+            ] {
+                probes.push(Channel::new(c, "1", (-1.0, 1.0)));
+            }
+            probes.push(Channel::new("camera_roll", "deg", (-360.0, 360.0)));
+        }
         probes.push(Channel::new("slack", "1", (0.0, n as f64)));
         let physics_dt = p.num("physics_dt");
         let mut arm = MuscleArm {
@@ -566,6 +608,7 @@ impl MuscleArm {
             bob_hold: p.num("bob_hold"),
             bottle,
             brush,
+            vision,
             wheel: match p.text("object") {
                 "wheel_frontal" | "wheel_parallel" => Some(Wheel {
                     parallel: p.text("object") == "wheel_parallel",
@@ -915,6 +958,10 @@ impl Body for MuscleArm {
         for (o, m) in out.iter_mut().zip(&self.muscles) {
             *o = m.tendon.sensor(&self.tendon, self.beta);
         }
+        if let Some(v) = &self.vision {
+            let n = self.muscles.len();
+            out[n..n + 3].copy_from_slice(&v.sensors());
+        }
     }
 
     fn read_probes(&self, out: &mut [f64]) {
@@ -963,6 +1010,12 @@ impl Body for MuscleArm {
                 k += 1;
             }
         }
+        if let Some(v) = &self.vision {
+            out[k..k + 3].copy_from_slice(&v.truth);
+            out[k + 3..k + 6].copy_from_slice(&v.dummy_reading);
+            out[k + 6] = v.roll.to_degrees();
+            k += 7;
+        }
         out[k] = self
             .muscles
             .iter()
@@ -987,6 +1040,12 @@ impl Body for MuscleArm {
             *t = m.tendon.force(&self.tendon, m.len, m.len_dot);
         }
         self.read_joints();
+        if self.vision.is_some() {
+            let tip = self.tip();
+            if let Some(v) = self.vision.as_mut() {
+                v.tick(self.t, dt, tip);
+            }
+        }
         self.check()
     }
 
@@ -1041,6 +1100,24 @@ impl Body for MuscleArm {
                 self.hand.stiffness = *k;
                 Ok(())
             }
+            ("camera_roll", Value::Num(d)) if d.is_finite() && self.vision.is_some() => {
+                if let Some(v) = self.vision.as_mut() {
+                    v.roll_target = d.to_radians();
+                }
+                Ok(())
+            }
+            ("camera_covered", Value::Bool(c)) if self.vision.is_some() => {
+                if let Some(v) = self.vision.as_mut() {
+                    v.covered = *c;
+                }
+                Ok(())
+            }
+            ("dummy", Value::Text(d)) if self.vision.is_some() && vision::Dummy::parse(d).is_some() => {
+                if let (Some(v), Some(mode)) = (self.vision.as_mut(), vision::Dummy::parse(d)) {
+                    v.set_dummy(mode);
+                }
+                Ok(())
+            }
             ("hand_axis", Value::Text(a)) if ["x", "y", "z"].contains(&a.as_str()) => {
                 self.hand.axis = match a.as_str() {
                     "x" => 0,
@@ -1061,7 +1138,7 @@ impl Body for MuscleArm {
                 key: format!("body.{key}"),
                 value: value.to_string(),
                 expected:
-                    "a run-time change of `beta` (≥ 0), `hand_stiffness` (≥ 0 N/m; 0 releases the hand, a positive value grasps the tip where it is), `hand_axis` (\"x\", \"y\" or \"z\"), `hand_frequency` (> 0 Hz), with the wheel `wheel_torque` (N·m) or, with the pendulum, `bob_hold` (≥ 0 N·s/m); other arm parameters are fixed at build"
+                    "a run-time change of `beta` (≥ 0), `hand_stiffness` (≥ 0 N/m; 0 releases the hand, a positive value grasps the tip where it is), `hand_axis` (\"x\", \"y\" or \"z\"), `hand_frequency` (> 0 Hz), with the wheel `wheel_torque` (N·m), with the pendulum `bob_hold` (≥ 0 N·s/m), or with the camera `camera_roll` (deg), `camera_covered` (true/false) and `dummy` (\"none\", \"learned\", \"reversed\", \"unrelated\"); other arm parameters are fixed at build"
                         .into(),
             }),
         }

@@ -9,7 +9,7 @@ fn arm(extra: &[(&str, Value)]) -> MuscleArm {
     for (k, v) in extra {
         g.insert(k.to_string(), v.clone());
     }
-    MuscleArm::new(&registry().resolve(&g).unwrap()).unwrap()
+    MuscleArm::new(&registry().resolve(&g).unwrap(), 1).unwrap()
 }
 
 #[test]

@@ -103,6 +103,8 @@ pub struct DepConfig {
     pub m_sign: f64,
     /// Initial `C = c0 · I` on the direct block.
     pub c0: f64,
+    /// Weight of the columns of sensors without a motor of their own, before normalisation.
+    pub extra_gain: f64,
     /// Learning on at start.
     pub learning: bool,
     /// Refresh the eigenvalue inspectables every this many ticks (0 = never; costs an
@@ -140,6 +142,7 @@ pub fn registry() -> Registry {
         .with(ParamSpec::int("motors", 0, 0, 100_000, "1", "motor count; 0 = one per raw sensor"))
         .with(ParamSpec::num("m_sign", 1.0, -1.0, 1.0, "1", "sign of M's direct block: +1 position targets, −1 muscle activation"))
         .with(ParamSpec::num("c0", 0.0, -10.0, 10.0, "1", "initial C = c0·I"))
+        .with(ParamSpec::num("extra_gain", 1.0, 0.0, 1e3, "1", "weight on the C columns of sensors without a motor (raw index ≥ motors, e.g. vision, and their delay copies) before normalisation; the paper's camera used 3 (§3.8)"))
         .with(ParamSpec::flag("learning", true, "learning on at start"))
         .with(ParamSpec::int("eigen_every", 0, 0, 1_000_000, "ticks", "refresh the inspectables eig_re, eig_im, ln_abs_eig of R = Ĉ Mᵀ every N ticks (0 = never)"))
         .alias("timedist", "time_dist", "LpzRobots spelling; here in seconds")
@@ -273,6 +276,7 @@ impl DepConfig {
             },
             m_sign,
             c0: p.num("c0"),
+            extra_gain: p.num("extra_gain"),
             learning: p.flag("learning"),
             eigen_every: p.int("eigen_every").max(0) as usize,
         })
@@ -297,6 +301,7 @@ impl DepConfig {
             rule: Rule::Dep,
             m_sign: 1.0,
             c0: 0.0,
+            extra_gain: 1.0,
             learning: true,
             eigen_every: 0,
         }

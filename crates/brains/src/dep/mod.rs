@@ -208,14 +208,23 @@ impl Dep {
         let (n_m, n_s) = (self.n_m, self.n_s);
         let kappa = self.cfg.kappa;
         let eps = self.cfg.epsilon;
+        // Columns of sensors without a motor (vision, and their delay copies) weigh
+        // `extra_gain` before the normalisation (paper §3.8: ×3).
+        let (raw, gain) = (self.cfg.n_raw, self.cfg.extra_gain);
+        let w = |j: usize| if j % raw >= n_m { gain } else { 1.0 };
         match self.cfg.normalization {
             Normalization::PerNeuron => {
                 for i in 0..n_m {
                     let row = &self.c[i * n_s..(i + 1) * n_s];
-                    let norm = row.iter().map(|x| x * x).sum::<f64>().sqrt();
+                    let norm = row
+                        .iter()
+                        .enumerate()
+                        .map(|(j, x)| (w(j) * x).powi(2))
+                        .sum::<f64>()
+                        .sqrt();
                     let g = kappa / (norm + eps);
                     for j in 0..n_s {
-                        self.c_hat[i * n_s + j] = g * self.c[i * n_s + j];
+                        self.c_hat[i * n_s + j] = g * w(j) * self.c[i * n_s + j];
                     }
                 }
             }
@@ -224,7 +233,7 @@ impl Dep {
                     let norm = self.row_response_norm(i);
                     let g = kappa / (norm + eps);
                     for j in 0..n_s {
-                        self.c_hat[i * n_s + j] = g * self.c[i * n_s + j];
+                        self.c_hat[i * n_s + j] = g * w(j) * self.c[i * n_s + j];
                     }
                 }
             }
@@ -235,13 +244,13 @@ impl Dep {
                     f2 += r * r;
                 }
                 let g = kappa / (f2.sqrt() + eps);
-                for (ch, c) in self.c_hat.iter_mut().zip(&self.c) {
-                    *ch = g * c;
+                for (k, (ch, c)) in self.c_hat.iter_mut().zip(&self.c).enumerate() {
+                    *ch = g * w(k % n_s) * c;
                 }
             }
             Normalization::None => {
-                for (ch, c) in self.c_hat.iter_mut().zip(&self.c) {
-                    *ch = kappa * c;
+                for (k, (ch, c)) in self.c_hat.iter_mut().zip(&self.c).enumerate() {
+                    *ch = kappa * w(k % n_s) * c;
                 }
             }
         }

@@ -283,3 +283,29 @@ fn eigen_inspectables() {
     };
     assert!((l[0] - 0.7f64.ln()).abs() < 0.01);
 }
+
+/// Vision columns (sensors without a motor) weigh `extra_gain` before the per-neuron
+/// normalisation (paper §3.8): each Ĉ row still has norm κ, and a vision entry of C equal to a
+/// proprioceptive one acts `extra_gain` times as strongly.
+#[test]
+fn extra_gain_weighs_sensors_without_motors() {
+    let mut cfg = DepConfig::canonical(3, 0.5, 20, 2);
+    cfg.n_motors = 2;
+    cfg.extra_gain = 3.0;
+    let mut d = Dep::new(cfg).unwrap();
+    let mut s = d.snapshot();
+    s.arrays.get_mut("C").unwrap().data = vec![1.0, 0.0, 1.0, 0.0, 2.0, 0.0];
+    d.restore(&s).unwrap();
+    d.set_kappa(0.5);
+    let ch = d.c_hat();
+    // Row 0: weighted (1, 0, 3), norm √10.
+    let g = 0.5 / 10f64.sqrt();
+    assert!(
+        (ch[0] - g).abs() < 1e-12 && (ch[2] - 3.0 * g).abs() < 1e-12,
+        "{ch:?}"
+    );
+    assert!(
+        (ch[3] - 0.0).abs() < 1e-12 && (ch[4] - 0.5).abs() < 1e-12,
+        "{ch:?}"
+    );
+}

@@ -184,6 +184,8 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
             "bottle" => objects::bottle(sec, &w, dt, last, &mut m)?,
             "wipe" => objects::wipe(&w, last, &mut m)?,
             "recall" => objects::recall(sec, &sc.events, rec, end, &mut m)?,
+            "camera" => objects::camera(sec, &sc.events, rec, end, &mut m)?,
+            "dummy" => objects::dummy(sec, &sc.events, rec, dt, end, &mut m)?,
             "window" => {
                 let name = sec.word("name", "window");
                 let (from, to) = (sec.params.num("from"), sec.params.num("to").min(end));
