@@ -2,7 +2,8 @@
 //! Figs. 2–3; concretely `shared/spec/muscle-arm.md`): a 3-DOF shoulder built from three
 //! revolute joints, a hinged elbow, 11 series-elastic muscles (two shoulder muscles disconnected
 //! by default), position control of the tendon rest lengths, sensors `x_i = l_i + β f_i`
-//! (paper Eq. 9), gravity, and an optional pendulum hanging from the tip.
+//! (paper Eq. 9), gravity, and the paper's objects (§4 of the spec): a pendulum, a half-filled
+//! bottle, a crank wheel, a brush on a table, a hand, and a camera watching the tip.
 
 pub mod bottle;
 pub mod brush;
@@ -156,7 +157,7 @@ pub fn registry() -> Registry {
             0.0,
             0.5,
             "m",
-            "amplitude of the hand's periodic motion",
+            "amplitude of the hand's periodic motion (settable during a run; 0 holds the tip where the hand took it)",
         ))
         .with(ParamSpec::num(
             "hand_frequency",
@@ -1126,6 +1127,10 @@ impl Body for MuscleArm {
                 };
                 Ok(())
             }
+            ("hand_amplitude", Value::Num(a)) if *a >= 0.0 && a.is_finite() => {
+                self.hand.amplitude = *a;
+                Ok(())
+            }
             ("hand_frequency", Value::Num(f)) if *f > 0.0 && f.is_finite() => {
                 self.hand.frequency = *f;
                 Ok(())
@@ -1138,7 +1143,7 @@ impl Body for MuscleArm {
                 key: format!("body.{key}"),
                 value: value.to_string(),
                 expected:
-                    "a run-time change of `beta` (≥ 0), `hand_stiffness` (≥ 0 N/m; 0 releases the hand, a positive value grasps the tip where it is), `hand_axis` (\"x\", \"y\" or \"z\"), `hand_frequency` (> 0 Hz), with the wheel `wheel_torque` (N·m), with the pendulum `bob_hold` (≥ 0 N·s/m), or with the camera `camera_roll` (deg), `camera_covered` (true/false) and `dummy` (\"none\", \"learned\", \"reversed\", \"unrelated\"); other arm parameters are fixed at build"
+                    "a run-time change of `beta` (≥ 0), `hand_stiffness` (≥ 0 N/m; 0 releases the hand, a positive value grasps the tip where it is), `hand_axis` (\"x\", \"y\" or \"z\"), `hand_frequency` (> 0 Hz), `hand_amplitude` (≥ 0 m; 0 with a stiff hand holds the tip still), with the wheel `wheel_torque` (N·m), with the pendulum `bob_hold` (≥ 0 N·s/m), or with the camera `camera_roll` (deg), `camera_covered` (true/false) and `dummy` (\"none\", \"learned\", \"reversed\", \"unrelated\"); other arm parameters are fixed at build"
                         .into(),
             }),
         }

@@ -203,3 +203,33 @@ fn the_rising_table_lifts_the_arm_onto_the_brush() {
     );
     assert!(b.friction[0].hypot(b.friction[1]) <= 0.5 * b.normal + 1e-9);
 }
+
+#[test]
+fn objects_and_camera_are_deterministic_for_a_seed() {
+    // Same parameters, seed and commands: bit-identical states and sensors; another seed
+    // changes only the camera's noise.
+    let run = |object: &str, seed: u64| {
+        let mut g = BTreeMap::new();
+        g.insert("object".to_string(), Value::Text(object.into()));
+        g.insert("camera".to_string(), Value::Bool(true));
+        let mut a = MuscleArm::new(&registry().resolve(&g).unwrap(), seed).unwrap();
+        let n = a.sensors().len();
+        let mut x = vec![0.0; n];
+        let mut out = Vec::new();
+        for k in 0..150 {
+            let y: Vec<f64> = (0..9)
+                .map(|i| 0.3 * ((k + i) as f64 * 0.07).sin())
+                .collect();
+            a.set_motors(&y);
+            a.step(0.01).unwrap();
+            a.read_sensors(&mut x);
+            out.extend(x.iter().map(|v| v.to_bits()));
+        }
+        out.extend(a.state().iter().map(|v| v.to_bits()));
+        out
+    };
+    for object in ["bottle_horizontal", "bottle_vertical", "brush"] {
+        assert_eq!(run(object, 7), run(object, 7), "{object}");
+    }
+    assert_ne!(run("brush", 7), run("brush", 8));
+}
