@@ -8,12 +8,15 @@
 pub mod bottle;
 pub mod brush;
 pub mod geometry;
+pub mod hand;
+mod params;
 pub mod vision;
+pub mod wheel;
+
+pub use params::registry;
 
 use nalgebra::{DMatrix, DVector};
-use somalab_core::{
-    Body, Channel, Error, Inspect, Inspection, ParamSpec, Params, Registry, SimFailure, Value,
-};
+use somalab_core::{Body, Channel, Error, Inspect, Inspection, Params, SimFailure, Value};
 
 use crate::backend::rapier::RapierChain;
 use crate::backend::{ChainSpec, JointSpec, LinkSpec, Physics};
@@ -21,228 +24,6 @@ use crate::nnls::nnls;
 use crate::tendon::{Tendon, TendonParams};
 use crate::vec3::{dot, norm, scale, sub, V3};
 use geometry::{link, muscles, FORE_LEN, JOINTS, UPPER_LEN};
-
-/// Parameters of the muscle arm.
-pub fn registry() -> Registry {
-    Registry::new("body")
-        .with(ParamSpec::choice(
-            "kind",
-            "muscle_arm",
-            &["muscle_arm"],
-            "body kind",
-        ))
-        .with(ParamSpec::choice(
-            "object",
-            "pendulum",
-            &[
-                "none",
-                "pendulum",
-                "bottle_horizontal",
-                "bottle_vertical",
-                "brush",
-                "wheel_frontal",
-                "wheel_parallel",
-            ],
-            "what hangs from the tip (a pendulum, or a half-filled bottle along the forearm or upright, §4.2), a brush on a table (§4.4), or the crank wheel the tip is joined to (§4.3)",
-        ))
-        .with(ParamSpec::num("wheel_inertia", 0.02, 1e-4, 10.0, "kg·m²", "wheel inertia about its axle"))
-        .with(ParamSpec::num("crank_radius", 0.08, 0.01, 0.5, "m", "crank pin distance from the axle"))
-        .with(ParamSpec::num("wheel_friction", 0.005, 0.0, 10.0, "N·m·s/rad", "viscous axle friction"))
-        .with(ParamSpec::num("wheel_coulomb", 0.02, 0.0, 10.0, "N·m", "Coulomb axle friction"))
-        .with(ParamSpec::num("crank_stiffness", 2000.0, 1.0, 1e6, "N/m", "spring joining the tip to the crank pin"))
-        .with(ParamSpec::num("crank_damping", 20.0, 0.0, 1e4, "N·s/m", "damping of that spring"))
-        .with(ParamSpec::num("wheel_torque", 0.0, -100.0, 100.0, "N·m", "external torque on the axle (the direction hint; settable during a run)"))
-        .with(ParamSpec::num("table_height", 0.05, -0.05, 0.2, "m", "table top above the brush head's rest height, once raised"))
-        .with(ParamSpec::num("table_rise", 2.0, 0.0, 60.0, "s", "time the table takes to rise from below the brush"))
-        .with(ParamSpec::num("table_friction", 0.5, 0.0, 2.0, "1", "Coulomb friction coefficient μ of bristles on the table"))
-        .with(ParamSpec::flag("camera", false, "a camera in front watching a marker on the tip: three more sensors (x, y, size-based z), muscle-arm.md §4.6"))
-        .with(ParamSpec::num("camera_roll", 0.0, -360.0, 360.0, "deg", "camera roll about its optical axis (settable during a run: the camera turns there at camera_roll_rate)"))
-        .with(ParamSpec::num("camera_roll_rate", 30.0, 0.1, 1e4, "deg/s", "how fast the camera rolls to a new angle"))
-        .with(ParamSpec::flag("camera_covered", false, "the marker is covered: the vision sensors hold their last values (settable during a run)"))
-        .with(ParamSpec::choice("dummy", "none", vision::DUMMIES, "a dummy marker in place of the tip's, replaying its last path: learned, reversed, or unrelated (turned 90° in the image); settable during a run"))
-        .with(ParamSpec::num("camera_noise", 0.5, 0.0, 50.0, "px", "Gaussian noise on the marker's centroid"))
-        .with(ParamSpec::num("camera_area_noise", 0.02, 0.0, 1.0, "1", "relative Gaussian noise on the marker's pixel area"))
-        .with(ParamSpec::num("dummy_memory", 10.0, 1.0, 600.0, "s", "how much of the marker's path a dummy replays"))
-        .with(ParamSpec::num(
-            "pendulum_length",
-            0.3,
-            0.05,
-            2.0,
-            "m",
-            "string length, tip to bob centre",
-        ))
-        .with(ParamSpec::num(
-            "pendulum_mass",
-            0.5,
-            0.01,
-            5.0,
-            "kg",
-            "bob mass",
-        ))
-        .with(ParamSpec::num(
-            "pendulum_damping",
-            0.002,
-            0.0,
-            1.0,
-            "N·m·s/rad",
-            "damping of the pendulum's joint",
-        ))
-        .with(ParamSpec::num(
-            "stiffness",
-            6000.0,
-            100.0,
-            1e6,
-            "N/m",
-            "tendon spring rate k",
-        ))
-        .with(ParamSpec::num(
-            "tendon_damping",
-            300.0,
-            0.0,
-            1e4,
-            "N·s/m",
-            "tendon damping c (spring, cable and backdriven gear); see docs/dep-pendulum.md",
-        ))
-        .with(ParamSpec::num(
-            "travel",
-            0.03,
-            1e-3,
-            0.5,
-            "m",
-            "spring travel normaliser S",
-        ))
-        .with(ParamSpec::num(
-            "stroke",
-            0.03,
-            1e-3,
-            0.5,
-            "m",
-            "motor stroke Δℓ: target ℓ_ref + Δℓ·y",
-        ))
-        .with(ParamSpec::num(
-            "rho",
-            0.1,
-            0.0,
-            0.9,
-            "1",
-            "pretension share ρ: pretension force k ρ S",
-        ))
-        .with(ParamSpec::num(
-            "beta",
-            1.0,
-            0.0,
-            10.0,
-            "1",
-            "force weight β in x = l + β f",
-        ))
-        .with(ParamSpec::num(
-            "hand_stiffness",
-            0.0,
-            0.0,
-            1e5,
-            "N/m",
-            "a hand holding the tip through a spring (the handshake; 0: no hand, settable during a run to release)",
-        ))
-        .with(ParamSpec::num(
-            "hand_damping",
-            10.0,
-            0.0,
-            1e4,
-            "N·s/m",
-            "damping of the hand's spring",
-        ))
-        .with(ParamSpec::num(
-            "hand_amplitude",
-            0.05,
-            0.0,
-            0.5,
-            "m",
-            "amplitude of the hand's periodic motion (settable during a run; 0 holds the tip where the hand took it)",
-        ))
-        .with(ParamSpec::num(
-            "hand_frequency",
-            0.8,
-            0.01,
-            10.0,
-            "Hz",
-            "frequency of the hand's motion, x = A sin(2π f t) along hand_axis (settable during a run)",
-        ))
-        .with(ParamSpec::choice(
-            "hand_axis",
-            "y",
-            &["x", "y", "z"],
-            "direction of the hand's motion (settable during a run)",
-        ))
-        .with(ParamSpec::num(
-            "bob_hold",
-            0.0,
-            0.0,
-            1e4,
-            "N·s/m",
-            "viscous hold of the pendulum bob relative to the tip (a hand stopping it; settable during a run)",
-        ))
-        .with(ParamSpec::num(
-            "servo_tau",
-            0.02,
-            1e-3,
-            1.0,
-            "s",
-            "motor position servo time constant",
-        ))
-        .with(ParamSpec::num(
-            "servo_vmax",
-            0.3,
-            1e-3,
-            10.0,
-            "m/s",
-            "motor speed limit",
-        ))
-        .with(ParamSpec::num(
-            "stall",
-            300.0,
-            1.0,
-            1e5,
-            "N",
-            "motor stall force",
-        ))
-        .with(ParamSpec::num(
-            "joint_damping",
-            0.05,
-            0.0,
-            10.0,
-            "N·m·s/rad",
-            "bearing friction of each arm joint",
-        ))
-        .with(ParamSpec::num(
-            "elbow_rest",
-            90.0,
-            0.0,
-            137.0,
-            "deg",
-            "elbow angle of the rest pose",
-        ))
-        .with(ParamSpec::flag(
-            "connect_all",
-            false,
-            "connect the two shoulder muscles the paper disconnected",
-        ))
-        .with(ParamSpec::num(
-            "physics_dt",
-            0.001,
-            1e-4,
-            0.01,
-            "s",
-            "physics time step",
-        ))
-        .with(ParamSpec::num(
-            "gravity",
-            9.81,
-            0.0,
-            30.0,
-            "m/s²",
-            "gravity along −Z",
-        ))
-}
 
 /// A muscle in the simulation: its path and its tendon unit.
 #[derive(Debug, Clone)]
@@ -267,50 +48,6 @@ struct Push {
     until: f64,
 }
 
-/// A hand holding the tip through a spring-damper to a point that moves periodically.
-#[derive(Debug, Clone, Copy)]
-struct Hand {
-    stiffness: f64,
-    damping: f64,
-    amplitude: f64,
-    frequency: f64,
-    axis: usize,
-    /// Where the tip was when the hand took it.
-    origin: Option<[f64; 3]>,
-}
-
-/// A crank wheel (muscle-arm.md §4.3) joined to the tip through a stiff spring: a 1-DOF
-/// rotor with viscous and Coulomb axle friction, integrated with the arm's substeps.
-#[derive(Debug, Clone, Copy)]
-struct Wheel {
-    /// Wheel in the sagittal x–z plane (axle along y); else frontal, in the y–z plane.
-    parallel: bool,
-    inertia: f64,
-    radius: f64,
-    friction: f64,
-    coulomb: f64,
-    stiffness: f64,
-    damping: f64,
-    torque: f64,
-    /// Crank angle (unwrapped), rad.
-    angle: f64,
-    speed: f64,
-    axle: Option<[f64; 3]>,
-}
-
-impl Wheel {
-    /// The wheel plane: u points from the axle to the pin at angle 0 (down), v a quarter turn on.
-    fn plane(&self) -> ([f64; 3], [f64; 3]) {
-        let u = [0.0, 0.0, -1.0];
-        let v = if self.parallel {
-            [1.0, 0.0, 0.0]
-        } else {
-            [0.0, 1.0, 0.0]
-        };
-        (u, v)
-    }
-}
-
 /// The muscle-tendon arm body.
 pub struct MuscleArm {
     physics: Box<dyn Physics>,
@@ -328,9 +65,9 @@ pub struct MuscleArm {
     /// Viscous hold on the bob relative to the tip, N·s/m (a hand stopping it; 0: free).
     bob_hold: f64,
     /// The handshake: spring to a point moving as A sin(2π f t) along an axis.
-    hand: Hand,
+    hand: hand::Hand,
     /// The crank wheel joined to the tip, if any.
-    wheel: Option<Wheel>,
+    wheel: Option<wheel::Wheel>,
     /// The half-filled bottle under the tip, if any.
     bottle: Option<bottle::Bottle>,
     /// The brush on the tip and its table, if any.
@@ -611,7 +348,7 @@ impl MuscleArm {
             brush,
             vision,
             wheel: match p.text("object") {
-                "wheel_frontal" | "wheel_parallel" => Some(Wheel {
+                "wheel_frontal" | "wheel_parallel" => Some(wheel::Wheel {
                     parallel: p.text("object") == "wheel_parallel",
                     inertia: p.num("wheel_inertia"),
                     radius: p.num("crank_radius"),
@@ -626,7 +363,7 @@ impl MuscleArm {
                 }),
                 _ => None,
             },
-            hand: Hand {
+            hand: hand::Hand {
                 stiffness: p.num("hand_stiffness"),
                 damping: p.num("hand_damping"),
                 amplitude: p.num("hand_amplitude"),
@@ -762,48 +499,11 @@ impl MuscleArm {
             }
         }
         if let Some(w) = self.wheel.as_mut() {
-            let tip = self.physics.point_world(link::FORE, TIP);
-            let vt = self.physics.point_velocity(link::FORE, TIP);
-            // At angle 0 the pin is at the tip's start position and the axle r_c above it.
-            let axle = *w.axle.get_or_insert([tip[0], tip[1], tip[2] + w.radius]);
-            let (u, v) = w.plane();
-            let (c, sn) = (w.angle.cos(), w.angle.sin());
-            let pin = [0, 1, 2].map(|k| axle[k] + w.radius * (c * u[k] + sn * v[k]));
-            let pin_v = [0, 1, 2].map(|k| w.radius * w.speed * (-sn * u[k] + c * v[k]));
-            let f =
-                [0, 1, 2].map(|k| w.stiffness * (pin[k] - tip[k]) + w.damping * (pin_v[k] - vt[k]));
-            self.physics.add_force(link::FORE, tip, f);
-            // The reaction −f acts on the pin: torque about the axle (u × v).
-            let r = [0, 1, 2].map(|k| pin[k] - axle[k]);
-            let axis = [
-                u[1] * v[2] - u[2] * v[1],
-                u[2] * v[0] - u[0] * v[2],
-                u[0] * v[1] - u[1] * v[0],
-            ];
-            let rxf = [
-                r[1] * -f[2] - r[2] * -f[1],
-                r[2] * -f[0] - r[0] * -f[2],
-                r[0] * -f[1] - r[1] * -f[0],
-            ];
-            let tau = rxf[0] * axis[0] + rxf[1] * axis[1] + rxf[2] * axis[2] + w.torque
-                - w.friction * w.speed
-                - w.coulomb * (w.speed / 0.05).tanh();
-            w.speed += tau / w.inertia * h;
-            w.angle += w.speed * h;
+            w.apply(self.physics.as_mut(), link::FORE, TIP, h);
         }
         if self.hand.stiffness > 0.0 {
-            let tip = self.physics.point_world(link::FORE, TIP);
-            let v = self.physics.point_velocity(link::FORE, TIP);
-            let origin = *self.hand.origin.get_or_insert(tip);
-            let w = std::f64::consts::TAU * self.hand.frequency;
-            let mut target = origin;
-            let mut vt = [0.0; 3];
-            target[self.hand.axis] += self.hand.amplitude * (w * self.t).sin();
-            vt[self.hand.axis] = self.hand.amplitude * w * (w * self.t).cos();
-            let f = [0, 1, 2].map(|k| {
-                self.hand.stiffness * (target[k] - tip[k]) + self.hand.damping * (vt[k] - v[k])
-            });
-            self.physics.add_force(link::FORE, tip, f);
+            self.hand
+                .apply(self.physics.as_mut(), link::FORE, TIP, self.t);
         }
         if self.bob_hold > 0.0 && self.has_bob {
             let vb = self.physics.point_velocity(link::BOB, self.bob_local);

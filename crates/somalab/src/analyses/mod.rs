@@ -7,7 +7,11 @@ use somalab_core::{Error, Recording};
 
 use crate::scenario::{Scenario, Section};
 
-pub mod objects;
+pub mod bottle;
+pub mod camera;
+pub mod handshake;
+pub mod wheel;
+pub mod wipe;
 
 /// Collected metrics, nested by dotted name.
 #[derive(Debug, Default, Clone)]
@@ -179,13 +183,13 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
                 );
             }
             "eigen" => eigen(sc, &w, sec, &mut m)?,
-            "handshake" => objects::handshake(sec, rec, dt, end, &mut m)?,
-            "wheel" => objects::wheel(sec, rec, end, &mut m)?,
-            "bottle" => objects::bottle(sec, &w, dt, last, &mut m)?,
-            "wipe" => objects::wipe(&w, last, &mut m)?,
-            "recall" => objects::recall(sec, &sc.events, rec, end, &mut m)?,
-            "camera" => objects::camera(sec, &sc.events, rec, end, &mut m)?,
-            "dummy" => objects::dummy(sec, &sc.events, rec, dt, end, &mut m)?,
+            "handshake" => handshake::handshake(sec, rec, dt, end, &mut m)?,
+            "wheel" => wheel::wheel(sec, rec, end, &mut m)?,
+            "bottle" => bottle::bottle(sec, &w, dt, last, &mut m)?,
+            "wipe" => wipe::wipe(&w, last, &mut m)?,
+            "recall" => wipe::recall(sec, &sc.events, rec, end, &mut m)?,
+            "camera" => camera::camera(sec, &sc.events, rec, end, &mut m)?,
+            "dummy" => camera::dummy(sec, &sc.events, rec, dt, end, &mut m)?,
             "window" => {
                 let name = sec.word("name", "window");
                 let (from, to) = (sec.params.num("from"), sec.params.num("to").min(end));
