@@ -1,5 +1,6 @@
-//! One 10 ms control period (10 physics substeps) of the muscle arm, with and without the
-//! pendulum, against the servo-oscillator bank as a cheap reference.
+//! One 10 ms control period (10 physics substeps) of the muscle arm with each of its objects
+//! (pendulum, slosh bottles, wheel, brush and table) and with the camera, against the arm alone
+//! and the servo-oscillator bank as cheap references.
 
 use std::collections::BTreeMap;
 
@@ -12,10 +13,18 @@ fn arm_step(c: &mut Criterion) {
     for (kind, object) in [
         ("muscle_arm", "pendulum"),
         ("muscle_arm", "none"),
+        ("muscle_arm", "bottle_horizontal"),
+        ("muscle_arm", "bottle_vertical"),
+        ("muscle_arm", "wheel_parallel"),
+        ("muscle_arm", "brush"),
+        ("muscle_arm", "camera"),
         ("oscillators", ""),
     ] {
         let mut given = BTreeMap::new();
-        if !object.is_empty() {
+        if object == "camera" {
+            given.insert("object".to_string(), Value::Text("none".into()));
+            given.insert("camera".to_string(), Value::Bool(true));
+        } else if !object.is_empty() {
             given.insert("object".to_string(), Value::Text(object.into()));
         }
         let mut body = build_body(kind, &given, 1).expect("valid body");
