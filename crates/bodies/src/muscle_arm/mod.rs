@@ -145,7 +145,7 @@ impl MuscleArm {
                     bottle::Mount::Horizontal
                 };
                 let down = scale(world_in_f(2), -1.0);
-                let (b, slosh) = bottle::Bottle::build(
+                let (mut b, slosh) = bottle::Bottle::build(
                     mount,
                     p.num("gravity"),
                     link::FORE,
@@ -155,8 +155,16 @@ impl MuscleArm {
                     world_in_f(0),
                     world_in_f(1),
                 );
-                lump(&mut links[link::FORE - 1], b.fixed.0, b.fixed.1);
-                links.extend(slosh);
+                if p.flag("slosh") {
+                    lump(&mut links[link::FORE - 1], b.fixed.0, b.fixed.1);
+                    links.extend(slosh);
+                } else {
+                    // Frozen water: the same masses, rigidly at their rest positions.
+                    for (m, at) in &b.loads {
+                        lump(&mut links[link::FORE - 1], *m, *at);
+                    }
+                    b.dofs.clear();
+                }
                 Some(b)
             }
             _ => None,

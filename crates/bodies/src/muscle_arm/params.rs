@@ -34,6 +34,7 @@ pub fn registry() -> Registry {
         .with(ParamSpec::num("crank_stiffness", 2000.0, 1.0, 1e6, "N/m", "spring joining the tip to the crank pin"))
         .with(ParamSpec::num("crank_damping", 20.0, 0.0, 1e4, "N·s/m", "damping of that spring"))
         .with(ParamSpec::num("wheel_torque", 0.0, -100.0, 100.0, "N·m", "external torque on the axle (the direction hint; settable during a run)"))
+        .with(ParamSpec::flag("slosh", true, "the bottle's water sloshes (false: the same masses held rigidly, a control for the slosh's effect)"))
         .with(ParamSpec::num("table_height", 0.05, -0.05, 0.2, "m", "table top above the brush head's rest height, once raised"))
         .with(ParamSpec::num("table_rise", 2.0, 0.0, 60.0, "s", "time the table takes to rise from below the brush"))
         .with(ParamSpec::num("table_friction", 0.5, 0.0, 2.0, "1", "Coulomb friction coefficient μ of bristles on the table"))
