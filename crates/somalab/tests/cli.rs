@@ -350,3 +350,26 @@ fn task_scenarios_are_deterministic_for_a_seed() {
     assert_eq!(manifest["task"], "som-contact");
     assert_eq!(manifest["complete"], true);
 }
+
+#[test]
+fn camera_events_on_an_arm_without_a_camera_are_named_errors() {
+    let d = tmp("no-camera");
+    let out = d.join("run");
+    let (code, _, err) = run(&[
+        "run",
+        "dep-camera-rotate",
+        "--set",
+        "body.camera=false",
+        "--set",
+        "brain.motors=0",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("body.camera_roll") && err.contains("with the camera"), "{err}");
+    assert!(!out.join("manifest.json").exists(), "a failed run left a manifest");
+    let (code, _, err) = run(&["check", "dep-dummy-fist", "--set", "body.dummy=sideways"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("body.dummy") && err.contains("learned"), "{err}");
+}
