@@ -367,9 +367,18 @@ fn camera_events_on_an_arm_without_a_camera_are_named_errors() {
         "--quiet",
     ]);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("body.camera_roll") && err.contains("with the camera"), "{err}");
-    assert!(!out.join("manifest.json").exists(), "a failed run left a manifest");
+    assert!(
+        err.contains("body.camera_roll") && err.contains("with the camera"),
+        "{err}"
+    );
+    assert!(
+        !out.join("manifest.json").exists(),
+        "a failed run left a manifest"
+    );
     let (code, _, err) = run(&["check", "dep-dummy-fist", "--set", "body.dummy=sideways"]);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("body.dummy") && err.contains("learned"), "{err}");
+    assert!(
+        err.contains("body.dummy") && err.contains("learned"),
+        "{err}"
+    );
 }

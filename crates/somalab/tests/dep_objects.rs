@@ -210,4 +210,18 @@ fn a_frozen_controller_follows_a_dummy_on_the_learned_path_only() {
     );
     let reversed = metric(&m, "dummy.follow_reversed_path");
     assert!((0.0..=1.0).contains(&reversed));
+    // The record reads back: `report` recomputes the same metrics from it.
+    let d = std::env::temp_dir().join(format!("somalab-dep-dummy-fist-{}", std::process::id()));
+    let out = Command::new(env!("CARGO_BIN_EXE_somalab"))
+        .args(["report", d.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let again: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("metrics.json")).unwrap()).unwrap();
+    assert_eq!(metric(&again, "dummy.follow_learned_path"), learned);
 }

@@ -328,9 +328,9 @@ impl MuscleArm {
                 "cam_true_x",
                 "cam_true_y",
                 "cam_true_z",
-                "dummy_x",
-                "dummy_y",
-                "dummy_z",
+                "marker_x",
+                "marker_y",
+                "marker_z",
             ] {
                 probes.push(Channel::new(c, "1", (-1.0, 1.0)));
             }
@@ -721,7 +721,7 @@ impl Body for MuscleArm {
         }
         if let Some(v) = &self.vision {
             out[k..k + 3].copy_from_slice(&v.truth);
-            out[k + 3..k + 6].copy_from_slice(&v.dummy_reading);
+            out[k + 3..k + 6].copy_from_slice(&v.marker());
             out[k + 6] = v.roll.to_degrees();
             k += 7;
         }

@@ -70,7 +70,7 @@ pub struct Vision {
     /// Noise-free reading of the real marker, and of what the sensors were fed this tick.
     pub truth: [f64; 3],
     /// What the dummy shows now (the sensors' source while a dummy plays).
-    pub dummy_reading: [f64; 3],
+    dummy_reading: [f64; 3],
     next_frame: f64,
     rng: Rng,
     /// Centroid noise σ, px.
@@ -99,7 +99,7 @@ impl Vision {
             held: [0.0; 3],
             pending: [0.0; 3],
             truth: [0.0; 3],
-            dummy_reading: [f64::NAN; 3],
+            dummy_reading: [0.0; 3],
             next_frame: 0.0,
             rng: Rng::derive(seed, 201),
             noise_px: 0.5,
@@ -151,6 +151,10 @@ impl Vision {
             }
             self.memory.push_back(self.truth);
         }
+        if self.dummy != Dummy::None && !self.replay.is_empty() {
+            self.dummy_reading = self.replay[self.replay_k % self.replay.len()];
+            self.replay_k += 1;
+        }
         // The frame captured at the last tick arrives now; a new one is taken when due.
         self.held = self.pending;
         if t + 1e-9 >= self.next_frame {
@@ -168,10 +172,6 @@ impl Vision {
                 self.pending = self.reading(p, du, dv, da);
             }
         }
-        if self.dummy != Dummy::None && !self.replay.is_empty() {
-            self.dummy_reading = self.replay[self.replay_k % self.replay.len()];
-            self.replay_k += 1;
-        }
     }
 
     /// The three vision sensors.
@@ -184,7 +184,6 @@ impl Vision {
         self.dummy = mode;
         self.replay_k = 0;
         self.replay.clear();
-        self.dummy_reading = [f64::NAN; 3];
         if mode == Dummy::None {
             return;
         }
@@ -207,6 +206,16 @@ impl Vision {
     /// The dummy mode now.
     pub fn dummy(&self) -> Dummy {
         self.dummy
+    }
+
+    /// Noise-free reading of the marker the tracker follows: the tip's, or the dummy's once
+    /// one plays.
+    pub fn marker(&self) -> [f64; 3] {
+        if self.dummy != Dummy::None && !self.replay.is_empty() {
+            self.dummy_reading
+        } else {
+            self.truth
+        }
     }
 }
 

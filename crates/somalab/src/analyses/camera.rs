@@ -202,7 +202,7 @@ pub fn dummy(
         for axis in ["x", "y"] {
             let (Some(a), Some(b)) = (
                 w.column(&format!("cam_true_{axis}")),
-                w.column(&format!("dummy_{axis}")),
+                w.column(&format!("marker_{axis}")),
             ) else {
                 return Err(Error::Other(
                     "analysis `dummy` needs a body with a camera (body.camera = true)".into(),
