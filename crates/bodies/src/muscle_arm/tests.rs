@@ -233,3 +233,39 @@ fn objects_and_camera_are_deterministic_for_a_seed() {
     }
     assert_ne!(run("brush", 7), run("brush", 8));
 }
+
+#[test]
+fn a_stiff_still_hand_holds_the_tip() {
+    // muscle-arm.md §4.5 hold(): the hand freezes where it takes the tip (k_h = 2000 N/m).
+    // With the motors swinging ±0.5 at 0.8 Hz, the held tip moves a small fraction of the free
+    // one. In statics an arm of tip stiffness k_a against a hand of k_h keeps k_a / (k_a + k_h)
+    // of its motion; the bound 0.3 allows any k_a below 850 N/m.
+    let spread = |hold: bool| {
+        let mut a = arm(&[("object", Value::Text("none".into()))]);
+        if hold {
+            a.set_param("hand_amplitude", &Value::Num(0.0)).unwrap();
+            a.set_param("hand_stiffness", &Value::Num(2000.0)).unwrap();
+        }
+        let mut ys = Vec::new();
+        for k in 0..400 {
+            let y: Vec<f64> = (0..9)
+                .map(|i| 0.5 * (std::f64::consts::TAU * 0.8 * k as f64 * 0.01 + i as f64).sin())
+                .collect();
+            a.set_motors(&y);
+            a.step(0.01).unwrap();
+            if k >= 200 {
+                ys.push(a.tip());
+            }
+        }
+        let n = ys.len() as f64;
+        (0..3)
+            .map(|c| {
+                let m = ys.iter().map(|p| p[c]).sum::<f64>() / n;
+                ys.iter().map(|p| (p[c] - m).powi(2)).sum::<f64>() / n
+            })
+            .sum::<f64>()
+            .sqrt()
+    };
+    let (free, held) = (spread(false), spread(true));
+    assert!(held < 0.3 * free, "held {held} m, free {free} m");
+}
