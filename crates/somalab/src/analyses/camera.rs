@@ -4,7 +4,7 @@
 use somalab_analysis::stats;
 use somalab_core::{Action, Error, Event, Recording};
 
-use super::Metrics;
+use super::{next_event_time, Metrics};
 use crate::scenario::Section;
 
 /// The camera (Der & Martius 2017 §3.8.1, Fig. 10): the share of Ĉ carried by the vision
@@ -190,13 +190,7 @@ pub fn dummy(
         if mode == "none" {
             continue;
         }
-        let next = events
-            .iter()
-            .skip(i + 1)
-            .map(|n| n.at)
-            .find(|t| *t > e.at + 1e-9)
-            .unwrap_or(end)
-            .min(end);
+        let next = next_event_time(events, i, end);
         let w = rec.window(e.at + settle, next);
         let (mut arm, mut shown) = (Vec::new(), Vec::new());
         for axis in ["x", "y"] {

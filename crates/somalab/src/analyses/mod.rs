@@ -92,6 +92,18 @@ fn need(rec: &Recording, name: &str, analysis: &str) -> Result<Vec<f64>, Error> 
     })
 }
 
+/// When the next event after `events[i]` happens (a later time, not a tie), or `end`.
+pub fn next_event_time(events: &[somalab_core::Event], i: usize, end: f64) -> f64 {
+    let at = events[i].at;
+    events
+        .iter()
+        .skip(i + 1)
+        .map(|n| n.at)
+        .find(|t| *t > at + 1e-9)
+        .unwrap_or(end)
+        .min(end)
+}
+
 /// Column selection: names given in `channels` (exact, or a prefix followed by digits).
 pub fn select(rec: &Recording, sec: &Section, default_prefix: &str) -> Vec<(String, Vec<f64>)> {
     let wanted = sec

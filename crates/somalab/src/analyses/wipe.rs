@@ -3,7 +3,7 @@
 use somalab_analysis::{hilbert, stats};
 use somalab_core::{Action, Error, Event, Recording};
 
-use super::Metrics;
+use super::{next_event_time, Metrics};
 use crate::scenario::Section;
 
 /// Wiping (Der & Martius 2017 §3.7, Fig. 9): how much of the brush's motion lies in the
@@ -107,13 +107,7 @@ pub fn recall(
     let mut stored = std::collections::BTreeMap::new();
     let mut recalls = Vec::new();
     for (i, e) in events.iter().enumerate() {
-        let next = events
-            .iter()
-            .skip(i + 1)
-            .map(|n| n.at)
-            .find(|t| *t > e.at + 1e-9)
-            .unwrap_or(end)
-            .min(end);
+        let next = next_event_time(events, i, end);
         match &e.action {
             Action::Store { name } => {
                 stored.insert(
