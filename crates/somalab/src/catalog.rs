@@ -25,6 +25,7 @@ pub const CATALOG: &[(&str, &str)] = &[
     entry!("dep-pendulum-released"),
     entry!("dep-handshake"),
     entry!("dep-handshake-frozen"),
+    entry!("dep-handshake-protocol"),
     entry!("dep-wheel-frontal"),
     entry!("dep-wheel-parallel"),
     entry!("dep-bottle-horizontal"),

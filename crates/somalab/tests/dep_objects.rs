@@ -225,3 +225,18 @@ fn a_frozen_controller_follows_a_dummy_on_the_learned_path_only() {
         serde_json::from_str(&std::fs::read_to_string(d.join("metrics.json")).unwrap()).unwrap();
     assert_eq!(metric(&again, "dummy.follow_learned_path"), learned);
 }
+
+#[test]
+fn fig4_protocol_keeps_the_rhythm_frozen_and_the_hold_stops_it() {
+    let m = run_wheel("dep-handshake-protocol");
+    assert!(metric(&m, "handshake.phase_locking") > 0.9);
+    // Frozen and released, the arm keeps the rhythm until the hold comes 4.5 s later.
+    assert!(metric(&m, "handshake.periods_after_release") >= 3.0);
+    let (released, held) = (metric(&m, "released.std"), metric(&m, "held.std"));
+    assert!(held < 0.1 * released, "held {held}, released {released}");
+    // After the push the rhythm returns (smaller) at the hand's frequency; the resolution over
+    // 20 s is 0.05 Hz.
+    let f = metric(&m, "after_push.dominant_frequency_hz");
+    assert!((f - 0.8).abs() < 0.08, "{f} Hz");
+    assert!(metric(&m, "after_push.std") > held);
+}
