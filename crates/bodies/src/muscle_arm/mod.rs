@@ -261,6 +261,13 @@ impl MuscleArm {
         let mut sensors: Vec<Channel> = (0..n)
             .map(|i| Channel::new(format!("x{i}"), "1", (-1.5, 1.5)))
             .collect();
+        if p.text("dummy") != "none" {
+            return Err(Error::BadValue {
+                key: "body.dummy".into(),
+                value: format!("\"{}\"", p.text("dummy")),
+                expected: "\"none\" at the start: a dummy replays the path the marker has made, so switch it on with a `set` event during the run".into(),
+            });
+        }
         let vision = p.flag("camera").then(|| {
             let mut v = vision::Vision::new(
                 (p.num("dummy_memory") * 100.0).round() as usize,
