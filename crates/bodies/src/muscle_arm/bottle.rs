@@ -248,12 +248,9 @@ impl Bottle {
         }
     }
 
-    /// Displacement of every slosh DOF, m.
-    pub fn displacements(&self, physics: &dyn Physics) -> Vec<f64> {
-        self.dofs
-            .iter()
-            .map(|d| physics.joint_state(d.link).0)
-            .collect()
+    /// Displacement of every slosh DOF, m (no allocation: read every tick).
+    pub fn displacements<'a>(&'a self, physics: &'a dyn Physics) -> impl Iterator<Item = f64> + 'a {
+        self.dofs.iter().map(|d| physics.joint_state(d.link).0)
     }
 
     /// Bottle axis in world coordinates.

@@ -576,11 +576,7 @@ impl MuscleArm {
             }
         }
         if let Some(b) = &self.bottle {
-            for (i, s) in b
-                .displacements(self.physics.as_ref())
-                .into_iter()
-                .enumerate()
-            {
+            for (i, s) in b.displacements(self.physics.as_ref()).enumerate() {
                 if !s.is_finite() || s.abs() > 0.5 {
                     return Err(fail(
                         format!("slosh{i}"),
