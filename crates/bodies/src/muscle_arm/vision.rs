@@ -126,7 +126,7 @@ impl Vision {
         let (c, s) = (self.roll.cos(), self.roll.sin());
         let (xr, yr) = (c * x - s * y, s * x + c * y);
         // Apparent radius from the area π r², whose noise is relative.
-        let f = 500.0;
+        let f = self.camera.focal;
         let r = f * MARKER_RADIUS / depth * (1.0 + da).max(0.0).sqrt();
         let (r_min, r_max) = (
             f * MARKER_RADIUS / DEPTH_RANGE.1,
