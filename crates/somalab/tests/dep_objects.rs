@@ -55,19 +55,7 @@ fn a_controller_frozen_at_the_release_keeps_the_rhythm_too() {
 }
 
 fn handshake(name: &str) {
-    let d = std::env::temp_dir().join(format!("somalab-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    let out = Command::new(env!("CARGO_BIN_EXE_somalab"))
-        .args(["run", name, "--out", d.to_str().unwrap(), "--quiet"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let m: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.join("metrics.json")).unwrap()).unwrap();
+    let m = run_scenario(name);
     // Driven, the arm's phase follows the hand's.
     assert!(metric(&m, "handshake.phase_locking") > 0.9);
     // Released, it keeps the rhythm for several periods (the paper: "continues").
@@ -76,7 +64,8 @@ fn handshake(name: &str) {
     assert!((f - 0.8).abs() < 0.08, "after the release {f} Hz");
 }
 
-fn run_wheel(name: &str) -> serde_json::Value {
+/// Runs a catalog scenario into a fresh temporary directory; returns its metrics.
+fn run_scenario(name: &str) -> serde_json::Value {
     let d = std::env::temp_dir().join(format!("somalab-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     let out = Command::new(env!("CARGO_BIN_EXE_somalab"))
@@ -94,7 +83,7 @@ fn run_wheel(name: &str) -> serde_json::Value {
 #[test]
 fn dep_turns_the_wheel_one_way_for_more_than_twenty_seconds() {
     for name in ["dep-wheel-frontal", "dep-wheel-parallel"] {
-        let m = run_wheel(name);
+        let m = run_scenario(name);
         // The paper's claim (Fig. 8): after a push the wheel keeps turning in one direction.
         let s = metric(&m, "wheel.longest_one_way_rotation_s");
         assert!(s >= 20.0, "{name}: {s} s");
@@ -115,7 +104,7 @@ fn dep_turns_the_wheel_one_way_for_more_than_twenty_seconds() {
 fn a_bottle_on_the_tip_gives_a_standing_shake_with_locked_motor_pairs() {
     let mut axes = Vec::new();
     for name in ["dep-bottle-horizontal", "dep-bottle-vertical"] {
-        let m = run_wheel(name);
+        let m = run_scenario(name);
         // DEP from C = 0 grows a mode: centimetres of tip motion, not sensor noise.
         let rms = metric(&m, "tip.rms_amplitude_m");
         assert!(rms > 0.01, "{name}: tip rms {rms} m");
@@ -147,7 +136,7 @@ fn a_bottle_on_the_tip_gives_a_standing_shake_with_locked_motor_pairs() {
 
 #[test]
 fn dep_wipes_the_table_in_its_plane() {
-    let m = run_wheel("dep-wipe");
+    let m = run_scenario("dep-wipe");
     // The brush travels centimetres over the table, and much more along it than across it.
     let (along, across) = (
         metric(&m, "tip.in_plane_rms_m"),
@@ -166,7 +155,7 @@ fn dep_wipes_the_table_in_its_plane() {
 
 #[test]
 fn stored_wiping_controllers_come_back_as_distinct_patterns() {
-    let m = run_wheel("dep-wipe-recall");
+    let m = run_scenario("dep-wipe-recall");
     // Two guided patterns were stored; recalled with learning off (a, b, a), each recall
     // reproduces its stored pattern and the two differ.
     assert_eq!(metric(&m, "recall.distinct_stored"), 2.0);
@@ -185,7 +174,7 @@ fn stored_wiping_controllers_come_back_as_distinct_patterns() {
 
 #[test]
 fn the_vision_columns_carry_weight_and_a_new_mode_forms_after_each_camera_roll() {
-    let m = run_wheel("dep-camera-rotate");
+    let m = run_scenario("dep-camera-rotate");
     // The vision columns (zero M columns, ×3 before normalisation) hold a large share of Ĉ.
     let share = metric(&m, "vision.weight_share");
     assert!(share > 0.3 && share < 1.0, "vision share {share}");
@@ -200,7 +189,7 @@ fn the_vision_columns_carry_weight_and_a_new_mode_forms_after_each_camera_roll()
 
 #[test]
 fn a_frozen_controller_follows_a_dummy_on_the_learned_path_only() {
-    let m = run_wheel("dep-dummy-fist");
+    let m = run_scenario("dep-dummy-fist");
     let learned = metric(&m, "dummy.follow_learned_path");
     let unrelated = metric(&m, "dummy.follow_unrelated_path");
     assert!(learned > 0.9, "learned path: {learned}");
@@ -228,7 +217,7 @@ fn a_frozen_controller_follows_a_dummy_on_the_learned_path_only() {
 
 #[test]
 fn fig4_protocol_keeps_the_rhythm_frozen_and_the_hold_stops_it() {
-    let m = run_wheel("dep-handshake-protocol");
+    let m = run_scenario("dep-handshake-protocol");
     assert!(metric(&m, "handshake.phase_locking") > 0.9);
     // Frozen and released, the arm keeps the rhythm until the hold comes 4.5 s later.
     assert!(metric(&m, "handshake.periods_after_release") >= 3.0);
