@@ -1,7 +1,6 @@
 //! Figure builders (plotters, bitmap backend, bundled DejaVu font: no system fonts or display).
-//! Each figure is drawn to a temporary name and renamed when complete.
+//! Each figure is drawn in memory and returned as PNG bytes; where it is kept is the caller's.
 
-use std::path::Path;
 use std::sync::Once;
 
 use plotters::prelude::*;
@@ -39,16 +38,14 @@ const PALETTE: [RGBColor; 10] = [
     RGBColor(23, 190, 207),
 ];
 
-fn finish(tmp: &Path, path: &Path) -> Result<(), String> {
-    std::fs::rename(tmp, path).map_err(|e| format!("{}: {e}", path.display()))
-}
-
-fn tmp_path(path: &Path) -> std::path::PathBuf {
-    let stem = path
-        .file_stem()
-        .and_then(|s| s.to_str())
-        .unwrap_or("figure");
-    path.with_file_name(format!(".{stem}.partial.png"))
+/// Encodes an RGB buffer drawn by the bitmap backend as PNG.
+fn encode_png(rgb: &[u8], size: (u32, u32)) -> Result<Vec<u8>, String> {
+    use image::ImageEncoder;
+    let mut png = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut png)
+        .write_image(rgb, size.0, size.1, image::ColorType::Rgb8)
+        .map_err(err)?;
+    Ok(png)
 }
 
 fn bounds(series: &[Series]) -> ((f64, f64), (f64, f64)) {
@@ -80,12 +77,12 @@ fn err<E: std::fmt::Display>(e: E) -> String {
 }
 
 /// Vertically stacked panels sharing the x axis (time series).
-pub fn stacked(path: &Path, title: &str, xlabel: &str, panels: &[Panel]) -> Result<(), String> {
+pub fn stacked(title: &str, xlabel: &str, panels: &[Panel]) -> Result<Vec<u8>, String> {
     ensure_font();
-    let tmp = tmp_path(path);
+    let size = (1100, 60 + 260 * panels.len() as u32);
+    let mut buf = vec![0u8; 3 * size.0 as usize * size.1 as usize];
     {
-        let h = 60 + 260 * panels.len() as u32;
-        let root = BitMapBackend::new(&tmp, (1100, h)).into_drawing_area();
+        let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
         let root = root.titled(title, ("sans-serif", 22)).map_err(err)?;
         let areas = root.split_evenly((panels.len().max(1), 1));
@@ -125,37 +122,31 @@ pub fn stacked(path: &Path, title: &str, xlabel: &str, panels: &[Panel]) -> Resu
         }
         root.present().map_err(err)?;
     }
-    finish(&tmp, path)
+    encode_png(&buf, size)
 }
 
 /// One panel of lines.
 pub fn lines(
-    path: &Path,
     title: &str,
     xlabel: &str,
     ylabel: &str,
     series: &[Series],
-) -> Result<(), String> {
-    stacked(
-        path,
-        title,
-        xlabel,
-        &[(ylabel.to_string(), series.to_vec())],
-    )
+) -> Result<Vec<u8>, String> {
+    stacked(title, xlabel, &[(ylabel.to_string(), series.to_vec())])
 }
 
 /// A path in the plane with equal axis scales (the bob seen from above, parametric plots).
 pub fn path2d(
-    path: &Path,
     title: &str,
     xlabel: &str,
     ylabel: &str,
     series: &[Series],
-) -> Result<(), String> {
+) -> Result<Vec<u8>, String> {
     ensure_font();
-    let tmp = tmp_path(path);
+    let size = (720, 720);
+    let mut buf = vec![0u8; 3 * size.0 as usize * size.1 as usize];
     {
-        let root = BitMapBackend::new(&tmp, (720, 720)).into_drawing_area();
+        let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
         let ((x0, x1), (y0, y1)) = bounds(series);
         let half = 0.5 * (x1 - x0).max(y1 - y0);
@@ -193,7 +184,7 @@ pub fn path2d(
         }
         root.present().map_err(err)?;
     }
-    finish(&tmp, path)
+    encode_png(&buf, size)
 }
 
 /// A line segment between two points of a plot.
@@ -202,18 +193,18 @@ pub type Segment = ((f64, f64), (f64, f64));
 /// Points (small dots) with line segments over them: data and a map lattice drawn in a 2-D
 /// projection (each segment joins two neighbouring codebook vectors).
 pub fn points_and_segments(
-    path: &Path,
     title: &str,
     xlabel: &str,
     ylabel: &str,
     points: &[(f64, f64)],
     nodes: &[(f64, f64)],
     segments: &[Segment],
-) -> Result<(), String> {
+) -> Result<Vec<u8>, String> {
     ensure_font();
-    let tmp = tmp_path(path);
+    let size = (760, 720);
+    let mut buf = vec![0u8; 3 * size.0 as usize * size.1 as usize];
     {
-        let root = BitMapBackend::new(&tmp, (760, 720)).into_drawing_area();
+        let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
         let all: Vec<Series> = vec![("".into(), points.to_vec()), ("".into(), nodes.to_vec())];
         let ((x0, x1), (y0, y1)) = bounds(&all);
@@ -249,7 +240,7 @@ pub fn points_and_segments(
             .map_err(err)?;
         root.present().map_err(err)?;
     }
-    finish(&tmp, path)
+    encode_png(&buf, size)
 }
 
 /// A labelled matrix for [`heatmaps`].
@@ -286,12 +277,13 @@ fn diverging(v: f64, scale: f64) -> RGBColor {
 }
 
 /// Matrices side by side on one symmetric blue–white–red scale (paper Fig. 6C).
-pub fn heatmaps(path: &Path, title: &str, mats: &[Heat<'_>]) -> Result<(), String> {
+pub fn heatmaps(title: &str, mats: &[Heat<'_>]) -> Result<Vec<u8>, String> {
     ensure_font();
-    let tmp = tmp_path(path);
+    let n = mats.len().max(1) as u32;
+    let size = (300 * n + 40, 420);
+    let mut buf = vec![0u8; 3 * size.0 as usize * size.1 as usize];
     {
-        let n = mats.len().max(1) as u32;
-        let root = BitMapBackend::new(&tmp, (300 * n + 40, 420)).into_drawing_area();
+        let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
         let scale = mats
             .iter()
@@ -334,28 +326,37 @@ pub fn heatmaps(path: &Path, title: &str, mats: &[Heat<'_>]) -> Result<(), Strin
         }
         root.present().map_err(err)?;
     }
-    finish(&tmp, path)
+    encode_png(&buf, size)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    /// Decodes a PNG and returns its size and the share of pixels that are not white.
+    fn decode(png: &[u8]) -> ((u32, u32), f64) {
+        let img = image::load_from_memory_with_format(png, image::ImageFormat::Png)
+            .unwrap()
+            .to_rgb8();
+        let inked = img.pixels().filter(|p| p.0 != [255, 255, 255]).count();
+        (
+            img.dimensions(),
+            inked as f64 / (img.width() * img.height()) as f64,
+        )
+    }
+
     #[test]
-    fn draws_png_files_atomically() {
-        let dir = std::env::temp_dir().join(format!("somalab-fig-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+    fn figures_are_png_images_of_their_size_with_ink_on_them() {
         let s: Vec<(f64, f64)> = (0..100)
             .map(|k| (k as f64, (k as f64 * 0.1).sin()))
             .collect();
-        let p = dir.join("lines.png");
-        lines(&p, "test", "t [s]", "y", &[("sin".into(), s.clone())]).unwrap();
-        let bytes = std::fs::read(&p).unwrap();
-        assert_eq!(&bytes[1..4], b"PNG");
-        assert!(!dir.join(".lines.partial.png").exists());
+        let (size, ink) =
+            decode(&lines("test", "t [s]", "y", &[("sin".into(), s.clone())]).unwrap());
+        assert_eq!(size, (1100, 320));
+        // Axes, labels and a line: some ink, far from a filled canvas.
+        assert!(ink > 0.005 && ink < 0.5, "ink share {ink}");
         let m = [0.1, -0.2, 0.3, 0.0];
-        heatmaps(
-            &dir.join("h.png"),
+        let heat = heatmaps(
             "C",
             &[Heat {
                 label: "t = 1 s".into(),
@@ -366,8 +367,10 @@ mod tests {
             }],
         )
         .unwrap();
-        path2d(&dir.join("p.png"), "path", "x", "y", &[("bob".into(), s)]).unwrap();
-        std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(decode(&heat).0, (340, 420));
+        let (size, ink) = decode(&path2d("path", "x", "y", &[("bob".into(), s)]).unwrap());
+        assert_eq!(size, (720, 720));
+        assert!(ink > 0.005, "ink share {ink}");
     }
 }
 
@@ -454,17 +457,17 @@ where
 /// The three-panel plot of [E18]'s Figs. 6–8: outputs and targets over time, the muscle
 /// pressures over time, and the output against the target in the plane.
 pub fn three_panel(
-    path: &Path,
     title: &str,
     xlabel: &str,
     outputs: &[Trace],
     pressures: &[Trace],
     plane: &[Trace],
-) -> Result<(), String> {
+) -> Result<Vec<u8>, String> {
     ensure_font();
-    let tmp = tmp_path(path);
+    let size = (1500, 700);
+    let mut buf = vec![0u8; 3 * size.0 as usize * size.1 as usize];
     {
-        let root = BitMapBackend::new(&tmp, (1500, 700)).into_drawing_area();
+        let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
         let root = root.titled(title, ("sans-serif", 22)).map_err(err)?;
         let (left, right) = root.split_horizontally(860);
@@ -474,23 +477,23 @@ pub fn three_panel(
         draw_traces(&right, plane, ("x", "y"), true)?;
         root.present().map_err(err)?;
     }
-    finish(&tmp, path)
+    encode_png(&buf, size)
 }
 
 /// Groups of line segments, one colour per group, each segment with a dot at its end (motor
 /// traces from rest, fields with the arm drawn, stage timelines). `equal` keeps the axes'
 /// scales equal.
 pub fn segment_groups(
-    path: &Path,
     title: &str,
     labels: (&str, &str),
     groups: &[(String, Vec<Segment>)],
     equal: bool,
-) -> Result<(), String> {
+) -> Result<Vec<u8>, String> {
     ensure_font();
-    let tmp = tmp_path(path);
+    let size = (900, 760);
+    let mut buf = vec![0u8; 3 * size.0 as usize * size.1 as usize];
     {
-        let root = BitMapBackend::new(&tmp, (900, 760)).into_drawing_area();
+        let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
         let all: Vec<Series> = groups
             .iter()
@@ -540,5 +543,5 @@ pub fn segment_groups(
         }
         root.present().map_err(err)?;
     }
-    finish(&tmp, path)
+    encode_png(&buf, size)
 }

@@ -5,8 +5,8 @@
 use std::collections::BTreeMap;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use somalab_bodies::build_body;
-use somalab_core::Value;
+use somalab_bodies::{muscle_arm, oscillators};
+use somalab_core::{Body, Value};
 
 fn arm_step(c: &mut Criterion) {
     let mut group = c.benchmark_group("body_tick_10ms");
@@ -27,7 +27,16 @@ fn arm_step(c: &mut Criterion) {
         } else if !object.is_empty() {
             given.insert("object".to_string(), Value::Text(object.into()));
         }
-        let mut body = build_body(kind, &given, 1).expect("valid body");
+        let mut body: Box<dyn Body> = match kind {
+            "muscle_arm" => {
+                let p = muscle_arm::registry().resolve(&given).expect("valid body");
+                Box::new(muscle_arm::MuscleArm::new(&p, 1).expect("valid body"))
+            }
+            _ => {
+                let p = oscillators::registry().resolve(&given).expect("valid body");
+                Box::new(oscillators::Oscillators::new(&p, 1).expect("valid body"))
+            }
+        };
         let n = body.motors().len();
         let mut y = vec![0.0; n];
         let mut k = 0usize;

@@ -13,6 +13,8 @@ use std::f64::consts::{FRAC_PI_2, PI};
 
 use somalab_core::Error;
 
+pub mod body;
+
 use crate::backend::table::RapierTable;
 
 /// How the table and its objects are simulated.

@@ -13,9 +13,6 @@ pub mod oscillators;
 pub mod peg_contact;
 pub mod planar_dynamics;
 pub mod pulse_arm;
-pub mod registry;
 pub mod soft_arm;
 pub mod tendon;
 pub mod vec3;
-
-pub use registry::{body_registry, build_body, BODY_KINDS};

@@ -6,9 +6,7 @@
 pub mod dep;
 pub mod develop;
 pub mod plan;
-pub mod registry;
 pub mod reservoir;
 pub mod som;
 
 pub use dep::{Dep, DepConfig};
-pub use registry::{brain_registry, build_brain, BRAIN_KINDS};

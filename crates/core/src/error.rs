@@ -53,6 +53,22 @@ pub enum Error {
         /// What is wrong, and how to fix it.
         reason: String,
     },
+    /// Two sizes that must agree do not (a row against its header, a brain against a body).
+    Shape {
+        /// What was measured.
+        what: String,
+        /// The size required.
+        expected: usize,
+        /// The size found.
+        found: usize,
+    },
+    /// Reading or writing a file failed.
+    Io {
+        /// The path.
+        path: String,
+        /// The operating system's message.
+        message: String,
+    },
     /// The simulation went NaN or exploded.
     Sim(SimFailure),
     /// Anything else, in words.
@@ -79,6 +95,12 @@ impl fmt::Display for Error {
                 expected,
             } => write!(f, "bad value for `{key}`: {value}; expected {expected}"),
             Error::BadFile { file, reason } => write!(f, "{file}: {reason}"),
+            Error::Shape {
+                what,
+                expected,
+                found,
+            } => write!(f, "{what}: expected {expected} values, found {found}"),
+            Error::Io { path, message } => write!(f, "{path}: {message}"),
             Error::Sim(s) => write!(f, "{s}"),
             Error::Other(s) => write!(f, "{s}"),
         }
@@ -88,8 +110,16 @@ impl fmt::Display for Error {
 impl std::error::Error for Error {}
 
 impl Error {
+    /// An I/O error at `path`.
+    pub fn io(path: &std::path::Path, e: std::io::Error) -> Self {
+        Error::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        }
+    }
+
     /// True for errors caused by user input (exit code 2), false for failed runs (exit code 1).
     pub fn is_input_error(&self) -> bool {
-        !matches!(self, Error::Sim(_) | Error::Other(_))
+        !matches!(self, Error::Sim(_) | Error::Other(_) | Error::Io { .. })
     }
 }

@@ -9,6 +9,7 @@ use crate::body::Body;
 use crate::brain::Brain;
 use crate::error::{Error, SimFailure};
 use crate::inspect::Inspection;
+use crate::observer::{Observer, Tick};
 use crate::record::{MatrixStream, Recording};
 use crate::rng::Rng;
 use crate::schedule::{Action, Schedule, Target};
@@ -188,13 +189,9 @@ impl Experiment {
         })
     }
 
-    /// Runs for `duration` seconds; `progress` is called with the simulated time now and then.
+    /// Runs for `duration` seconds, telling `observer` about every tick, event and second.
     /// A simulation failure ends the run early but keeps everything recorded until then.
-    pub fn run(
-        &mut self,
-        duration: f64,
-        progress: &mut dyn FnMut(f64),
-    ) -> Result<RunOutcome, Error> {
+    pub fn run(&mut self, duration: f64, observer: &mut dyn Observer) -> Result<RunOutcome, Error> {
         let n_s = self.body.sensors().len();
         let n_m = self.body.motors().len();
         let n_p = self.body.probes().len();
@@ -247,7 +244,9 @@ impl Experiment {
             let t = k as f64 * self.control_dt;
             while let Some(e) = self.schedule.pop_due(t, 0.5 * self.control_dt) {
                 let action = e.action.clone();
-                events.push(self.fire(&action, t, &mut snapshots)?);
+                let logged = self.fire(&action, t, &mut snapshots)?;
+                observer.on_event(&logged);
+                events.push(logged);
             }
             self.body.read_sensors(&mut x);
             if self.sensor_noise > 0.0 {
@@ -275,6 +274,14 @@ impl Experiment {
                 break;
             }
             self.body.set_motors(&y);
+            observer.on_tick(&Tick {
+                index: k,
+                t,
+                sensors: &x,
+                motors: &y,
+                body: self.body.as_ref(),
+                brain: self.brain.as_ref(),
+            });
             if k % decimate == 0 {
                 row[0] = t;
                 row[1..1 + n_s].copy_from_slice(&x);
@@ -304,10 +311,10 @@ impl Experiment {
             }
             done = k + 1;
             if k % progress_every == 0 {
-                progress(t);
+                observer.on_progress(t);
             }
         }
-        progress(done as f64 * self.control_dt);
+        observer.on_progress(done as f64 * self.control_dt);
         Ok(RunOutcome {
             recording,
             events,

@@ -6,9 +6,9 @@ use std::collections::BTreeMap;
 use std::hint::black_box;
 use std::time::Instant;
 
-use somalab_bodies::build_body;
 use somalab_brains::{Dep, DepConfig};
 use somalab_core::{Brain, Value};
+use somalab_experiments::kinds;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -96,7 +96,7 @@ pub fn run(reps: usize) {
         if !object.is_empty() {
             given.insert("object".to_string(), Value::Text(object.into()));
         }
-        let mut body = match build_body(kind, &given, 1) {
+        let mut body = match kinds::body(kind).and_then(|k| k.build(&given, 1)) {
             Ok(b) => b,
             Err(e) => {
                 println!("{kind}: cannot build ({e})");

@@ -6,10 +6,10 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use somalab_brains::{brain_registry, build_brain};
 use somalab_core::record::parse_csv;
 use somalab_core::suggest::nearest;
 use somalab_core::{Error, Snapshot, Value};
+use somalab_experiments::kinds;
 
 fn read(path: &Path) -> Result<String, Error> {
     std::fs::read_to_string(path).map_err(|e| Error::BadFile {
@@ -66,9 +66,20 @@ pub fn run(
     let kind = brain_t
         .get("kind")
         .and_then(|k| k.as_str())
-        .unwrap_or("dep")
+        .ok_or_else(|| Error::BadValue {
+            key: "brain.kind".into(),
+            value: "(missing)".into(),
+            expected: format!(
+                "a brain kind in quotes, one of {}",
+                kinds::list("brain")
+                    .iter()
+                    .map(|k| k.0)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        })?
         .to_string();
-    brain_registry(&kind)?;
+    let brain_kind = kinds::brain(&kind)?;
     let mut given = BTreeMap::new();
     for (k, v) in brain_t {
         if k == "kind" {
@@ -91,7 +102,7 @@ pub fn run(
     }
     let (columns, data) = parse_csv(&read(sensors)?, &sensors.display().to_string())?;
     let n = columns.len();
-    let mut brain = build_brain(&kind, &given, n, 1.0 / control_hz)?;
+    let mut brain = brain_kind.build(&given, n, 1.0 / control_hz)?;
     if let Some(path) = restore {
         let s = Snapshot::from_json(&read(path)?, &path.display().to_string())?;
         brain.restore(&s)?;

@@ -1,13 +1,11 @@
-//! somalab, the application: scenario files → experiments → run directories with records,
-//! metrics and the papers' figures; the scenario catalog; `somalab brain run` for recorded data.
+//! somalab, the command line: clap, the catalog, run directories (a [`dirsink::DirSink`] over
+//! the library's experiments), progress and reports. The science lives in the library crates;
+//! this crate names no body, brain or task kind.
 
-pub mod analyses;
 pub mod bench;
 pub mod brain_cmd;
-pub mod catalog;
-pub mod figs;
+
+pub mod dirsink;
 pub mod run;
 pub mod rundir;
-pub mod scenario;
 pub mod som_cmd;
-pub mod tasks;

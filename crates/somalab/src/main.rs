@@ -5,9 +5,10 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use somalab::run::{RunOptions, VERSION};
-use somalab::scenario::Scenario;
-use somalab::{bench, brain_cmd, catalog, run};
+use somalab::{bench, brain_cmd, run};
 use somalab_core::Error;
+use somalab_experiments::catalog;
+use somalab_experiments::scenario::Scenario;
 
 #[derive(Parser)]
 #[command(name = "somalab", version = VERSION, about = "Self-organizing, model-free sensorimotor control of robot bodies")]
@@ -52,12 +53,17 @@ enum Command {
         /// The run directory.
         dir: PathBuf,
     },
-    /// Parameters of a body or brain kind.
+    /// Parameters of a kind (body, brain, task, analysis or figure).
     Params {
-        /// `body` or `brain`.
+        /// body, brain, task, analysis or figure.
         section: String,
-        /// The kind, e.g. dep or muscle_arm.
+        /// The kind, e.g. dep or muscle_arm; `somalab kinds SECTION` lists them.
         kind: String,
+    },
+    /// The kinds a scenario can name in a section (body, brain, task, analysis, figure).
+    Kinds {
+        /// body, brain, task, analysis or figure; all of them when left out.
+        section: Option<String>,
     },
     /// Run a brain open loop over recorded sensor data.
     Brain {
@@ -265,17 +271,7 @@ fn main_inner(cli: Cli) -> Result<(), Error> {
             Ok(())
         }
         Command::Params { section, kind } => {
-            let reg = match section.as_str() {
-                "brain" => somalab_brains::brain_registry(&kind)?,
-                "body" => somalab_bodies::body_registry(&kind)?,
-                other => {
-                    return Err(Error::BadValue {
-                        key: "section".into(),
-                        value: other.into(),
-                        expected: "body or brain".into(),
-                    })
-                }
-            };
+            let reg = somalab_experiments::kinds::params(&section, &kind)?;
             for s in &reg.specs {
                 let def = if s.translated {
                     "(compat)".to_string()
@@ -293,6 +289,29 @@ fn main_inner(cli: Cli) -> Result<(), Error> {
             }
             for a in &reg.aliases {
                 println!("{:16} alias of `{}`: {}", a.alias, a.canonical, a.note);
+            }
+            Ok(())
+        }
+        Command::Kinds { section } => {
+            const SECTIONS: [&str; 5] = ["body", "brain", "task", "analysis", "figure"];
+            let chosen: Vec<&str> = match section.as_deref() {
+                None => SECTIONS.to_vec(),
+                Some(s) if SECTIONS.contains(&s) => vec![s],
+                Some(other) => {
+                    return Err(Error::BadValue {
+                        key: "section".into(),
+                        value: format!("\"{other}\""),
+                        expected: SECTIONS.join(", "),
+                    })
+                }
+            };
+            for s in chosen {
+                println!("[{s}]");
+                let kinds = somalab_experiments::kinds::list(s);
+                let w = kinds.iter().map(|k| k.0.len()).max().unwrap_or(0);
+                for (name, about) in kinds {
+                    println!("  {name:w$}  {about}");
+                }
             }
             Ok(())
         }

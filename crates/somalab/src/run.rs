@@ -1,17 +1,17 @@
-//! `somalab run`: a scenario → an experiment → a run directory with record, metrics and figures.
+//! `somalab run`: a scenario → the library's experiment → a run directory (the [`DirSink`]),
+//! with its manifest. `somalab report`: the analyses and figures again, from a run directory.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use serde_json::json;
-use somalab_bodies::build_body;
-use somalab_brains::build_brain;
-use somalab_core::{Error, Experiment, Recording, Schedule, RNG_ALGORITHM};
+use serde::Serialize;
+use somalab_core::{Error, Metrics, OnProgress, Recording, RNG_ALGORITHM};
+use somalab_experiments::scenario::Scenario;
+use somalab_experiments::{closed_loop, Report};
 
-use crate::analyses::{analyse, Metrics};
-use crate::rundir::{timestamps, PendingDir};
-use crate::scenario::Scenario;
+use crate::dirsink::DirSink;
+use crate::rundir::{timestamps, write_atomic, PendingDir};
 
 /// somalab's version.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
@@ -30,7 +30,7 @@ pub struct RunSummary {
     pub failure: Option<String>,
     /// Wall time of the simulation, s.
     pub wall_s: f64,
-    /// Simulated time, s.
+    /// Simulated time, s (0 for a task).
     pub sim_s: f64,
 }
 
@@ -44,64 +44,105 @@ pub struct RunOptions {
     pub quiet: bool,
 }
 
-fn events_csv(events: &[somalab_core::experiment::LoggedEvent]) -> String {
-    let mut s = String::from("t,event,detail\n");
-    for e in events {
-        s.push_str(&format!(
-            "{},{},\"{}\"\n",
-            e.t,
-            e.what,
-            e.detail.replace('"', "'")
-        ));
-    }
-    s
+/// Where and why a closed loop stopped early.
+#[derive(Serialize)]
+struct FailureEntry {
+    time_s: f64,
+    channel: String,
+    /// The value as JSON can hold it: a number, or its text when not finite.
+    value: serde_json::Value,
+    reason: String,
+}
+
+#[derive(Serialize)]
+struct Timings {
+    wall_s: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    simulated_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    real_time_factor: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ticks: Option<u64>,
+}
+
+#[derive(Serialize)]
+struct Files {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    record: Option<&'static str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    events: Option<&'static str>,
+    metrics: &'static str,
+    figures: Vec<String>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    matrices: Vec<String>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    other: Vec<String>,
+}
+
+/// `manifest.json`: what ran, from which source, with which seed, and how it ended.
+#[derive(Serialize)]
+struct Manifest<'a> {
+    somalab_version: &'static str,
+    git_revision: &'static str,
+    scenario: &'a str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    task: Option<&'a str>,
+    created_utc: String,
+    command_line: &'a str,
+    seed: u64,
+    rng: &'static str,
+    complete: bool,
+    failure: Option<FailureEntry>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    analysis_error: Option<String>,
+    timings: Timings,
+    files: Files,
+    config: Option<serde_json::Value>,
+}
+
+fn json_text(what: &str, v: &impl Serialize) -> Result<Vec<u8>, Error> {
+    serde_json::to_string_pretty(v)
+        .map(String::into_bytes)
+        .map_err(|e| Error::Other(format!("{what}: {e}")))
+}
+
+/// A progress bar that appears only on a terminal, and only once a run has taken two seconds.
+fn progress_bar(sc: &Scenario, opts: &RunOptions) -> Option<indicatif::ProgressBar> {
+    let duration = sc.duration();
+    (opts.progress && !opts.quiet && sc.task.is_none() && std::io::stderr().is_terminal()).then(
+        || {
+            let b = indicatif::ProgressBar::with_draw_target(
+                Some((duration * 10.0) as u64),
+                indicatif::ProgressDrawTarget::hidden(),
+            );
+            b.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{prefix} [{bar:40}] {msg} sim s  ({elapsed} elapsed, ~{eta} left)",
+                )
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+                .progress_chars("=> "),
+            );
+            b.set_prefix(sc.name.clone());
+            b
+        },
+    )
 }
 
 /// Runs a parsed scenario and writes its run directory.
 pub fn run(sc: &Scenario, opts: &RunOptions, command_line: &str) -> Result<RunSummary, Error> {
-    if let Some(task) = &sc.task {
-        return run_task(sc, task, opts, command_line);
-    }
-    let dt = sc.dt();
-    let body = build_body(&sc.body_kind, &sc.body, sc.seed())?;
-    let n_sensors = body.sensors().len();
-    let brain = build_brain(&sc.brain_kind, &sc.brain, n_sensors, dt)?;
-    let mut exp = Experiment::new(
-        body,
-        brain,
-        sc.run.num("control_hz"),
-        sc.run.num("sensor_noise"),
-        sc.seed(),
-        Schedule::new(sc.events.clone()),
-        sc.record.clone(),
-    )?;
     let (stamp, iso) = timestamps();
     let target = opts
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-{stamp}", sc.name)));
     let pending = PendingDir::start(target)?;
+    pending.write("scenario.toml", sc.resolved_toml.as_bytes())?;
 
+    let bar = progress_bar(sc, opts);
     let duration = sc.duration();
-    // The bar appears only on a terminal, and only once a run has taken two seconds.
-    let bar = (opts.progress && !opts.quiet && std::io::stderr().is_terminal()).then(|| {
-        let b = indicatif::ProgressBar::with_draw_target(
-            Some((duration * 10.0) as u64),
-            indicatif::ProgressDrawTarget::hidden(),
-        );
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{prefix} [{bar:40}] {msg} sim s  ({elapsed} elapsed, ~{eta} left)",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-            .progress_chars("=> "),
-        );
-        b.set_prefix(sc.name.clone());
-        b
-    });
     let started = Instant::now();
     let mut shown = false;
-    let mut progress = |t: f64| {
+    let mut observer = OnProgress(|t: f64| {
         if let Some(b) = &bar {
             if !shown && started.elapsed().as_secs_f64() > 2.0 {
                 b.set_draw_target(indicatif::ProgressDrawTarget::stderr());
@@ -110,79 +151,113 @@ pub fn run(sc: &Scenario, opts: &RunOptions, command_line: &str) -> Result<RunSu
             b.set_position((t * 10.0) as u64);
             b.set_message(format!("{t:.0}/{duration:.0}"));
         }
-    };
-    let outcome = exp.run(duration, &mut progress)?;
-    if let Some(b) = bar {
+    });
+    let mut sink = DirSink::new(&pending);
+    let report = somalab_experiments::run(sc, &mut sink, &mut observer)?;
+    if let Some(b) = &bar {
         b.finish_and_clear();
     }
     let wall_s = started.elapsed().as_secs_f64();
-    let sim_s = outcome.ticks as f64 * dt;
-    let rec = &outcome.recording;
-
-    pending.write("scenario.toml", sc.resolved_toml.as_bytes())?;
-    pending.write("record.csv", rec.to_csv().as_bytes())?;
-    for m in rec.matrices.iter().chain(&rec.constants) {
-        pending.write(
-            &format!("matrices/{}.csv", m.name),
-            Recording::matrix_csv(m).as_bytes(),
-        )?;
-    }
-    pending.write("events.csv", events_csv(&outcome.events).as_bytes())?;
-    for (name, s) in &outcome.snapshots {
-        pending.write(&format!("snapshots/{name}.json"), s.to_json().as_bytes())?;
-    }
-    let final_snapshot = exp.brain().snapshot();
-    pending.write("snapshots/final.json", final_snapshot.to_json().as_bytes())?;
-
-    let complete = outcome.failure.is_none();
-    let (metrics, figures, analysis_error) = if complete {
-        match report_into(sc, rec, &pending.tmp) {
-            Ok((m, f)) => (m, f, None),
-            Err(e) => (Metrics::default(), Vec::new(), Some(e.to_string())),
-        }
-    } else {
-        (Metrics::default(), Vec::new(), None)
-    };
-    let failure = outcome.failure.as_ref().map(|f| f.to_string());
-    let manifest = json!({
-        "somalab_version": VERSION,
-        "git_revision": GIT_REV,
-        "scenario": sc.name,
-        "created_utc": iso,
-        "command_line": command_line,
-        "seed": sc.seed(),
-        "rng": RNG_ALGORITHM,
-        "complete": complete && analysis_error.is_none(),
-        "failure": outcome.failure.as_ref().map(|f| json!({
-            "time_s": f.time, "channel": f.channel, "value": if f.value.is_finite() { json!(f.value) } else { json!(f.value.to_string()) }, "reason": f.reason,
-        })),
-        "analysis_error": analysis_error,
-        "timings": {
-            "wall_s": wall_s,
-            "simulated_s": sim_s,
-            "real_time_factor": if wall_s > 0.0 { sim_s / wall_s } else { 0.0 },
-            "ticks": outcome.ticks,
-        },
-        "files": {
-            "record": "record.csv", "events": "events.csv", "metrics": "metrics.json",
-            "figures": figures,
-            "matrices": rec.matrices.iter().chain(&rec.constants).map(|m| format!("matrices/{}.csv", m.name)).collect::<Vec<_>>(),
-        },
-        "config": toml::from_str::<toml::Table>(&sc.resolved_toml).ok().map(|t| serde_json::to_value(t).unwrap_or_default()),
-    });
     pending.write(
-        "manifest.json",
-        serde_json::to_string_pretty(&manifest)
-            .unwrap_or_default()
-            .as_bytes(),
+        "metrics.json",
+        &json_text("metrics.json", &report.metrics().to_json())?,
     )?;
+
+    let config = toml::from_str::<toml::Table>(&sc.resolved_toml)
+        .ok()
+        .and_then(|t| serde_json::to_value(t).ok());
+    let (manifest, summary) = match &report {
+        Report::Task(metrics) => (
+            Manifest {
+                somalab_version: VERSION,
+                git_revision: GIT_REV,
+                scenario: &sc.name,
+                task: sc.task.as_ref().map(|t| t.kind.as_str()),
+                created_utc: iso,
+                command_line,
+                seed: sc.seed(),
+                rng: RNG_ALGORITHM,
+                complete: true,
+                failure: None,
+                analysis_error: None,
+                timings: Timings {
+                    wall_s,
+                    simulated_s: None,
+                    real_time_factor: None,
+                    ticks: None,
+                },
+                files: Files {
+                    record: None,
+                    events: None,
+                    metrics: "metrics.json",
+                    figures: sink.figures.clone(),
+                    matrices: Vec::new(),
+                    other: sink.files.clone(),
+                },
+                config,
+            },
+            (metrics.clone(), true, None, 0.0),
+        ),
+        Report::Loop(r) => {
+            let sim_s = r.simulated_s;
+            (
+                Manifest {
+                    somalab_version: VERSION,
+                    git_revision: GIT_REV,
+                    scenario: &sc.name,
+                    task: None,
+                    created_utc: iso,
+                    command_line,
+                    seed: sc.seed(),
+                    rng: RNG_ALGORITHM,
+                    complete: r.failure.is_none() && r.analysis_error.is_none(),
+                    failure: r.failure.as_ref().map(|f| FailureEntry {
+                        time_s: f.time,
+                        channel: f.channel.clone(),
+                        value: if f.value.is_finite() {
+                            serde_json::json!(f.value)
+                        } else {
+                            serde_json::json!(f.value.to_string())
+                        },
+                        reason: f.reason.clone(),
+                    }),
+                    analysis_error: r.analysis_error.as_ref().map(|e| e.to_string()),
+                    timings: Timings {
+                        wall_s,
+                        simulated_s: Some(sim_s),
+                        real_time_factor: Some(if wall_s > 0.0 { sim_s / wall_s } else { 0.0 }),
+                        ticks: Some(r.ticks),
+                    },
+                    files: Files {
+                        record: Some("record.csv"),
+                        events: Some("events.csv"),
+                        metrics: "metrics.json",
+                        figures: sink.figures.clone(),
+                        matrices: sink.matrices.clone(),
+                        other: sink.files.clone(),
+                    },
+                    config,
+                },
+                (
+                    r.metrics.clone(),
+                    r.failure.is_none(),
+                    r.failure.as_ref().map(|f| f.to_string()),
+                    sim_s,
+                ),
+            )
+        }
+    };
+    pending.write("manifest.json", &json_text("manifest.json", &manifest)?)?;
     let dir = pending.commit()?;
-    if let Some(e) = analysis_error {
-        return Err(Error::Other(format!(
-            "the run finished but its analysis failed: {e} (record kept in {})",
-            dir.display()
-        )));
+    if let Report::Loop(r) = &report {
+        if let Some(e) = &r.analysis_error {
+            return Err(Error::Other(format!(
+                "the run finished but its analysis failed: {e} (record kept in {})",
+                dir.display()
+            )));
+        }
     }
+    let (metrics, complete, failure, sim_s) = summary;
     Ok(RunSummary {
         dir,
         metrics,
@@ -193,76 +268,36 @@ pub fn run(sc: &Scenario, opts: &RunOptions, command_line: &str) -> Result<RunSu
     })
 }
 
-/// A `[task]` scenario: the offline experiment writes metrics and figures; there is no record.
-fn run_task(
-    sc: &Scenario,
-    task: &crate::scenario::Section,
-    opts: &RunOptions,
-    command_line: &str,
-) -> Result<RunSummary, Error> {
-    let (stamp, iso) = timestamps();
-    let target = opts
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-{stamp}", sc.name)));
-    let pending = PendingDir::start(target)?;
-    pending.write("scenario.toml", sc.resolved_toml.as_bytes())?;
-    let started = Instant::now();
-    let (metrics, figures) = crate::tasks::run(sc, task, &pending.tmp)?;
-    let wall_s = started.elapsed().as_secs_f64();
-    pending.write(
-        "metrics.json",
-        serde_json::to_string_pretty(&metrics.to_json())
-            .unwrap_or_default()
-            .as_bytes(),
-    )?;
-    let manifest = json!({
-        "somalab_version": VERSION,
-        "git_revision": GIT_REV,
-        "scenario": sc.name,
-        "task": task.kind,
-        "created_utc": iso,
-        "command_line": command_line,
-        "seed": sc.seed(),
-        "rng": RNG_ALGORITHM,
-        "complete": true,
-        "failure": null,
-        "timings": { "wall_s": wall_s },
-        "files": { "metrics": "metrics.json", "figures": figures },
-        "config": toml::from_str::<toml::Table>(&sc.resolved_toml).ok().map(|t| serde_json::to_value(t).unwrap_or_default()),
-    });
-    pending.write(
-        "manifest.json",
-        serde_json::to_string_pretty(&manifest)
-            .unwrap_or_default()
-            .as_bytes(),
-    )?;
-    let dir = pending.commit()?;
-    Ok(RunSummary {
-        dir,
-        metrics,
-        complete: true,
-        failure: None,
-        wall_s,
-        sim_s: 0.0,
-    })
+/// A sink writing straight into an existing run directory (for `somalab report`), each file
+/// through a temporary name and a rename.
+struct InPlace<'a> {
+    dir: &'a Path,
+    figures: Vec<String>,
 }
 
-/// Analyses and figures of a recording, written into `dir` (metrics.json, figures/).
-pub fn report_into(
-    sc: &Scenario,
-    rec: &Recording,
-    dir: &Path,
-) -> Result<(Metrics, Vec<String>), Error> {
-    let metrics = analyse(sc, rec)?;
-    crate::rundir::write_atomic(
-        &dir.join("metrics.json"),
-        serde_json::to_string_pretty(&metrics.to_json())
-            .unwrap_or_default()
-            .as_bytes(),
-    )?;
-    let figures = crate::figs::draw(sc, rec, &dir.join("figures"))?;
-    Ok((metrics, figures))
+impl InPlace<'_> {
+    fn put(&self, rel: &str, bytes: &[u8]) -> Result<(), Error> {
+        let p = self.dir.join(rel);
+        if let Some(d) = p.parent() {
+            std::fs::create_dir_all(d).map_err(|e| Error::io(d, e))?;
+        }
+        write_atomic(&p, bytes)
+    }
+}
+
+impl somalab_core::Sink for InPlace<'_> {
+    fn figure(&mut self, name: &str, png: &[u8]) -> Result<(), Error> {
+        let rel = format!("figures/{name}.png");
+        self.put(&rel, png)?;
+        self.figures.push(rel);
+        Ok(())
+    }
+    fn table(&mut self, name: &str, table: &somalab_core::Table) -> Result<(), Error> {
+        self.put(&format!("{name}.csv"), &crate::dirsink::table_csv(table)?)
+    }
+    fn document(&mut self, name: &str, doc: &serde_json::Value) -> Result<(), Error> {
+        self.put(&format!("{name}.json"), &json_text(name, doc)?)
+    }
 }
 
 /// `somalab report RUN_DIR`: redraws metrics and figures from a run directory's recording.
@@ -278,31 +313,35 @@ pub fn report(dir: &Path) -> Result<(Metrics, Vec<String>), Error> {
         })
     };
     let sc = Scenario::parse(&read("scenario.toml")?, "scenario.toml", &[])?;
-    if let Some(task) = &sc.task {
+    let mut sink = InPlace {
+        dir,
+        figures: Vec::new(),
+    };
+    let metrics = if let Some(task) = &sc.task {
         // Tasks are deterministic for their seed: rerun them to redraw.
-        let (m, figures) = crate::tasks::run(&sc, task, dir)?;
-        crate::rundir::write_atomic(
-            &dir.join("metrics.json"),
-            serde_json::to_string_pretty(&m.to_json())
-                .unwrap_or_default()
-                .as_bytes(),
-        )?;
-        return Ok((m, figures));
-    }
-    let mut rec = Recording::from_csv(&read("record.csv")?, "record.csv")?;
-    for name in sc.record.matrices.iter() {
-        let rel = format!("matrices/{name}.csv");
-        if let Ok(text) = read(&rel) {
-            rec.matrices
-                .push(Recording::matrix_from_csv(name, &text, &rel)?);
+        let kind = somalab_experiments::kinds::task(&task.kind)?;
+        (kind.run)(&sc, task, &mut sink)?
+    } else {
+        let mut rec = Recording::from_csv(&read("record.csv")?, "record.csv")?;
+        for name in sc.record.matrices.iter() {
+            let rel = format!("matrices/{name}.csv");
+            if let Ok(text) = read(&rel) {
+                rec.matrices
+                    .push(Recording::matrix_from_csv(name, &text, &rel)?);
+            }
         }
-    }
-    for name in sc.record.constants.iter() {
-        let rel = format!("matrices/{name}.csv");
-        if let Ok(text) = read(&rel) {
-            rec.constants
-                .push(Recording::matrix_from_csv(name, &text, &rel)?);
+        for name in sc.record.constants.iter() {
+            let rel = format!("matrices/{name}.csv");
+            if let Ok(text) = read(&rel) {
+                rec.constants
+                    .push(Recording::matrix_from_csv(name, &text, &rel)?);
+            }
         }
-    }
-    report_into(&sc, &rec, dir)
+        closed_loop::report(&sc, &rec, &mut sink)?
+    };
+    write_atomic(
+        &dir.join("metrics.json"),
+        &json_text("metrics.json", &metrics.to_json())?,
+    )?;
+    Ok((metrics, sink.figures))
 }

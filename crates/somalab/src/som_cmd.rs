@@ -287,7 +287,10 @@ fn draw(
     std::fs::create_dir_all(dir).map_err(|e| Error::Other(format!("{}: {e}", dir.display())))?;
     let lat = som.config().lattice;
     let d = som.config().dim;
-    let fig = |r: Result<(), String>| r.map_err(Error::Other);
+    let fig = |name: &str, r: Result<Vec<u8>, String>| {
+        let png = r.map_err(|e| Error::Other(format!("figure {name}: {e}")))?;
+        crate::rundir::write_atomic(&dir.join(name), &png)
+    };
     // The lattice over the first two data columns.
     let (jx, jy) = (0, if d > 1 { 1 } else { 0 });
     let points: Vec<(f64, f64)> = data.chunks_exact(d).map(|x| (x[jx], x[jy])).collect();
@@ -307,39 +310,45 @@ fn draw(
             }
         }
     }
-    fig(figures::points_and_segments(
-        &dir.join("lattice.png"),
-        "map lattice over the data",
-        &header[jx],
-        &header[jy],
-        &points,
-        &nodes,
-        &segments,
-    ))?;
+    fig(
+        "lattice.png",
+        figures::points_and_segments(
+            "map lattice over the data",
+            &header[jx],
+            &header[jy],
+            &points,
+            &nodes,
+            &segments,
+        ),
+    )?;
     let u = metrics::u_matrix(som);
-    fig(figures::heatmaps(
-        &dir.join("u_matrix.png"),
-        "U-matrix (mean distance to lattice neighbours)",
-        &[figures::Heat {
-            label: format!("{}×{}", lat.rows, lat.cols),
-            rows: lat.rows,
-            cols: lat.cols,
-            data: &u,
-            axes: ("column", "row"),
-        }],
-    ))?;
+    fig(
+        "u_matrix.png",
+        figures::heatmaps(
+            "U-matrix (mean distance to lattice neighbours)",
+            &[figures::Heat {
+                label: format!("{}×{}", lat.rows, lat.cols),
+                rows: lat.rows,
+                cols: lat.cols,
+                data: &u,
+                axes: ("column", "row"),
+            }],
+        ),
+    )?;
     if !curve.is_empty() {
         let qe: Vec<(f64, f64)> = curve.iter().map(|c| (c.0, c.1)).collect();
         let te: Vec<(f64, f64)> = curve.iter().map(|c| (c.0, c.2)).collect();
-        fig(figures::stacked(
-            &dir.join("training.png"),
-            "quantization and topographic error during training",
-            "updates",
-            &[
-                ("QE".into(), vec![("QE".into(), qe)]),
-                ("TE".into(), vec![("TE".into(), te)]),
-            ],
-        ))?;
+        fig(
+            "training.png",
+            figures::stacked(
+                "quantization and topographic error during training",
+                "updates",
+                &[
+                    ("QE".into(), vec![("QE".into(), qe)]),
+                    ("TE".into(), vec![("TE".into(), te)]),
+                ],
+            ),
+        )?;
     }
     Ok(())
 }

@@ -2,10 +2,10 @@
 
 use std::path::PathBuf;
 
-use somalab::analyses::Metrics;
-use somalab::catalog;
 use somalab::run::{run, RunOptions};
-use somalab::scenario::Scenario;
+use somalab_core::Metrics;
+use somalab_experiments::catalog;
+use somalab_experiments::scenario::Scenario;
 
 fn metrics(name: &str, sets: &[&str]) -> Metrics {
     let (text, file) = catalog::load(name).unwrap();

@@ -9,6 +9,7 @@
 //! 2 % of g at the arm's speeds); the tests show that the unforced arm still loses energy
 //! monotonically.
 
+pub mod body;
 mod geometry;
 #[cfg(test)]
 mod tests;
@@ -478,26 +479,36 @@ impl SoftArm {
 
     /// The 3n sensor readings of the last control interval, with noise (reservoir.md §4.6).
     pub fn sense(&mut self) -> Vec<f64> {
+        let mut out = vec![0.0; self.n_sensors()];
+        self.sense_into(&mut out);
+        out
+    }
+
+    /// [`SoftArm::sense`] into `out` (of [`SoftArm::n_sensors`] values), without allocating.
+    pub fn sense_into(&mut self, out: &mut [f64]) {
         let n = self.cfg.segments;
-        let mut out = Vec::with_capacity(self.n_sensors());
+        let mut k = 0;
+        let mut put = |v: f64| {
+            out[k] = v;
+            k += 1;
+        };
         for s in 0..n {
             for i in 0..3 {
                 let l = self.muscle_length(s, i) * 10.0;
-                out.push(l + self.noise.stretch * self.rng_stretch.normal());
+                put(l + self.noise.stretch * self.rng_stretch.normal());
             }
             for i in 0..3 {
                 let p = self.pressure[3 * s + i];
-                out.push(p + self.noise.pressure * self.rng_pressure.normal());
+                put(p + self.noise.pressure * self.rng_pressure.normal());
             }
             let acc = self.acc_mean[s] / G + self.acc_bias[s];
-            for k in 0..3 {
-                out.push(acc[k] + self.noise.acc * self.rng_imu.normal());
+            for a in 0..3 {
+                put(acc[a] + self.noise.acc * self.rng_imu.normal());
             }
-            for k in 0..3 {
-                out.push(self.gyro_mean[s][k] + self.noise.gyro * self.rng_imu.normal());
+            for a in 0..3 {
+                put(self.gyro_mean[s][a] + self.noise.gyro * self.rng_imu.normal());
             }
         }
-        out
     }
 
     /// Length of muscle `i` of segment `s`, m.

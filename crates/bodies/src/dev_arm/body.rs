@@ -1,0 +1,175 @@
+//! The developmental arm as a [`Body`], so that any brain can drive it in the closed loop. Two
+//! motors are the joint drives M₁, M₂ ∈ [−1, 1] of the paper's motor model (joint speed
+//! Mᵢ · speed, stopped at 0 and at the joint limit); two sensors are the joint angles scaled to
+//! [−1, 1] (x = 2q/limit − 1), the encoders of the paper. The probe at the fingertip and any
+//! object on the table are recorded as probes. Distances are table units (1 unit = 1 cm).
+
+use std::f64::consts::FRAC_PI_2;
+
+use somalab_core::{
+    Body, Channel, Error, Inspect, Inspection, ParamSpec, Params, Registry, SimFailure,
+};
+
+use super::{DevArm, DevArmConfig, TablePhysics};
+
+/// The body's parameters (defaults: [`DevArmConfig::default`], the paper's arm).
+pub fn registry() -> Registry {
+    let d = DevArmConfig::default();
+    Registry::new("body")
+        .with(ParamSpec::num("l1", d.l1, 1.0, 1e3, "cm", "upper-arm length"))
+        .with(ParamSpec::num("l2", d.l2, 1.0, 1e3, "cm", "forearm length"))
+        .with(ParamSpec::num("limit_deg", d.limit.to_degrees(), 1.0, 180.0, "deg", "upper joint limit of both joints (the lower one is 0)"))
+        .with(ParamSpec::num("speed_deg", d.speed.to_degrees(), 1.0, 3600.0, "deg/s", "joint speed at a drive of ±1"))
+        .with(ParamSpec::choice("physics", "rapier", &["rapier", "geometric"], "table and objects: rapier rigid bodies, or geometry only"))
+        .with(ParamSpec::choice("object", "none", &["none", "low", "tall"], "one cylinder in front of the arm (at q = 45°, 45°): low ones pass under the arm, tall ones are pushed"))
+}
+
+/// The developmental arm behind the [`Body`] trait.
+pub struct DevArmBody {
+    arm: DevArm,
+    sensors: Vec<Channel>,
+    motors: Vec<Channel>,
+    probes: Vec<Channel>,
+    drive: [f64; 2],
+}
+
+impl DevArmBody {
+    /// Builds the arm from resolved [`registry`] parameters (the arm has no randomness: `seed`
+    /// is unused).
+    pub fn new(p: &Params, _seed: u64) -> Result<Self, Error> {
+        let cfg = DevArmConfig {
+            l1: p.num("l1"),
+            l2: p.num("l2"),
+            limit: p.num("limit_deg").to_radians(),
+            speed: p.num("speed_deg").to_radians(),
+            physics: if p.text("physics") == "geometric" {
+                TablePhysics::Geometric
+            } else {
+                TablePhysics::Rapier
+            },
+            ..DevArmConfig::default()
+        };
+        let mut arm = DevArm::new(cfg)?;
+        match p.text("object") {
+            "low" => {
+                arm.place([45.0, 45.0], 2.0, 0.5 * arm.cfg.gap)?;
+            }
+            "tall" => {
+                arm.place([45.0, 45.0], 2.0, 3.0 * arm.cfg.gap)?;
+            }
+            _ => {}
+        }
+        let wide = (f64::NEG_INFINITY, f64::INFINITY);
+        Ok(Self {
+            sensors: vec![Channel::unit_range("x0"), Channel::unit_range("x1")],
+            motors: vec![Channel::unit_range("y0"), Channel::unit_range("y1")],
+            probes: vec![
+                Channel::new("q1", "rad", (0.0, FRAC_PI_2 * 2.0)),
+                Channel::new("q2", "rad", (0.0, FRAC_PI_2 * 2.0)),
+                Channel::new("hand_x", "cm", wide),
+                Channel::new("hand_y", "cm", wide),
+                Channel::new("under_probe", "1", (-1.0, 1e3)),
+                Channel::new("object_x", "cm", wide),
+                Channel::new("object_y", "cm", wide),
+            ],
+            arm,
+            drive: [0.0; 2],
+        })
+    }
+}
+
+impl Inspect for DevArmBody {
+    fn inspectables(&self) -> Vec<&'static str> {
+        vec!["q"]
+    }
+
+    fn inspect(&self, name: &str) -> Option<Inspection<'_>> {
+        match name {
+            "q" => Some(Inspection::Vector(&self.arm.q)),
+            _ => None,
+        }
+    }
+}
+
+impl Body for DevArmBody {
+    fn sensors(&self) -> &[Channel] {
+        &self.sensors
+    }
+
+    fn motors(&self) -> &[Channel] {
+        &self.motors
+    }
+
+    fn probes(&self) -> &[Channel] {
+        &self.probes
+    }
+
+    fn read_sensors(&self, out: &mut [f64]) {
+        let lim = self.arm.cfg.limit;
+        for k in 0..2 {
+            out[k] = 2.0 * self.arm.q[k] / lim - 1.0;
+        }
+    }
+
+    fn read_probes(&self, out: &mut [f64]) {
+        let h = self.arm.hand();
+        let (ox, oy) = self
+            .arm
+            .objects
+            .first()
+            .filter(|o| o.on_table)
+            .map_or((f64::NAN, f64::NAN), |o| (o.centre[0], o.centre[1]));
+        let under = self.arm.under_probe().map_or(-1.0, |i| i as f64);
+        out.copy_from_slice(&[self.arm.q[0], self.arm.q[1], h[0], h[1], under, ox, oy]);
+    }
+
+    fn set_motors(&mut self, commands: &[f64]) {
+        self.drive = [commands[0], commands[1]];
+    }
+
+    fn step(&mut self, dt: f64) -> Result<(), SimFailure> {
+        // The arm's own integration step is fixed; a control period is a whole number of them.
+        let n = (dt / self.arm.cfg.dt).round().max(1.0) as usize;
+        for _ in 0..n {
+            self.arm.step(self.drive, false);
+        }
+        Ok(())
+    }
+
+    fn time(&self) -> f64 {
+        self.arm.time
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::BTreeMap;
+
+    #[test]
+    fn a_drive_moves_the_joints_at_its_speed_until_the_stop() {
+        let p = registry().resolve(&BTreeMap::new()).unwrap();
+        let mut b = DevArmBody::new(&p, 1).unwrap();
+        let mut x = [0.0; 2];
+        b.read_sensors(&mut x);
+        assert_eq!(x, [-1.0, -1.0], "rest posture q = 0");
+        b.set_motors(&[1.0, 0.5]);
+        // 45°/s: after 1 s joint 1 is at 45° (x = 0), joint 2 at 22.5° (x = −0.5).
+        for _ in 0..100 {
+            b.step(0.01).unwrap();
+        }
+        b.read_sensors(&mut x);
+        assert!(
+            (x[0] - 0.0).abs() < 1e-9 && (x[1] + 0.5).abs() < 1e-9,
+            "{x:?}"
+        );
+        for _ in 0..200 {
+            b.step(0.01).unwrap();
+        }
+        b.read_sensors(&mut x);
+        assert!(
+            (x[0] - 1.0).abs() < 1e-12,
+            "joint 1 stops at its limit: {x:?}"
+        );
+    }
+}

@@ -1,0 +1,323 @@
+//! The soft arm as a [`Body`], so that any brain can drive it in the closed loop: three motors
+//! set the pressures of the three muscle directions (shared by every segment, as in the paper's
+//! M₁..M₃), and the 48 body sensors are the brain's input. A command y ∈ [−1, 1] maps linearly
+//! onto [p_min, p_max]: p = p_mid + y (p_max − p_min)/2.
+//!
+//! The arm integrates one control period Δ per [`Body::step`] (with its own substeps), so the
+//! scenario's `run.control_hz` must be 1/Δ.
+
+use somalab_core::{
+    Body, Channel, Error, Inspect, Inspection, ParamSpec, Params, Registry, SimFailure, Value,
+};
+
+use super::{Mount, SoftArm, SoftArmConfig};
+
+/// The body's parameters (defaults: [`SoftArmConfig::default`], the paper's arm).
+pub fn registry() -> Registry {
+    let d = SoftArmConfig::default();
+    Registry::new("body")
+        .with(ParamSpec::int(
+            "segments",
+            d.segments as i64,
+            1,
+            8,
+            "1",
+            "number of segments",
+        ))
+        .with(ParamSpec::num(
+            "payload",
+            d.payload,
+            0.0,
+            5.0,
+            "kg",
+            "point mass at the tip plate (may change during a run)",
+        ))
+        .with(ParamSpec::num(
+            "tau_p",
+            d.tau_p,
+            1e-3,
+            10.0,
+            "s",
+            "pressure time constant τ_p",
+        ))
+        .with(ParamSpec::num(
+            "p_min",
+            d.p_min,
+            0.0,
+            10.0,
+            "bar",
+            "pressure at command −1",
+        ))
+        .with(ParamSpec::num(
+            "p_max",
+            d.p_max,
+            0.0,
+            10.0,
+            "bar",
+            "pressure at command +1",
+        ))
+        .with(ParamSpec::num(
+            "heterogeneity",
+            d.heterogeneity,
+            0.0,
+            0.5,
+            "1",
+            "relative spread of muscle gains, τ_p and spring stiffnesses",
+        ))
+        .with(ParamSpec::num(
+            "damping_bend",
+            d.damping_bend,
+            0.0,
+            1e3,
+            "N·m·s/rad",
+            "bending damping",
+        ))
+        .with(ParamSpec::num(
+            "sensor_noise",
+            d.sensor_noise,
+            0.0,
+            10.0,
+            "1",
+            "multiplier of the body sensors' noise and bias (0: noise-free)",
+        ))
+        .with(ParamSpec::choice(
+            "mount",
+            "hanging",
+            &["hanging", "upright"],
+            "base on top (tip down) or at the bottom",
+        ))
+        .with(ParamSpec::num(
+            "control_dt",
+            d.control_dt,
+            1e-3,
+            1.0,
+            "s",
+            "control period Δ the arm integrates per step; run.control_hz must be 1/Δ",
+        ))
+        .with(ParamSpec::int(
+            "substeps",
+            d.substeps as i64,
+            1,
+            100_000,
+            "1",
+            "integrator substeps per control period",
+        ))
+}
+
+/// The soft arm behind the [`Body`] trait.
+pub struct SoftArmBody {
+    arm: SoftArm,
+    sensors: Vec<Channel>,
+    motors: Vec<Channel>,
+    probes: Vec<Channel>,
+    /// Sensor values of the last control period (sensing draws noise, so it is done once).
+    x: Vec<f64>,
+    command: [f64; 3],
+}
+
+impl SoftArmBody {
+    /// Builds the arm from resolved [`registry`] parameters; `seed` draws its heterogeneity and
+    /// sensor noise.
+    pub fn new(p: &Params, seed: u64) -> Result<Self, Error> {
+        let d = SoftArmConfig::default();
+        let cfg = SoftArmConfig {
+            segments: p.int("segments") as usize,
+            payload: p.num("payload"),
+            tau_p: p.num("tau_p"),
+            p_min: p.num("p_min"),
+            p_max: p.num("p_max"),
+            heterogeneity: p.num("heterogeneity"),
+            damping_bend: p.num("damping_bend"),
+            sensor_noise: p.num("sensor_noise"),
+            mount: if p.text("mount") == "upright" {
+                Mount::Upright
+            } else {
+                Mount::Hanging
+            },
+            control_dt: p.num("control_dt"),
+            substeps: p.int("substeps") as usize,
+            seed,
+            ..d
+        };
+        let mut arm = SoftArm::new(cfg)?;
+        let sensors = arm
+            .sensor_names()
+            .into_iter()
+            .map(|n| {
+                let unit = if n.contains("pressure") {
+                    "bar"
+                } else if n.contains("acc") {
+                    "g"
+                } else if n.contains("gyro") {
+                    "rad/s"
+                } else {
+                    "dm"
+                };
+                Channel::new(n, unit, (f64::NEG_INFINITY, f64::INFINITY))
+            })
+            .collect();
+        let motors = (1..=3)
+            .map(|i| Channel::unit_range(format!("m{i}")))
+            .collect();
+        let probes = ["tip_x", "tip_y", "tip_z"]
+            .iter()
+            .map(|n| Channel::new(*n, "m", (f64::NEG_INFINITY, f64::INFINITY)))
+            .chain((1..=3).map(|i| Channel::new(format!("p{i}"), "bar", (0.0, 10.0))))
+            .collect();
+        let mut x = vec![0.0; arm.n_sensors()];
+        arm.sense_into(&mut x);
+        let mid = 0.5 * (arm.config().p_min + arm.config().p_max);
+        Ok(Self {
+            arm,
+            sensors,
+            motors,
+            probes,
+            x,
+            command: [mid; 3],
+        })
+    }
+
+    /// The arm itself, for protocols that need more than the trait.
+    pub fn arm(&self) -> &SoftArm {
+        &self.arm
+    }
+}
+
+impl Inspect for SoftArmBody {
+    fn inspectables(&self) -> Vec<&'static str> {
+        vec!["q", "qdot", "pressures"]
+    }
+
+    fn inspect(&self, name: &str) -> Option<Inspection<'_>> {
+        match name {
+            "q" => Some(Inspection::Vector(self.arm.q())),
+            "qdot" => Some(Inspection::Vector(self.arm.qd())),
+            "pressures" => Some(Inspection::Vector(self.arm.pressures())),
+            _ => None,
+        }
+    }
+}
+
+impl Body for SoftArmBody {
+    fn sensors(&self) -> &[Channel] {
+        &self.sensors
+    }
+
+    fn motors(&self) -> &[Channel] {
+        &self.motors
+    }
+
+    fn probes(&self) -> &[Channel] {
+        &self.probes
+    }
+
+    fn read_sensors(&self, out: &mut [f64]) {
+        out.copy_from_slice(&self.x);
+    }
+
+    fn read_probes(&self, out: &mut [f64]) {
+        let tip = self.arm.tip();
+        out[..3].copy_from_slice(&[tip.x, tip.y, tip.z]);
+        out[3..6].copy_from_slice(&self.command);
+    }
+
+    fn set_motors(&mut self, commands: &[f64]) {
+        let c = self.arm.config();
+        let (mid, half) = (0.5 * (c.p_min + c.p_max), 0.5 * (c.p_max - c.p_min));
+        for (k, y) in commands.iter().take(3).enumerate() {
+            self.command[k] = mid + half * y.clamp(-1.0, 1.0);
+        }
+        self.arm.command(self.command);
+    }
+
+    fn step(&mut self, dt: f64) -> Result<(), SimFailure> {
+        let period = self.arm.config().control_dt;
+        if (dt - period).abs() > 1e-9 * period {
+            return Err(SimFailure {
+                time: self.arm.time(),
+                channel: "control period".into(),
+                value: dt,
+                reason: format!(
+                    "the soft arm integrates body.control_dt = {period} s per step; set run.control_hz = {}",
+                    1.0 / period
+                ),
+            });
+        }
+        self.arm.advance()?;
+        self.arm.sense_into(&mut self.x);
+        Ok(())
+    }
+
+    fn time(&self) -> f64 {
+        self.arm.time()
+    }
+
+    fn push(&mut self, part: &str, force: [f64; 3], duration: f64) -> Result<(), Error> {
+        if part != "tip" {
+            return Err(Error::BadValue {
+                key: "event.part".into(),
+                value: format!("\"{part}\""),
+                expected: "\"tip\" (the soft arm can be pushed at its tip)".into(),
+            });
+        }
+        // The push acts within one control period: its impulse F·d is applied at once.
+        self.arm.impulse(force.map(|f| f * duration))
+    }
+
+    fn set_param(&mut self, key: &str, value: &Value) -> Result<(), Error> {
+        match (key, value) {
+            ("payload", Value::Num(m)) => self.arm.set_payload(*m),
+            _ => Err(Error::BadValue {
+                key: format!("body.{key}"),
+                value: value.to_string(),
+                expected:
+                    "payload (kg) — the soft arm's one parameter that may change during a run"
+                        .into(),
+            }),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::BTreeMap;
+
+    fn body() -> SoftArmBody {
+        let p = registry().resolve(&BTreeMap::new()).unwrap();
+        SoftArmBody::new(&p, 1).unwrap()
+    }
+
+    #[test]
+    fn motors_set_the_pressures_of_the_three_directions() {
+        let mut b = body();
+        assert_eq!((b.sensors().len(), b.motors().len()), (48, 3));
+        b.set_motors(&[1.0, -1.0, 0.0]);
+        // τ_p = 0.3 s: after 3 s (10 τ_p) every pressure is at its command within 1e-3 bar.
+        for _ in 0..30 {
+            b.step(0.1).unwrap();
+        }
+        let mut probes = vec![0.0; b.probes().len()];
+        b.read_probes(&mut probes);
+        assert_eq!(&probes[3..6], &[3.0, 1.0, 2.0]);
+        let p = b.arm().pressures();
+        for s in 0..4 {
+            for (i, want) in [3.0, 1.0, 2.0].iter().enumerate() {
+                assert!(
+                    (p[3 * s + i] - want).abs() < 1e-3,
+                    "segment {s} muscle {i}: {}",
+                    p[3 * s + i]
+                );
+            }
+        }
+        // An inflated muscle direction bends the arm away from the base axis.
+        assert!(probes[0].hypot(probes[1]) > 0.01, "tip {probes:?}");
+    }
+
+    #[test]
+    fn a_wrong_control_period_is_a_named_failure() {
+        let mut b = body();
+        let e = b.step(0.01).unwrap_err();
+        assert!(e.reason.contains("run.control_hz = 10"), "{e}");
+    }
+}

@@ -1,0 +1,714 @@
+//! Scenario files (DESIGN.md, "Scenarios and the catalog"): TOML with `[scenario]`, `[run]`,
+//! `[body]`, `[brain]`, `[[event]]`, `[record]`, `[[analysis]]` and `[[figure]]`. Every key is
+//! checked; an unknown one is an error that names the nearest valid key. `--set a.b=v`
+//! overrides a key before checking.
+
+use std::collections::BTreeMap;
+
+use somalab_core::experiment::RecordSpec;
+use somalab_core::suggest::nearest;
+use somalab_core::{Action, Error, Event, ParamSpec, Params, Registry, Target, Value};
+
+pub use crate::config::{Scenario, Section};
+use crate::kinds::{self, SectionParams};
+
+fn run_registry() -> Registry {
+    Registry::new("run")
+        .with(ParamSpec::num(
+            "duration",
+            60.0,
+            1e-3,
+            1e6,
+            "s",
+            "simulated time",
+        ))
+        .with(ParamSpec::num(
+            "control_hz",
+            100.0,
+            1.0,
+            1e4,
+            "Hz",
+            "control rate",
+        ))
+        .with(ParamSpec::int(
+            "seed",
+            1,
+            0,
+            i64::MAX,
+            "1",
+            "seed of the ChaCha8 generator",
+        ))
+        .with(ParamSpec::num(
+            "sensor_noise",
+            1e-4,
+            0.0,
+            1.0,
+            "1",
+            "Gaussian sensor noise σ added by the wiring",
+        ))
+}
+
+fn record_registry() -> Registry {
+    Registry::new("record")
+        .with(ParamSpec::int(
+            "decimate",
+            1,
+            1,
+            1_000_000,
+            "ticks",
+            "record channels every N ticks",
+        ))
+        .with(ParamSpec::int(
+            "matrix_every",
+            10,
+            1,
+            1_000_000,
+            "ticks",
+            "record matrices every N ticks",
+        ))
+}
+
+const SECTIONS: &[&str] = &[
+    "scenario", "run", "body", "brain", "event", "record", "analysis", "figure", "task",
+];
+
+/// List keys whose items are numbers.
+const NUMBER_LISTS: &[&str] = &[
+    "times",
+    "grids",
+    "sides",
+    "seeds",
+    "ratios",
+    "impulses",
+    "tau_ps",
+    "heterogeneities",
+    "amplitudes",
+];
+
+fn to_value(key: &str, v: &toml::Value) -> Result<Value, Error> {
+    match v {
+        toml::Value::Integer(i) => Ok(Value::Num(*i as f64)),
+        toml::Value::Float(f) => Ok(Value::Num(*f)),
+        toml::Value::Boolean(b) => Ok(Value::Bool(*b)),
+        toml::Value::String(s) => Ok(Value::Text(s.clone())),
+        other => Err(Error::BadValue {
+            key: key.into(),
+            value: other.to_string(),
+            expected: "a number, a flag or a word".into(),
+        }),
+    }
+}
+
+fn from_value(v: &Value) -> toml::Value {
+    match v {
+        Value::Num(x) if x.fract() == 0.0 && x.abs() < 9e15 => toml::Value::Integer(*x as i64),
+        Value::Num(x) => toml::Value::Float(*x),
+        Value::Bool(b) => toml::Value::Boolean(*b),
+        Value::Text(s) => toml::Value::String(s.clone()),
+    }
+}
+
+fn table<'a>(doc: &'a toml::Table, name: &str) -> Result<Option<&'a toml::Table>, Error> {
+    match doc.get(name) {
+        None => Ok(None),
+        Some(toml::Value::Table(t)) => Ok(Some(t)),
+        Some(other) => Err(Error::BadValue {
+            key: name.into(),
+            value: other.type_str().into(),
+            expected: format!("a table [{name}]"),
+        }),
+    }
+}
+
+fn array_of_tables<'a>(doc: &'a toml::Table, name: &str) -> Result<Vec<&'a toml::Table>, Error> {
+    match doc.get(name) {
+        None => Ok(Vec::new()),
+        Some(toml::Value::Array(a)) => a
+            .iter()
+            .map(|v| match v {
+                toml::Value::Table(t) => Ok(t),
+                other => Err(Error::BadValue {
+                    key: name.into(),
+                    value: other.type_str().into(),
+                    expected: format!("tables [[{name}]]"),
+                }),
+            })
+            .collect(),
+        Some(other) => Err(Error::BadValue {
+            key: name.into(),
+            value: other.type_str().into(),
+            expected: format!("an array of tables [[{name}]]"),
+        }),
+    }
+}
+
+fn scalars(
+    section: &str,
+    t: &toml::Table,
+    skip: &[&str],
+) -> Result<BTreeMap<String, Value>, Error> {
+    let mut out = BTreeMap::new();
+    for (k, v) in t {
+        if skip.contains(&k.as_str()) {
+            continue;
+        }
+        out.insert(k.clone(), to_value(&format!("{section}.{k}"), v)?);
+    }
+    Ok(out)
+}
+
+/// Applies one `--set section.key=value` override to a parsed document.
+pub fn apply_set(doc: &mut toml::Table, assignment: &str) -> Result<(), Error> {
+    let bad = |why: &str| Error::BadValue {
+        key: "--set".into(),
+        value: format!("\"{assignment}\""),
+        expected: why.into(),
+    };
+    let (path, raw) = assignment
+        .split_once('=')
+        .ok_or_else(|| bad("section.key=value, e.g. brain.kappa=0.3"))?;
+    let (section, key) = path
+        .trim()
+        .split_once('.')
+        .ok_or_else(|| bad("a key with its section, e.g. brain.kappa=0.3 or run.duration=30"))?;
+    const SETTABLE: &[&str] = &["scenario", "run", "body", "brain", "record", "task"];
+    if !SETTABLE.contains(&section) {
+        return Err(Error::UnknownKey {
+            section: "--set".into(),
+            key: section.into(),
+            suggestion: nearest(section, SETTABLE.iter().copied()),
+        });
+    }
+    let raw = raw.trim();
+    let value = match format!("v = {raw}").parse::<toml::Table>() {
+        Ok(mut t) => t
+            .remove("v")
+            .unwrap_or(toml::Value::String(raw.to_string())),
+        Err(_) => toml::Value::String(raw.trim_matches('"').to_string()),
+    };
+    let value = match value {
+        v @ (toml::Value::Integer(_)
+        | toml::Value::Float(_)
+        | toml::Value::Boolean(_)
+        | toml::Value::String(_)
+        | toml::Value::Array(_)) => v,
+        _ => toml::Value::String(raw.trim_matches('"').to_string()),
+    };
+    let entry = doc
+        .entry(section.to_string())
+        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    match entry {
+        toml::Value::Table(t) => {
+            t.insert(key.trim().to_string(), value);
+            Ok(())
+        }
+        _ => Err(bad("a section that is a table")),
+    }
+}
+
+fn parse_toml(text: &str, file: &str) -> Result<toml::Table, Error> {
+    text.parse::<toml::Table>().map_err(|e| Error::BadFile {
+        file: file.into(),
+        reason: format!("not valid TOML: {}", e.to_string().trim()),
+    })
+}
+
+fn kind_of(section: &str, t: Option<&toml::Table>) -> Result<String, Error> {
+    match t.and_then(|t| t.get("kind")) {
+        Some(toml::Value::String(s)) => Ok(s.clone()),
+        Some(other) => Err(Error::BadValue {
+            key: format!("{section}.kind"),
+            value: other.to_string(),
+            expected: "a kind name in quotes".into(),
+        }),
+        None => Err(Error::BadValue {
+            key: format!("{section}.kind"),
+            value: "(missing)".into(),
+            expected: format!("a [{section}] table with a kind, e.g. kind = \"dep\""),
+        }),
+    }
+}
+
+fn string_list(key: &str, v: &toml::Value) -> Result<Vec<String>, Error> {
+    let bad = || Error::BadValue {
+        key: key.into(),
+        value: v.to_string(),
+        expected: "a word or a list of words, e.g. [\"x\", \"y\"]".into(),
+    };
+    match v {
+        toml::Value::String(s) => Ok(vec![s.clone()]),
+        toml::Value::Array(a) => a
+            .iter()
+            .map(|x| x.as_str().map(str::to_string).ok_or_else(bad))
+            .collect(),
+        _ => Err(bad()),
+    }
+}
+
+fn number_list(key: &str, v: &toml::Value) -> Result<Vec<f64>, Error> {
+    let bad = || Error::BadValue {
+        key: key.into(),
+        value: v.to_string(),
+        expected: "a list of numbers".into(),
+    };
+    match v {
+        toml::Value::Array(a) => a
+            .iter()
+            .map(|x| match x {
+                toml::Value::Integer(i) => Ok(*i as f64),
+                toml::Value::Float(f) if f.is_finite() => Ok(*f),
+                _ => Err(bad()),
+            })
+            .collect(),
+        _ => Err(bad()),
+    }
+}
+
+fn section(
+    what: &str,
+    t: &toml::Table,
+    registry: impl Fn(&str) -> Result<SectionParams, Error>,
+) -> Result<Section, Error> {
+    let kind = kind_of(what, Some(t))?;
+    let (reg, list_keys) = registry(&kind)?;
+    let mut given = BTreeMap::new();
+    let mut lists = BTreeMap::new();
+    let mut numbers = BTreeMap::new();
+    for (k, v) in t {
+        let full = format!("{what}.{k}");
+        if k == "kind" {
+            continue;
+        }
+        if list_keys.contains(&k.as_str()) {
+            if NUMBER_LISTS.contains(&k.as_str()) {
+                numbers.insert(k.clone(), number_list(&full, v)?);
+            } else {
+                lists.insert(k.clone(), string_list(&full, v)?);
+            }
+            continue;
+        }
+        if reg.spec(k).is_none() {
+            let names = reg
+                .specs
+                .iter()
+                .map(|s| s.name)
+                .chain(list_keys.iter().copied());
+            return Err(Error::UnknownKey {
+                section: format!("{what} kind = \"{kind}\""),
+                key: k.clone(),
+                suggestion: nearest(k, names),
+            });
+        }
+        given.insert(k.clone(), to_value(&full, v)?);
+    }
+    let params = reg.resolve(&given)?;
+    Ok(Section {
+        kind,
+        params,
+        lists,
+        numbers,
+    })
+}
+
+fn event(t: &toml::Table, index: usize) -> Result<Event, Error> {
+    let key = |k: &str| format!("event[{index}].{k}");
+    let allowed = [
+        "at", "action", "key", "value", "part", "force", "duration", "name",
+    ];
+    for k in t.keys() {
+        if !allowed.contains(&k.as_str()) {
+            return Err(Error::UnknownKey {
+                section: format!("event[{index}]"),
+                key: k.clone(),
+                suggestion: nearest(k, allowed.iter().copied()),
+            });
+        }
+    }
+    let num = |k: &str| -> Result<f64, Error> {
+        match t.get(k) {
+            Some(toml::Value::Integer(i)) => Ok(*i as f64),
+            Some(toml::Value::Float(f)) if f.is_finite() => Ok(*f),
+            Some(other) => Err(Error::BadValue {
+                key: key(k),
+                value: other.to_string(),
+                expected: "a number".into(),
+            }),
+            None => Err(Error::BadValue {
+                key: key(k),
+                value: "(missing)".into(),
+                expected: "a number".into(),
+            }),
+        }
+    };
+    let text = |k: &str| -> Result<String, Error> {
+        match t.get(k) {
+            Some(toml::Value::String(s)) => Ok(s.clone()),
+            other => Err(Error::BadValue {
+                key: key(k),
+                value: other.map_or("(missing)".into(), |v| v.to_string()),
+                expected: "a word in quotes".into(),
+            }),
+        }
+    };
+    let at = num("at")?;
+    if at < 0.0 {
+        return Err(Error::BadValue {
+            key: key("at"),
+            value: at.to_string(),
+            expected: "a time ≥ 0 s".into(),
+        });
+    }
+    let actions = ["freeze", "unfreeze", "set", "push", "store", "recall"];
+    let action = match text("action")?.as_str() {
+        "freeze" => Action::Freeze,
+        "unfreeze" => Action::Unfreeze,
+        "set" => {
+            let path = text("key")?;
+            let (target, k) = match path.split_once('.') {
+                Some(("brain", k)) => (Target::Brain, k.to_string()),
+                Some(("body", k)) => (Target::Body, k.to_string()),
+                _ => {
+                    return Err(Error::BadValue {
+                        key: key("key"),
+                        value: format!("\"{path}\""),
+                        expected: "brain.KEY or body.KEY".into(),
+                    })
+                }
+            };
+            let v = t.get("value").ok_or_else(|| Error::BadValue {
+                key: key("value"),
+                value: "(missing)".into(),
+                expected: "the new value".into(),
+            })?;
+            Action::Set {
+                target,
+                key: k,
+                value: to_value(&key("value"), v)?,
+            }
+        }
+        "push" => {
+            let f = t
+                .get("force")
+                .map(|v| number_list(&key("force"), v))
+                .transpose()?
+                .unwrap_or_default();
+            if f.len() != 3 {
+                return Err(Error::BadValue {
+                    key: key("force"),
+                    value: format!("{f:?}"),
+                    expected: "three numbers [Fx, Fy, Fz] in N".into(),
+                });
+            }
+            let duration = num("duration")?;
+            if duration <= 0.0 {
+                return Err(Error::BadValue {
+                    key: key("duration"),
+                    value: duration.to_string(),
+                    expected: "a duration > 0 s".into(),
+                });
+            }
+            Action::Push {
+                part: text("part")?,
+                force: [f[0], f[1], f[2]],
+                duration,
+            }
+        }
+        "store" => Action::Store {
+            name: text("name")?,
+        },
+        "recall" => Action::Recall {
+            name: text("name")?,
+        },
+        other => {
+            return Err(Error::BadValue {
+                key: key("action"),
+                value: format!("\"{other}\""),
+                expected: format!("one of {}", actions.join(", ")),
+            })
+        }
+    };
+    Ok(Event { at, action })
+}
+
+impl Scenario {
+    /// Parses scenario text (from `file`), applies `--set` overrides, and checks everything.
+    pub fn parse(text: &str, file: &str, sets: &[String]) -> Result<Scenario, Error> {
+        let mut doc = parse_toml(text, file)?;
+        for s in sets {
+            apply_set(&mut doc, s)?;
+        }
+        for k in doc.keys() {
+            if !SECTIONS.contains(&k.as_str()) {
+                return Err(Error::UnknownKey {
+                    section: file.into(),
+                    key: k.clone(),
+                    suggestion: nearest(k, SECTIONS.iter().copied()),
+                });
+            }
+        }
+        let meta = table(&doc, "scenario")?;
+        let meta_text = |k: &str| {
+            meta.and_then(|m| m.get(k))
+                .and_then(|v| v.as_str())
+                .unwrap_or_default()
+                .to_string()
+        };
+        if let Some(m) = meta {
+            for k in m.keys() {
+                if !["name", "description", "paper", "notes"].contains(&k.as_str()) {
+                    return Err(Error::UnknownKey {
+                        section: "scenario".into(),
+                        key: k.clone(),
+                        suggestion: nearest(k, ["name", "description", "paper", "notes"]),
+                    });
+                }
+            }
+        }
+        let name = match meta_text("name") {
+            n if n.is_empty() => std::path::Path::new(file)
+                .file_stem()
+                .and_then(|s| s.to_str())
+                .unwrap_or("scenario")
+                .to_string(),
+            n => n,
+        };
+        let run_t = table(&doc, "run")?;
+        let run = run_registry().resolve(
+            &run_t
+                .map(|t| scalars("run", t, &[]))
+                .transpose()?
+                .unwrap_or_default(),
+        )?;
+
+        // A [task] scenario (an offline experiment such as PSOM inverse kinematics) brings its
+        // own body and learner; the closed loop needs [body] and [brain].
+        let task = table(&doc, "task")?
+            .map(|t| section("task", t, |k| Ok((kinds::task(k)?.params)(k))))
+            .transpose()?;
+        let empty = |section: &str| Params {
+            section: section.into(),
+            values: BTreeMap::new(),
+        };
+        let (body_kind, body, body_resolved) = match (&task, table(&doc, "body")?) {
+            (Some(_), None) => (String::new(), BTreeMap::new(), empty("body")),
+            (_, body_t) => {
+                let body_kind = kind_of("body", body_t)?;
+                let body = scalars("body", body_t.unwrap_or(&toml::Table::new()), &["kind"])?;
+                let mut body_given = body.clone();
+                body_given.insert("kind".into(), Value::Text(body_kind.clone()));
+                let resolved = (kinds::body(&body_kind)?.params)().resolve(&body_given)?;
+                (body_kind, body, resolved)
+            }
+        };
+        let (brain_kind, brain, brain_resolved) = match (&task, table(&doc, "brain")?) {
+            (Some(_), None) => (String::new(), BTreeMap::new(), empty("brain")),
+            (_, brain_t) => {
+                let brain_kind = kind_of("brain", brain_t)?;
+                let brain = scalars("brain", brain_t.unwrap_or(&toml::Table::new()), &["kind"])?;
+                let mut brain_given = brain.clone();
+                brain_given.insert("kind".into(), Value::Text(brain_kind.clone()));
+                let resolved = (kinds::brain(&brain_kind)?.params)().resolve(&brain_given)?;
+                (brain_kind, brain, resolved)
+            }
+        };
+
+        let events = array_of_tables(&doc, "event")?
+            .into_iter()
+            .enumerate()
+            .map(|(i, t)| event(t, i))
+            .collect::<Result<Vec<_>, _>>()?;
+        for (i, e) in events.iter().enumerate() {
+            if let Action::Set { target, key, value } = &e.action {
+                let reg = match target {
+                    Target::Brain => (kinds::brain(&brain_kind)?.params)(),
+                    Target::Body => (kinds::body(&body_kind)?.params)(),
+                };
+                reg.check(key, value).map_err(|err| match err {
+                    Error::UnknownKey {
+                        key, suggestion, ..
+                    } => Error::UnknownKey {
+                        section: format!("event[{i}].key"),
+                        key,
+                        suggestion,
+                    },
+                    other => other,
+                })?;
+            }
+        }
+        let rec_t = table(&doc, "record")?;
+        let mut rec_given = BTreeMap::new();
+        // What a brain records by default is the brain kind's to say.
+        let (mut matrices, mut constants) = if brain_kind.is_empty() {
+            (Vec::new(), Vec::new())
+        } else {
+            let k = kinds::brain(&brain_kind)?;
+            let owned = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+            (owned(k.record_matrices), owned(k.record_constants))
+        };
+        if let Some(t) = rec_t {
+            for (k, v) in t {
+                match k.as_str() {
+                    "matrices" => matrices = string_list("record.matrices", v)?,
+                    "constants" => constants = string_list("record.constants", v)?,
+                    _ => {
+                        rec_given.insert(k.clone(), to_value(&format!("record.{k}"), v)?);
+                    }
+                }
+            }
+        }
+        let rec = record_registry().resolve(&rec_given)?;
+        let record = RecordSpec {
+            decimate: rec.int("decimate") as usize,
+            matrices,
+            matrix_every: rec.int("matrix_every") as usize,
+            constants,
+        };
+        let analyses = array_of_tables(&doc, "analysis")?
+            .into_iter()
+            .map(|t| section("analysis", t, |k| Ok((kinds::analysis(k)?.params)(k))))
+            .collect::<Result<Vec<_>, _>>()?;
+        let figures = array_of_tables(&doc, "figure")?
+            .into_iter()
+            .map(|t| section("figure", t, |k| Ok((kinds::figure(k)?.params)(k))))
+            .collect::<Result<Vec<_>, _>>()?;
+
+        // The resolved document: every default written out.
+        let mut resolved = doc.clone();
+        let fill = |p: &Params| {
+            let mut t = toml::Table::new();
+            for (k, v) in &p.values {
+                t.insert(k.clone(), from_value(v));
+            }
+            toml::Value::Table(t)
+        };
+        resolved.insert("run".into(), fill(&run));
+        if !body_kind.is_empty() {
+            resolved.insert("body".into(), fill(&body_resolved));
+        }
+        if !brain_kind.is_empty() {
+            resolved.insert("brain".into(), fill(&brain_resolved));
+        }
+        if let Some(t) = &task {
+            let mut table = match fill(&t.params) {
+                toml::Value::Table(table) => table,
+                _ => toml::Table::new(),
+            };
+            table.insert("kind".into(), toml::Value::String(t.kind.clone()));
+            for (k, v) in &t.numbers {
+                table.insert(
+                    k.clone(),
+                    toml::Value::Array(v.iter().map(|x| toml::Value::Float(*x)).collect()),
+                );
+            }
+            resolved.insert("task".into(), toml::Value::Table(table));
+        }
+        let resolved_toml = toml::to_string(&resolved).unwrap_or_default();
+
+        Ok(Scenario {
+            name,
+            description: meta_text("description"),
+            run,
+            body_kind,
+            body,
+            body_resolved,
+            brain_kind,
+            brain,
+            brain_resolved,
+            events,
+            record,
+            analyses,
+            figures,
+            task,
+            resolved_toml,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MINI: &str = r#"
+[scenario]
+name = "mini"
+[run]
+duration = 1.0
+[body]
+kind = "oscillators"
+[brain]
+kind = "dep"
+kappa = 0.5
+[[event]]
+at = 0.5
+action = "freeze"
+"#;
+
+    #[test]
+    fn parses_and_fills_defaults() {
+        let s = Scenario::parse(MINI, "mini.toml", &[]).unwrap();
+        assert_eq!(s.brain_resolved.num("kappa"), 0.5);
+        assert_eq!(s.body_resolved.num("gamma"), 2.0);
+        assert_eq!(s.events.len(), 1);
+        assert!(s.resolved_toml.contains("time_dist"));
+    }
+
+    #[test]
+    fn unknown_brain_key_names_nearest() {
+        let text = MINI.replace("kappa = 0.5", "kapa = 0.5");
+        let e = Scenario::parse(&text, "mini.toml", &[])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`kapa`") && e.contains("`kappa`"), "{e}");
+    }
+
+    #[test]
+    fn out_of_range_value_names_bounds() {
+        let e = Scenario::parse(MINI, "mini.toml", &["brain.kappa=-3".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("brain.kappa") && e.contains("[0, 10000]"), "{e}");
+    }
+
+    #[test]
+    fn set_overrides() {
+        let s = Scenario::parse(
+            MINI,
+            "mini.toml",
+            &["brain.kappa=1.25".into(), "run.duration=2".into()],
+        )
+        .unwrap();
+        assert_eq!(s.brain_resolved.num("kappa"), 1.25);
+        assert_eq!(s.duration(), 2.0);
+        let e = Scenario::parse(MINI, "mini.toml", &["brian.kappa=1".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("brain"), "{e}");
+    }
+
+    #[test]
+    fn set_event_keys_are_checked_before_the_run() {
+        let text = format!(
+            "{MINI}\n[[event]]\nat = 1\naction = \"set\"\nkey = \"brain.kapa\"\nvalue = 0.2\n"
+        );
+        let e = Scenario::parse(&text, "m.toml", &[])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("event[1].key") && e.contains("`kappa`"), "{e}");
+    }
+
+    #[test]
+    fn unknown_section_and_bad_event() {
+        let e = Scenario::parse(&format!("{MINI}\n[recrod]\ndecimate = 2\n"), "m.toml", &[])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`record`"), "{e}");
+        let e = Scenario::parse(
+            &format!("{MINI}\n[[event]]\nat = 1\naction = \"froze\"\n"),
+            "m.toml",
+            &[],
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("freeze"), "{e}");
+    }
+}

@@ -1,0 +1,444 @@
+//! Experiments run from a scenario's `[task]` table instead of the closed sensorimotor loop: a
+//! learner (`somalab-brains`) is trained on a body (`somalab-bodies`) and evaluated against the
+//! paper's numbers. The `som-*` kinds are the self-organizing-map review's (Barreto, Araújo &
+//! Ritter 2003, §5; metrics under `paper.*`); the `soft-*` kinds are the soft-arm reservoir
+//! experiments of Eder, Hisch & Hauser 2018 ([`soft`]).
+
+mod contact;
+mod dev;
+mod dynamics;
+mod path;
+mod psom_ik;
+mod redundant;
+mod servo;
+mod servo3d;
+mod soft;
+mod vqtam_ik;
+
+use somalab_core::{Error, ParamSpec, Registry};
+
+use crate::kinds::{SectionParams, TaskKind};
+
+/// Every task kind, for the registry of kinds.
+pub const KINDS: &[TaskKind] = &[
+    TaskKind {
+        name: "som-ik-psom",
+        about: "PSOM inverse kinematics of a PUMA 560 wrist against support-grid size",
+        params,
+        run: psom_ik::run,
+    },
+    TaskKind {
+        name: "som-ik-vqtam",
+        about: "VQTAM inverse kinematics of a 2R arm against map size",
+        params,
+        run: vqtam_ik::run,
+    },
+    TaskKind {
+        name: "som-path",
+        about: "greedy, diffusion and VITE path planning on a SOM of the 2R workspace",
+        params,
+        run: path::run,
+    },
+    TaskKind {
+        name: "som-servo-repeat",
+        about: "visuomotor LLM reaching: one-shot error against repeated corrective moves",
+        params,
+        run: servo::run,
+    },
+    TaskKind {
+        name: "som-adapt",
+        about: "visuomotor LLM recovery after a link elongation, constant rate and Arras annealing",
+        params,
+        run: servo::run,
+    },
+    TaskKind {
+        name: "som-redundant",
+        about: "a chain of local linear maps resolving a 5-DOF planar arm's redundancy",
+        params,
+        run: redundant::run,
+    },
+    TaskKind {
+        name: "som-dynamics",
+        about: "torque pulses for desired hand accelerations, learned by a map of matrices",
+        params,
+        run: dynamics::run,
+    },
+    TaskKind {
+        name: "som-contact",
+        about: "contact-state labels and novelty detection on peg-in-hole wrist wrenches",
+        params,
+        run: contact::run,
+    },
+    TaskKind {
+        name: "som-servo-llm",
+        about: "visual servoing of a PUMA wrist with two cameras and a 3-D LLM lattice",
+        params,
+        run: servo3d::run,
+    },
+    TaskKind {
+        name: "soft-circle",
+        about:
+            "soft arm as reservoir: a circle learned by a linear readout, then drawn in closed loop",
+        params: soft::params,
+        run: soft::run,
+    },
+    TaskKind {
+        name: "soft-clamp",
+        about: "soft arm: the tip held, released, with and without a push",
+        params: soft::params,
+        run: soft::run,
+    },
+    TaskKind {
+        name: "soft-weight-after",
+        about: "soft arm: a payload added after learning",
+        params: soft::params,
+        run: soft::run,
+    },
+    TaskKind {
+        name: "soft-weight-both",
+        about: "soft arm: a payload during learning and closed loop",
+        params: soft::params,
+        run: soft::run,
+    },
+    TaskKind {
+        name: "soft-weight-removed",
+        about: "soft arm: a payload during learning, removed for the closed loop",
+        params: soft::params,
+        run: soft::run,
+    },
+    TaskKind {
+        name: "soft-axial",
+        about: "soft arm: a line along x",
+        params: soft::params,
+        run: soft::run,
+    },
+    TaskKind {
+        name: "soft-oval",
+        about: "soft arm: ovals of falling axis ratio",
+        params: soft::params,
+        run: soft::run,
+    },
+    TaskKind {
+        name: "soft-spiral",
+        about: "soft arm: a logarithmic spiral",
+        params: soft::params,
+        run: soft::run,
+    },
+    TaskKind {
+        name: "soft-tip-path",
+        about: "soft arm: the physical tip path of the closed-loop circle",
+        params: soft::params,
+        run: soft::run,
+    },
+    TaskKind {
+        name: "soft-ablation",
+        about: "soft arm: which sensors do the work",
+        params: soft::params,
+        run: soft::run,
+    },
+    TaskKind {
+        name: "soft-sweep",
+        about: "soft arm: pressure lag × muscle heterogeneity",
+        params: soft::params,
+        run: soft::run,
+    },
+    TaskKind {
+        name: "soft-return-map",
+        about: "soft arm: the cycle-radius return map of the closed loop",
+        params: soft::params,
+        run: soft::run,
+    },
+    TaskKind {
+        name: "soft-online",
+        about: "soft arm: streaming RLS, FORCE in closed loop, adaptation to a payload",
+        params: soft::params,
+        run: soft::run,
+    },
+    TaskKind {
+        name: "dev-stages",
+        about: "developmental arm: reflex, exploration, contact, touching, the six stages",
+        params: dev::params,
+        run: dev::run,
+    },
+    TaskKind {
+        name: "dev-scales",
+        about: "developmental arm: driving map switches coarse to fine",
+        params: dev::params,
+        run: dev::run,
+    },
+    TaskKind {
+        name: "dev-encodings",
+        about: "developmental arm: one experience in four encodings",
+        params: dev::params,
+        run: dev::run,
+    },
+    TaskKind {
+        name: "dev-spindle",
+        about: "developmental arm: spindle length as a linear signal of hand distance",
+        params: dev::params,
+        run: dev::run,
+    },
+];
+
+/// The parameters and list keys of the `som-*` task kinds.
+fn params(kind: &str) -> SectionParams {
+    let base = |r: Registry| r;
+    let r = Registry::new("task");
+    match kind {
+        "som-ik-psom" => (
+            base(r)
+                .with(ParamSpec::int(
+                    "tests",
+                    200,
+                    1,
+                    1_000_000,
+                    "1",
+                    "random test positions",
+                ))
+                .with(ParamSpec::num(
+                    "box_deg",
+                    90.0,
+                    1.0,
+                    180.0,
+                    "deg",
+                    "width of the joint box per joint",
+                )),
+            &["grids"],
+        ),
+        "som-ik-vqtam" => (
+            base(r)
+                .with(ParamSpec::int(
+                    "samples",
+                    5000,
+                    10,
+                    10_000_000,
+                    "1",
+                    "training samples of the 2R arm",
+                ))
+                .with(ParamSpec::int(
+                    "tests",
+                    1000,
+                    1,
+                    1_000_000,
+                    "1",
+                    "held-out test targets",
+                ))
+                .with(ParamSpec::int(
+                    "updates_per_node",
+                    60,
+                    1,
+                    100_000,
+                    "1",
+                    "training updates per map node",
+                ))
+                .with(ParamSpec::num(
+                    "sigma_end",
+                    0.5,
+                    0.01,
+                    100.0,
+                    "1",
+                    "final neighbourhood width (exponential schedule)",
+                )),
+            &["sides"],
+        ),
+        "som-servo-repeat" | "som-adapt" => (
+            base(r)
+                .with(ParamSpec::int("side", 8, 2, 100, "1", "LLM lattice side"))
+                .with(ParamSpec::int(
+                    "trials",
+                    6000,
+                    10,
+                    10_000_000,
+                    "1",
+                    "learning trials",
+                ))
+                .with(ParamSpec::num(
+                    "camera_noise",
+                    0.001,
+                    0.0,
+                    0.1,
+                    "1",
+                    "image noise σ in workspace units",
+                ))
+                .with(ParamSpec::int(
+                    "corrections",
+                    5,
+                    1,
+                    100,
+                    "1",
+                    "corrective moves (som-servo-repeat)",
+                ))
+                .with(ParamSpec::int(
+                    "after_trials",
+                    4000,
+                    1,
+                    10_000_000,
+                    "1",
+                    "trials after the elongation (som-adapt)",
+                )),
+            &[],
+        ),
+        "som-redundant" => (
+            base(r)
+                .with(ParamSpec::int(
+                    "nodes",
+                    20,
+                    3,
+                    10_000,
+                    "1",
+                    "nodes of the chain along the line",
+                ))
+                .with(ParamSpec::int(
+                    "trials",
+                    6000,
+                    10,
+                    10_000_000,
+                    "1",
+                    "learning trials",
+                ))
+                .with(ParamSpec::int(
+                    "corrections",
+                    3,
+                    0,
+                    100,
+                    "1",
+                    "corrective moves in the evaluation",
+                ))
+                .with(ParamSpec::num(
+                    "delta",
+                    1e-4,
+                    0.0,
+                    1.0,
+                    "length²",
+                    "regulariser δ of the Jacobian step",
+                )),
+            &[],
+        ),
+        "som-dynamics" => (
+            base(r)
+                .with(ParamSpec::choice(
+                    "arm",
+                    "analytic2r",
+                    &["analytic2r", "rapier3r"],
+                    "analytic 2R point-mass arm (task x, y), or the rapier 3R arm (task x, y, 0.15 m·φ; wants side ≈ 20, see docs/som-robots.md)",
+                ))
+                .with(ParamSpec::int("side", 10, 2, 100, "1", "map side"))
+                .with(ParamSpec::int(
+                    "trials",
+                    20_000,
+                    10,
+                    10_000_000,
+                    "1",
+                    "learning pulses",
+                ))
+                .with(ParamSpec::num(
+                    "pulse_width",
+                    0.01,
+                    1e-4,
+                    0.1,
+                    "s",
+                    "torque pulse width Δt",
+                )),
+            &[],
+        ),
+        "som-contact" => (
+            base(r)
+                .with(ParamSpec::int("side", 10, 2, 100, "1", "map side"))
+                .with(ParamSpec::int(
+                    "steps",
+                    15_000,
+                    10,
+                    10_000_000,
+                    "1",
+                    "training updates",
+                ))
+                .with(ParamSpec::int(
+                    "samples_per_state",
+                    200,
+                    2,
+                    1_000_000,
+                    "1",
+                    "training samples per contact state",
+                )),
+            &[],
+        ),
+        "som-servo-llm" => (
+            base(r)
+                .with(ParamSpec::int(
+                    "side",
+                    7,
+                    2,
+                    50,
+                    "1",
+                    "lattice side (rows and columns)",
+                ))
+                .with(ParamSpec::int("layers", 4, 1, 50, "1", "lattice layers"))
+                .with(ParamSpec::int(
+                    "trials",
+                    30_000,
+                    10,
+                    10_000_000,
+                    "1",
+                    "learning trials",
+                ))
+                .with(ParamSpec::num(
+                    "pixel_noise",
+                    0.5,
+                    0.0,
+                    10.0,
+                    "px",
+                    "camera noise σ",
+                )),
+            &[],
+        ),
+        "som-path" => (
+            base(r)
+                .with(ParamSpec::int("side", 20, 3, 200, "1", "map side (nodes)"))
+                .with(ParamSpec::num(
+                    "obstacle_x",
+                    1.0,
+                    -2.0,
+                    2.0,
+                    "1",
+                    "obstacle centre x",
+                ))
+                .with(ParamSpec::num(
+                    "obstacle_y",
+                    0.0,
+                    -2.0,
+                    2.0,
+                    "1",
+                    "obstacle centre y",
+                ))
+                .with(ParamSpec::num(
+                    "obstacle_r",
+                    0.3,
+                    0.0,
+                    2.0,
+                    "1",
+                    "obstacle radius",
+                ))
+                .with(ParamSpec::num("start_x", 0.6, -2.0, 2.0, "1", "start x"))
+                .with(ParamSpec::num("start_y", -0.6, -2.0, 2.0, "1", "start y"))
+                .with(ParamSpec::num("goal_x", 1.3, -2.0, 2.0, "1", "goal x"))
+                .with(ParamSpec::num("goal_y", 0.5, -2.0, 2.0, "1", "goal y")),
+            &[],
+        ),
+        _ => (base(r), &[]),
+    }
+}
+
+/// The square map the tasks train: Gaussian kernel, η 0.5 → 0.01 and σ side/2 → `sigma_end`,
+/// both exponential (som.md §2.1's recommended defaults for robot maps).
+fn square_map(side: usize, dim: usize, sigma_end: f64) -> Result<somalab_brains::som::Som, Error> {
+    use somalab_brains::som::{Lattice, Neighborhood, Schedule, Som, SomConfig, Topology};
+    Som::new(SomConfig {
+        lattice: Lattice::new(side, side, Topology::Rectangular, false)?,
+        dim,
+        learning_rate: 0.5,
+        sigma: (side as f64 / 2.0).max(1.0),
+        neighborhood: Neighborhood::Gaussian,
+        eta_schedule: Schedule::Exponential { end: 0.01 },
+        sigma_schedule: Schedule::Exponential { end: sigma_end },
+    })
+}
