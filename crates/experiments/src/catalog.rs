@@ -34,6 +34,8 @@ pub const CATALOG: &[(&str, &str)] = &[
     entry!("dep-wipe-recall"),
     entry!("dep-camera-rotate"),
     entry!("dep-dummy-fist"),
+    entry!("dep-soft-arm"),
+    entry!("dep-dev-arm"),
     entry!("som-ik-psom"),
     entry!("som-ik-vqtam"),
     entry!("som-path"),

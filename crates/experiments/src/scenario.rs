@@ -494,9 +494,16 @@ impl Scenario {
             (_, body_t) => {
                 let body_kind = kind_of("body", body_t)?;
                 let body = scalars("body", body_t.unwrap_or(&toml::Table::new()), &["kind"])?;
+                let reg = (kinds::body(&body_kind)?.params)();
                 let mut body_given = body.clone();
-                body_given.insert("kind".into(), Value::Text(body_kind.clone()));
-                let resolved = (kinds::body(&body_kind)?.params)().resolve(&body_given)?;
+                // A kind whose registry lists `kind` checks it too; the resolved table names it always.
+                if reg.spec("kind").is_some() {
+                    body_given.insert("kind".into(), Value::Text(body_kind.clone()));
+                }
+                let mut resolved = reg.resolve(&body_given)?;
+                resolved
+                    .values
+                    .insert("kind".into(), Value::Text(body_kind.clone()));
                 (body_kind, body, resolved)
             }
         };
@@ -505,9 +512,16 @@ impl Scenario {
             (_, brain_t) => {
                 let brain_kind = kind_of("brain", brain_t)?;
                 let brain = scalars("brain", brain_t.unwrap_or(&toml::Table::new()), &["kind"])?;
+                let reg = (kinds::brain(&brain_kind)?.params)();
                 let mut brain_given = brain.clone();
-                brain_given.insert("kind".into(), Value::Text(brain_kind.clone()));
-                let resolved = (kinds::brain(&brain_kind)?.params)().resolve(&brain_given)?;
+                // A kind whose registry lists `kind` checks it too; the resolved table names it always.
+                if reg.spec("kind").is_some() {
+                    brain_given.insert("kind".into(), Value::Text(brain_kind.clone()));
+                }
+                let mut resolved = reg.resolve(&brain_given)?;
+                resolved
+                    .values
+                    .insert("kind".into(), Value::Text(brain_kind.clone()));
                 (brain_kind, brain, resolved)
             }
         };

@@ -112,6 +112,8 @@ pub struct SoftArmBody {
     probes: Vec<Channel>,
     /// Sensor values of the last control period (sensing draws noise, so it is done once).
     x: Vec<f64>,
+    /// Readings at rest, subtracted from every reading when taring.
+    offset: Vec<f64>,
     command: [f64; 3],
 }
 
@@ -156,8 +158,8 @@ impl SoftArmBody {
                 Channel::new(n, unit, (f64::NEG_INFINITY, f64::INFINITY))
             })
             .collect();
-        let motors = (1..=3)
-            .map(|i| Channel::unit_range(format!("m{i}")))
+        let motors = (0..3)
+            .map(|i| Channel::unit_range(format!("y{i}")))
             .collect();
         let probes = ["tip_x", "tip_y", "tip_z"]
             .iter()
@@ -166,6 +168,11 @@ impl SoftArmBody {
             .collect();
         let mut x = vec![0.0; arm.n_sensors()];
         arm.sense_into(&mut x);
+        let offset = if p.flag("tare") {
+            x.clone()
+        } else {
+            vec![0.0; x.len()]
+        };
         let mid = 0.5 * (arm.config().p_min + arm.config().p_max);
         Ok(Self {
             arm,
@@ -173,6 +180,7 @@ impl SoftArmBody {
             motors,
             probes,
             x,
+            offset,
             command: [mid; 3],
         })
     }
@@ -212,7 +220,9 @@ impl Body for SoftArmBody {
     }
 
     fn read_sensors(&self, out: &mut [f64]) {
-        out.copy_from_slice(&self.x);
+        for ((o, x), c) in out.iter_mut().zip(&self.x).zip(&self.offset) {
+            *o = x - c;
+        }
     }
 
     fn read_probes(&self, out: &mut [f64]) {

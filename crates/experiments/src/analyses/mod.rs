@@ -92,6 +92,11 @@ pub const KINDS: &[SectionKind] = &[
         params,
     },
     SectionKind {
+        name: "path_shape",
+        about: "shape of a path in a plane of two channels: semi-axes and circularity",
+        params,
+    },
+    SectionKind {
         name: "dummy",
         about: "arm–dummy correlation along the learned and other paths",
         params,
@@ -113,6 +118,7 @@ pub fn params(kind: &str) -> SectionParams {
     let r = Registry::new(format!("analysis.{kind}"));
     match kind {
         "pendulum" => (base(r), &[]),
+        "path_shape" => (base(r), &["name", "channels"]),
         "frequency" => (
             base(r)
                 .with(ParamSpec::num(
@@ -392,6 +398,7 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
         let w = rec.window(end - last + 1e-9, end);
         match sec.kind.as_str() {
             "pendulum" => pendulum(sc, &w, dt, last, &mut m)?,
+            "path_shape" => path_shape(&w, sec, last, &mut m)?,
             "frequency" => {
                 let name = sec.word("name", "arm");
                 let chans: Vec<Vec<f64>> = select(&w, sec, "x").into_iter().map(|c| c.1).collect();
@@ -571,6 +578,43 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
         }
     }
     Ok(m)
+}
+
+/// The principal semi-axes √(2λ) of the path of two channels (λ the eigenvalues of their
+/// covariance), and their ratio: 1 for a circle, 0 for a line.
+fn path_shape(w: &Recording, sec: &Section, last: f64, m: &mut Metrics) -> Result<(), Error> {
+    let name = sec.word("name", "path");
+    let chans = sec.lists.get("channels").cloned().unwrap_or_default();
+    if chans.len() != 2 {
+        return Err(Error::BadValue {
+            key: "analysis.path_shape.channels".into(),
+            value: format!("{chans:?}"),
+            expected: "two channel names, e.g. [\"tip_x\", \"tip_y\"]".into(),
+        });
+    }
+    let a = need(w, &chans[0], "path_shape")?;
+    let b = need(w, &chans[1], "path_shape")?;
+    let (major, minor) = path::principal_axes(&a, &b);
+    let plane = format!("({}, {})", chans[0], chans[1]);
+    m.add(
+        &format!("{name}.major"),
+        major,
+        "",
+        &format!("major semi-axis √(2λ_max) of the path in {plane} over the last {last} s, in the channels' unit"),
+    );
+    m.add(
+        &format!("{name}.minor"),
+        minor,
+        "",
+        &format!("minor semi-axis √(2λ_min) of the path in {plane}"),
+    );
+    m.add(
+        &format!("{name}.circularity"),
+        if major > 0.0 { minor / major } else { 0.0 },
+        "1",
+        "minor/major semi-axis (1 = circle, 0 = line)",
+    );
+    Ok(())
 }
 
 fn pendulum(
