@@ -175,9 +175,24 @@ fn every_soft_experiment_runs_to_its_metrics() {
         all.extend_from_slice(sets);
         let m = scenario(name, &d.join(name), &all);
         for k in *keys {
+            // `metric` panics on a missing or null value; JSON holds only finite numbers.
+            metric(&m, k);
+        }
+        let manifest: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(d.join(name).join("manifest.json")).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(manifest["complete"], true, "{name}");
+        let figures = manifest["files"]["figures"]
+            .as_array()
+            .cloned()
+            .unwrap_or_default();
+        assert!(!figures.is_empty(), "{name} drew no figure");
+        for f in figures {
+            let f = f.as_str().unwrap();
             assert!(
-                metric(&m, k).is_finite() || metric(&m, k).is_nan(),
-                "{name}: {k}"
+                d.join(name).join(f).is_file(),
+                "{name}: {f} listed but not written"
             );
         }
     }
