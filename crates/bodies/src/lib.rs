@@ -6,6 +6,7 @@
 pub(crate) mod backend;
 pub mod camera;
 pub mod dev_arm;
+pub mod kinematic_arm;
 pub mod kinematics;
 pub mod muscle_arm;
 pub mod nnls;

@@ -153,6 +153,21 @@ impl Snapshot {
         }
         Ok(&a.data)
     }
+
+    /// The finite scalar `name`, or an error naming what is wrong.
+    pub fn scalar(&self, name: &str) -> Result<f64, Error> {
+        match self.scalars.get(name) {
+            Some(v) if v.is_finite() => Ok(*v),
+            Some(v) => Err(Error::BadFile {
+                file: format!("snapshot of `{}`", self.brain),
+                reason: format!("scalar `{name}` is {v}"),
+            }),
+            None => Err(Error::BadFile {
+                file: format!("snapshot of `{}`", self.brain),
+                reason: format!("missing scalar `{name}`"),
+            }),
+        }
+    }
 }
 
 #[cfg(test)]

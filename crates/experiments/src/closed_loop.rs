@@ -25,7 +25,13 @@ pub struct LoopReport {
 /// Builds the scenario's experiment: body and brain from their kinds, sizes checked.
 pub fn build(sc: &Scenario) -> Result<Experiment, Error> {
     let body = kinds::body(&sc.body_kind)?.build(&sc.body, sc.seed())?;
-    let brain = kinds::brain(&sc.brain_kind)?.build(&sc.brain, body.sensors().len(), sc.dt())?;
+    let context = kinds::BrainContext {
+        n_sensors: body.sensors().len(),
+        n_motors: Some(body.motors().len()),
+        dt: sc.dt(),
+        seed: sc.seed(),
+    };
+    let brain = kinds::brain(&sc.brain_kind)?.build(&sc.brain, &context)?;
     Experiment::new(
         body,
         brain,

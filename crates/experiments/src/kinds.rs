@@ -7,8 +7,8 @@
 
 use std::collections::BTreeMap;
 
-use somalab_bodies::{dev_arm, muscle_arm, oscillators, soft_arm};
-use somalab_brains::dep;
+use somalab_bodies::{dev_arm, kinematic_arm, muscle_arm, oscillators, pulse_arm, soft_arm};
+use somalab_brains::{dep, develop, reservoir, som};
 use somalab_core::suggest::nearest;
 use somalab_core::{Body, Brain, Error, Metrics, Params, Registry, Sink, Value};
 
@@ -18,8 +18,21 @@ use crate::{analyses, figs, tasks};
 /// Builds a body from resolved parameters and the run seed.
 pub type MakeBody = fn(&Params, u64) -> Result<Box<dyn Body>, Error>;
 
-/// Builds a brain from its table as written, the number of sensors and the control period.
-pub type MakeBrain = fn(&BTreeMap<String, Value>, usize, f64) -> Result<Box<dyn Brain>, Error>;
+/// What a brain is built for: the channels of the body it drives, the control period, the seed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BrainContext {
+    /// Sensor values per tick.
+    pub n_sensors: usize,
+    /// The body's motor count, when there is a body (`somalab brain run` on a CSV has none).
+    pub n_motors: Option<usize>,
+    /// Control period, s.
+    pub dt: f64,
+    /// The run seed.
+    pub seed: u64,
+}
+
+/// Builds a brain from its table as written and its context.
+pub type MakeBrain = fn(&BTreeMap<String, Value>, &BrainContext) -> Result<Box<dyn Brain>, Error>;
 
 /// A body kind: its `[body] kind` name, one line on it, its parameters and its constructor.
 pub struct BodyKind {
@@ -53,8 +66,8 @@ pub struct BrainKind {
     pub about: &'static str,
     /// Its parameters.
     pub params: fn() -> Registry,
-    /// Builds it for `n_sensors` sensor channels at control period `dt` s from the table as
-    /// written (the brain resolves and checks it once, into its typed config).
+    /// Builds it from the table as written (the brain resolves and checks it once, into its
+    /// typed config) for a context.
     pub make: MakeBrain,
     /// Inspectables recorded over time unless `[record] matrices` says otherwise.
     pub record_matrices: &'static [&'static str],
@@ -67,10 +80,9 @@ impl BrainKind {
     pub fn build(
         &self,
         given: &BTreeMap<String, Value>,
-        n_sensors: usize,
-        dt: f64,
+        context: &BrainContext,
     ) -> Result<Box<dyn Brain>, Error> {
-        (self.make)(given, n_sensors, dt)
+        (self.make)(given, context)
     }
 }
 
@@ -125,20 +137,88 @@ pub const BODIES: &[BodyKind] = &[
         params: dev_arm::body::registry,
         make: |p, seed| Ok(Box::new(dev_arm::body::DevArmBody::new(p, seed)?)),
     },
+    BodyKind {
+        name: "pulse_arm",
+        about: "horizontal planar 3R arm in rapier (docs/som.md): 3 joint torque motors, angle and rate sensors, the tip's (x, y, φ) as probes",
+        params: pulse_arm::body::registry,
+        make: |p, seed| Ok(Box::new(pulse_arm::body::PulseArmBody::new(p, seed)?)),
+    },
+    BodyKind {
+        name: "kinematic_arm",
+        about: "an analytic chain of the map experiments (planar 2R/3R, SCARA, PUMA 560 wrist) with position-servoed joints",
+        params: kinematic_arm::registry,
+        make: |p, seed| Ok(Box::new(kinematic_arm::KinematicArmBody::new(p, seed)?)),
+    },
 ];
 
 /// Every brain kind.
-pub const BRAINS: &[BrainKind] = &[BrainKind {
-    name: "dep",
-    about: "differential extrinsic plasticity (Der & Martius 2017), with DEP-RL compatibility mode",
-    params: dep::registry,
-    make: |given, n_sensors, dt| {
-        let config = dep::DepConfig::from_table(given, n_sensors, dt)?;
-        Ok(Box::new(dep::Dep::new(config)?))
+pub const BRAINS: &[BrainKind] = &[
+    BrainKind {
+        name: "dep",
+        about: "differential extrinsic plasticity (Der & Martius 2017), with DEP-RL compatibility mode",
+        params: dep::registry,
+        make: |given, cx| {
+            // `motors = 0` means the body's motor count when there is a body.
+            let mut given = given.clone();
+            if let Some(m) = cx.n_motors {
+                let unset = matches!(given.get("motors"), None | Some(Value::Num(0.0)));
+                if unset && m > 0 {
+                    given.insert("motors".into(), Value::Num(m as f64));
+                }
+            }
+            let config = dep::DepConfig::from_table(&given, cx.n_sensors, cx.dt)?;
+            Ok(Box::new(dep::Dep::new(config)?))
+        },
+        record_matrices: &["C_hat"],
+        record_constants: &["M"],
     },
-    record_matrices: &["C_hat"],
-    record_constants: &["M"],
-}];
+    BrainKind {
+        name: "readout",
+        about: "a linear readout of the body's sensors fed back as its commands (physical reservoir computing): frozen ridge fit, RLS or FORCE",
+        params: reservoir::brain::registry,
+        make: |given, cx| {
+            let p = reservoir::brain::registry().resolve(given)?;
+            let config =
+                reservoir::ReadoutBrainConfig::from_params(&p, cx.n_sensors, cx.n_motors, cx.dt)?;
+            Ok(Box::new(reservoir::ReadoutBrain::new(config)))
+        },
+        record_matrices: &["target"],
+        record_constants: &[],
+    },
+    BrainKind {
+        name: "dev_agent",
+        about: "the developmental agent of Lee, Meng & Chao 2007: novelty-driven trials from two joint angles and an optional touch sensor",
+        params: develop::brain::registry,
+        make: |given, cx| {
+            let p = develop::brain::registry().resolve(given)?;
+            if let Some(m) = cx.n_motors.filter(|m| *m != 2) {
+                return Err(Error::Shape {
+                    what: "motors of a body for the developmental agent (its two joint drives)"
+                        .into(),
+                    expected: 2,
+                    found: m,
+                });
+            }
+            Ok(Box::new(develop::DevAgentBrain::new(&p, cx.n_sensors, cx.dt, cx.seed)?))
+        },
+        record_matrices: &["trial", "phase", "stop", "contact_enabled"],
+        record_constants: &[],
+    },
+    BrainKind {
+        name: "llm_reach",
+        about: "visuomotor reaching with a local linear map (Ritter, Martinetz & Schulten): babble a posture, reach for where the hand was seen, learn",
+        params: som::reach_brain::registry,
+        make: |given, cx| {
+            let p = som::reach_brain::registry().resolve(given)?;
+            let n_motors = cx.n_motors.ok_or_else(|| Error::Other(
+                "a reaching map needs a body: its motor count is the body's".into(),
+            ))?;
+            Ok(Box::new(som::LlmReachBrain::new(&p, cx.n_sensors, n_motors, cx.dt, cx.seed)?))
+        },
+        record_matrices: &["error_coarse", "error_fine"],
+        record_constants: &[],
+    },
+];
 
 /// Every analysis kind.
 pub const ANALYSES: &[SectionKind] = analyses::KINDS;

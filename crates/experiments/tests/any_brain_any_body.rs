@@ -73,3 +73,66 @@ fn dep_drives_the_developmental_arm_between_its_stops() {
         "hand path semi-axis {major} cm"
     );
 }
+
+#[test]
+fn a_frozen_readout_keeps_the_soft_arm_circling() {
+    let (r, sink) = run("readout-soft-arm", &[]);
+    let Report::Loop(lr) = &r else {
+        panic!("readout-soft-arm is a closed loop")
+    };
+    assert!(lr.failure.is_none(), "{:?}", lr.failure);
+    // The free run keeps the teacher's period T = 7.5 s: the spectral peak lies within one
+    // frequency bin (1/100 s over the analysed window) of 1/T.
+    let f = metric(&r, "free_run.dominant_frequency_hz");
+    assert!((f - 1.0 / 7.5).abs() <= 0.01, "free-run frequency {f} Hz");
+    // The commands follow the target wave closely and keep its amplitude A/√2 = 0.42 rms.
+    let nrmse = metric(&r, "free_run.nrmse");
+    assert!(nrmse < 0.1, "normalised tracking error {nrmse}");
+    let rms = metric(&r, "activity.rms");
+    assert!((rms - 0.6 / 2f64.sqrt()).abs() < 0.05, "command rms {rms}");
+    // A wave over three chambers at 120° is a circle of the tip.
+    assert!(metric(&r, "tip.circularity") > 0.8);
+    // The target is recorded beside the commands.
+    let rec = &sink.outcome.as_ref().unwrap().recording;
+    assert!(rec.matrix("target").is_some_and(|m| m.rows == 3));
+}
+
+#[test]
+fn the_developmental_agent_lifts_its_contact_constraint_in_the_loop() {
+    let (r, _) = run("dev-agent-arm", &[]);
+    // A trial takes at most 4 s (2 s out, 2 s back) and many are shorter: 900 s hold > 200.
+    assert!(metric(&r, "trials.late") > 200.0);
+    assert_eq!(
+        metric(&r, "contact_enabled.early"),
+        0.0,
+        "the agent starts blind to touch"
+    );
+    assert_eq!(
+        metric(&r, "contact_enabled.late"),
+        1.0,
+        "the growth plateau lifts it"
+    );
+    // After that, touching the low object makes internal fields on the driving map.
+    assert!(metric(&r, "internal_driving.late") >= 1.0);
+    assert!(metric(&r, "fields_medium.late") > metric(&r, "fields_medium.early"));
+}
+
+#[test]
+fn a_local_linear_map_learns_to_reach_in_the_loop() {
+    let (r, _) = run("llm-reach-arm", &[]);
+    // The 2R arm reaches 1.8 m; untrained, a coarse move misses by tens of centimetres.
+    let (early, late) = (
+        metric(&r, "error_coarse.early"),
+        metric(&r, "error_coarse.late"),
+    );
+    assert!(
+        early > 0.2,
+        "the untrained map already reaches to {early} m"
+    );
+    assert!(
+        late < 0.1 * early && late < 0.08,
+        "coarse error {early} → {late} m"
+    );
+    // The fine move, with the learned local Jacobian, does better than the coarse one.
+    assert!(metric(&r, "error_fine.late") < late);
+}

@@ -102,7 +102,13 @@ pub fn run(
     }
     let (columns, data) = parse_csv(&read(sensors)?, &sensors.display().to_string())?;
     let n = columns.len();
-    let mut brain = brain_kind.build(&given, n, 1.0 / control_hz)?;
+    let context = kinds::BrainContext {
+        n_sensors: n,
+        n_motors: None,
+        dt: 1.0 / control_hz,
+        seed: 1,
+    };
+    let mut brain = brain_kind.build(&given, &context)?;
     if let Some(path) = restore {
         let s = Snapshot::from_json(&read(path)?, &path.display().to_string())?;
         brain.restore(&s)?;

@@ -1,7 +1,8 @@
 //! The developmental arm as a [`Body`], so that any brain can drive it in the closed loop. Two
 //! motors are the joint drives M₁, M₂ ∈ [−1, 1] of the paper's motor model (joint speed
 //! Mᵢ · speed, stopped at 0 and at the joint limit); two sensors are the joint angles scaled to
-//! [−1, 1] (x = 2q/limit − 1), the encoders of the paper. The probe at the fingertip and any
+//! [−1, 1] (x = 2q/limit − 1), the encoders of the paper, and with `touch_sensor` a third, the
+//! fingertip's touch (1 while an object is under the probe). The probe at the fingertip and any
 //! object on the table are recorded as probes. Distances are table units (1 unit = 1 cm).
 
 use std::f64::consts::FRAC_PI_2;
@@ -22,6 +23,7 @@ pub fn registry() -> Registry {
         .with(ParamSpec::num("speed_deg", d.speed.to_degrees(), 1.0, 3600.0, "deg/s", "joint speed at a drive of ±1"))
         .with(ParamSpec::choice("physics", "rapier", &["rapier", "geometric"], "table and objects: rapier rigid bodies, or geometry only"))
         .with(ParamSpec::choice("object", "none", &["none", "low", "tall"], "one cylinder in front of the arm (at q = 45°, 45°): low ones pass under the arm, tall ones are pushed"))
+        .with(ParamSpec::flag("touch_sensor", false, "a third sensor, the fingertip's touch: 1 while an object is under the probe, else 0"))
 }
 
 /// The developmental arm behind the [`Body`] trait.
@@ -60,8 +62,12 @@ impl DevArmBody {
             _ => {}
         }
         let wide = (f64::NEG_INFINITY, f64::INFINITY);
+        let mut sensors = vec![Channel::unit_range("x0"), Channel::unit_range("x1")];
+        if p.flag("touch_sensor") {
+            sensors.push(Channel::new("touch", "1", (0.0, 1.0)));
+        }
         Ok(Self {
-            sensors: vec![Channel::unit_range("x0"), Channel::unit_range("x1")],
+            sensors,
             motors: vec![Channel::unit_range("y0"), Channel::unit_range("y1")],
             probes: vec![
                 Channel::new("q1", "rad", (0.0, FRAC_PI_2 * 2.0)),
@@ -108,6 +114,9 @@ impl Body for DevArmBody {
         let lim = self.arm.cfg.limit;
         for k in 0..2 {
             out[k] = 2.0 * self.arm.q[k] / lim - 1.0;
+        }
+        if let Some(touch) = out.get_mut(2) {
+            *touch = f64::from(u8::from(self.arm.under_probe().is_some()));
         }
     }
 

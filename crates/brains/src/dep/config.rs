@@ -139,7 +139,7 @@ pub fn registry() -> Registry {
         .with(ParamSpec::num("bias_rate", 0.0, 0.0, 10.0, "1", "bias integrator rate ε_h (0 = no bias)"))
         .with(ParamSpec::num("s4avg", 1.0, 1.0, 1000.0, "ticks", "sensor smoothing length (1 = none)"))
         .with(ParamSpec::choice("rule", "dep", &["dep", "dhl"], "dep: μ = Mχ; dhl: μ = y_{t−1} − y_{t−2} (plain differential Hebbian)"))
-        .with(ParamSpec::int("motors", 0, 0, 100_000, "1", "motor count; 0 = one per raw sensor"))
+        .with(ParamSpec::int("motors", 0, 0, 100_000, "1", "motor count; 0 = the body's (without a body, one per raw sensor)"))
         .with(ParamSpec::num("m_sign", 1.0, -1.0, 1.0, "1", "sign of M's direct block: +1 position targets, −1 muscle activation"))
         .with(ParamSpec::num("c0", 0.0, -10.0, 10.0, "1", "initial C = c0·I"))
         .with(ParamSpec::num("extra_gain", 1.0, 0.0, 1e3, "1", "weight on the C columns of sensors without a motor (raw index ≥ motors, e.g. vision, and their delay copies) before normalisation; the paper's camera used 3 (§3.8)"))

@@ -6,12 +6,15 @@
 //! extents; the arm and the table are the application's business.
 
 pub mod agent;
+pub mod brain;
 pub mod encoding;
 pub mod field_map;
+pub mod params;
 pub mod plateau;
 pub mod stages;
 
 pub use agent::{Action, AgentConfig, DevAgent, Outcome, StopReason, TrialRecord};
+pub use brain::DevAgentBrain;
 pub use encoding::{ArmGeometry, Calibration, Encoding};
 pub use field_map::{Field, FieldKind, FieldMap};
 pub use plateau::Plateau;

@@ -4,10 +4,12 @@
 //! pseudoinverse, reservoirpy-style ridge, RLS and NLMS). Nothing here knows the body: a readout
 //! maps any sensor vector to a 2-D output.
 
+pub mod brain;
 pub mod mapping;
 pub mod readout;
 pub mod trajectory;
 
+pub use brain::{Pattern, ReadoutBrain, ReadoutBrainConfig, ReadoutMode};
 pub use mapping::{CommandMap, MapKind};
 pub use readout::{Diagnostics, Nlms, Readout, ReadoutFit, Rls, Scaler};
 pub use trajectory::Trajectory;

@@ -64,6 +64,27 @@ impl Llm {
         }
     }
 
+    /// Number of nodes.
+    pub fn len(&self) -> usize {
+        self.lattice.len()
+    }
+
+    /// True for a map without nodes (a checked lattice has at least one).
+    pub fn is_empty(&self) -> bool {
+        self.lattice.is_empty()
+    }
+
+    /// Sets node `i`'s input centre (e.g. to a first data point).
+    pub fn set_input_centre(&mut self, i: usize, w: &[f64]) {
+        let n = self.cfg.dim_in;
+        self.w_in[i * n..(i + 1) * n].copy_from_slice(w);
+    }
+
+    /// The input centres (`N × n`), outputs (`N × m`) and Jacobians (`N × m × n`), row-major.
+    pub fn parts(&self) -> (&[f64], &[f64], &[f64]) {
+        (&self.w_in, &self.w_out, &self.a)
+    }
+
     /// Replaces the schedules by constant rates (for externally driven annealing such as
     /// [`super::arras::Arras`]).
     pub fn set_rates(&mut self, epsilon: f64, epsilon_out: f64, sigma: f64) {
@@ -223,66 +244,136 @@ pub fn visuomotor_trial(
     min_dv: f64,
     max_correction: f64,
 ) -> (f64, f64) {
-    let (n, m) = (llm.cfg.dim_in, llm.cfg.dim_out);
-    let s = llm.winner(u);
-    let mut theta0 = vec![0.0; m];
-    llm.local(s, u, &mut theta0);
-    let v0 = observe(&theta0);
-    let a_s = llm.jacobian(s).to_vec();
-    let mul = |a: &[f64], v: &[f64]| -> Vec<f64> {
-        (0..m)
-            .map(|r| (0..n).map(|c| a[r * n + c] * v[c]).sum())
-            .collect()
-    };
-    let e0: Vec<f64> = u.iter().zip(&v0).map(|(a, b)| a - b).collect();
-    let corr: Vec<f64> = mul(&a_s, &e0)
-        .into_iter()
-        .map(|c| c.clamp(-max_correction, max_correction))
-        .collect();
-    let theta1: Vec<f64> = theta0.iter().zip(&corr).map(|(a, b)| a + b).collect();
-    let v1 = observe(&theta1);
-    let dv: Vec<f64> = v1.iter().zip(&v0).map(|(a, b)| a - b).collect();
-    let dtheta: Vec<f64> = theta1.iter().zip(&theta0).map(|(a, b)| a - b).collect();
-    let theta_star: Vec<f64> = (0..m).map(|r| llm.w_out[s * m + r] + corr[r]).collect();
-    let dv2: f64 = dv.iter().map(|v| v * v).sum();
-    let a_star: Option<Vec<f64>> = (dv2.sqrt() >= min_dv).then(|| {
-        let adv = mul(&a_s, &dv);
-        let mut a = a_s.clone();
-        for r in 0..m {
-            for c in 0..n {
-                a[r * n + c] += (dtheta[r] - adv[r]) * dv[c] / (dv2 + llm.cfg.delta);
-            }
-        }
-        a
-    });
-    let eps = llm.cfg.epsilon.1.value(llm.cfg.epsilon.0, t, t_max);
-    let eps_out = llm.cfg.epsilon_out.1.value(llm.cfg.epsilon_out.0, t, t_max);
-    let sigma = llm.cfg.sigma.1.value(llm.cfg.sigma.0, t, t_max);
-    llm.neighbourhood(u, s, sigma);
-    for i in 0..llm.lattice.len() {
-        let h = llm.h[i];
-        if h < 1e-12 {
-            continue;
-        }
-        for k in 0..n {
-            llm.w_in[i * n + k] += eps * h * (u[k] - llm.w_in[i * n + k]);
-        }
-        for r in 0..m {
-            llm.w_out[i * m + r] += eps_out * h * (theta_star[r] - llm.w_out[i * m + r]);
-        }
-        if let Some(a) = &a_star {
-            let k = n * m;
-            for q in 0..k {
-                llm.a[i * k + q] += eps_out * h * (a[q] - llm.a[i * k + q]);
-            }
+    let mut reach = Reach::coarse(llm, u);
+    let v0 = observe(&reach.theta0);
+    reach.fine(llm, v0, max_correction);
+    let v1 = observe(&reach.theta1);
+    reach.learn(llm, &v1, t, t_max, min_dv)
+}
+
+/// One trial of [`visuomotor_trial`] in its three steps, for callers that move a body between
+/// them (a closed loop): [`Reach::coarse`], then [`Reach::fine`] with the hand seen after the
+/// coarse move, then [`Reach::learn`] with the hand seen after the fine move.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reach {
+    s: usize,
+    u: Vec<f64>,
+    /// The coarse move θ0.
+    pub theta0: Vec<f64>,
+    v0: Vec<f64>,
+    corr: Vec<f64>,
+    /// The fine move θ1 (θ0 until [`Reach::fine`]).
+    pub theta1: Vec<f64>,
+}
+
+impl Reach {
+    /// The winner for target `u` and its coarse move `θ0 = θ_s + A_s (u − w_s)`.
+    pub fn coarse(llm: &Llm, u: &[f64]) -> Self {
+        let m = llm.cfg.dim_out;
+        let s = llm.winner(u);
+        let mut theta0 = vec![0.0; m];
+        llm.local(s, u, &mut theta0);
+        Self {
+            s,
+            u: u.to_vec(),
+            theta1: theta0.clone(),
+            theta0,
+            v0: Vec::new(),
+            corr: Vec::new(),
         }
     }
-    let norm = |v: &[f64], w: &[f64]| {
-        v.iter()
-            .zip(w)
-            .map(|(a, b)| (a - b) * (a - b))
-            .sum::<f64>()
-            .sqrt()
-    };
-    (norm(u, &v0), norm(u, &v1))
+
+    /// The fine move `θ1 = θ0 + clip(A_s (u − v0))` from the hand `v0` seen after θ0.
+    pub fn fine(&mut self, llm: &Llm, v0: Vec<f64>, max_correction: f64) {
+        let (n, m) = (llm.cfg.dim_in, llm.cfg.dim_out);
+        let a_s = llm.jacobian(self.s);
+        let e0: Vec<f64> = self.u.iter().zip(&v0).map(|(a, b)| a - b).collect();
+        self.corr = (0..m)
+            .map(|r| (0..n).map(|c| a_s[r * n + c] * e0[c]).sum::<f64>())
+            .map(|c| c.clamp(-max_correction, max_correction))
+            .collect();
+        self.theta1 = self
+            .theta0
+            .iter()
+            .zip(&self.corr)
+            .map(|(a, b)| a + b)
+            .collect();
+        self.v0 = v0;
+    }
+
+    /// `(‖u − v0‖, ‖u − v1‖)` without learning.
+    pub fn errors(&self, v1: &[f64]) -> (f64, f64) {
+        let norm = |w: &[f64]| {
+            self.u
+                .iter()
+                .zip(w)
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+                .sqrt()
+        };
+        (norm(&self.v0), norm(v1))
+    }
+
+    /// Learns from the hand `v1` seen after θ1; returns `(‖u − v0‖, ‖u − v1‖)`.
+    pub fn learn(self, llm: &mut Llm, v1: &[f64], t: f64, t_max: f64, min_dv: f64) -> (f64, f64) {
+        let (n, m) = (llm.cfg.dim_in, llm.cfg.dim_out);
+        let Reach {
+            s,
+            u,
+            theta0,
+            v0,
+            corr,
+            theta1,
+        } = self;
+        let a_s = llm.jacobian(s).to_vec();
+        let mul = |a: &[f64], v: &[f64]| -> Vec<f64> {
+            (0..m)
+                .map(|r| (0..n).map(|c| a[r * n + c] * v[c]).sum())
+                .collect()
+        };
+        let dv: Vec<f64> = v1.iter().zip(&v0).map(|(a, b)| a - b).collect();
+        let dtheta: Vec<f64> = theta1.iter().zip(&theta0).map(|(a, b)| a - b).collect();
+        let theta_star: Vec<f64> = (0..m).map(|r| llm.w_out[s * m + r] + corr[r]).collect();
+        let dv2: f64 = dv.iter().map(|v| v * v).sum();
+        let a_star: Option<Vec<f64>> = (dv2.sqrt() >= min_dv).then(|| {
+            let adv = mul(&a_s, &dv);
+            let mut a = a_s.clone();
+            for r in 0..m {
+                for c in 0..n {
+                    a[r * n + c] += (dtheta[r] - adv[r]) * dv[c] / (dv2 + llm.cfg.delta);
+                }
+            }
+            a
+        });
+        let eps = llm.cfg.epsilon.1.value(llm.cfg.epsilon.0, t, t_max);
+        let eps_out = llm.cfg.epsilon_out.1.value(llm.cfg.epsilon_out.0, t, t_max);
+        let sigma = llm.cfg.sigma.1.value(llm.cfg.sigma.0, t, t_max);
+        llm.neighbourhood(&u, s, sigma);
+        for i in 0..llm.lattice.len() {
+            let h = llm.h[i];
+            if h < 1e-12 {
+                continue;
+            }
+            for k in 0..n {
+                llm.w_in[i * n + k] += eps * h * (u[k] - llm.w_in[i * n + k]);
+            }
+            for r in 0..m {
+                llm.w_out[i * m + r] += eps_out * h * (theta_star[r] - llm.w_out[i * m + r]);
+            }
+            if let Some(a) = &a_star {
+                let k = n * m;
+                for q in 0..k {
+                    llm.a[i * k + q] += eps_out * h * (a[q] - llm.a[i * k + q]);
+                }
+            }
+        }
+        let norm = |v: &[f64], w: &[f64]| {
+            v.iter()
+                .zip(w)
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+                .sqrt()
+        };
+        (norm(&u, &v0), norm(&u, v1))
+    }
 }

@@ -17,10 +17,12 @@ pub mod metrics;
 pub mod neighborhood;
 pub mod psom;
 pub mod pulses;
+pub mod reach_brain;
 pub mod schedule;
 pub mod vqtam;
 
 pub use lattice::{Lattice, Topology};
 pub use map::{Som, SomConfig};
 pub use neighborhood::Neighborhood;
+pub use reach_brain::LlmReachBrain;
 pub use schedule::Schedule;

@@ -200,32 +200,11 @@ impl Psom {
     }
 }
 
-/// Solves the small dense system `A x = b` (m × m) by Gaussian elimination with pivoting.
+/// Solves the small dense system `A x = b` (m × m, row-major) by LU with partial pivoting;
+/// `None` when `A` is singular.
 fn solve(a: &[f64], b: &[f64], m: usize) -> Option<Vec<f64>> {
-    let mut a = a.to_vec();
-    let mut b = b.to_vec();
-    for col in 0..m {
-        let piv =
-            (col..m).max_by(|&i, &j| a[i * m + col].abs().total_cmp(&a[j * m + col].abs()))?;
-        if a[piv * m + col].abs() < 1e-300 {
-            return None;
-        }
-        for k in 0..m {
-            a.swap(col * m + k, piv * m + k);
-        }
-        b.swap(col, piv);
-        for r in col + 1..m {
-            let f = a[r * m + col] / a[col * m + col];
-            for k in col..m {
-                a[r * m + k] -= f * a[col * m + k];
-            }
-            b[r] -= f * b[col];
-        }
-    }
-    let mut x = vec![0.0; m];
-    for r in (0..m).rev() {
-        let s: f64 = (r + 1..m).map(|k| a[r * m + k] * x[k]).sum();
-        x[r] = (b[r] - s) / a[r * m + r];
-    }
-    Some(x)
+    let lu = nalgebra::DMatrix::from_row_slice(m, m, a).lu();
+    lu.solve(&nalgebra::DVector::from_column_slice(b))
+        .filter(|x| x.iter().all(|v| v.is_finite()))
+        .map(|x| x.as_slice().to_vec())
 }

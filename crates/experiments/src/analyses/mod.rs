@@ -11,6 +11,7 @@ use crate::kinds::{SectionKind, SectionParams};
 pub mod bottle;
 pub mod camera;
 pub mod handshake;
+pub mod stream;
 pub mod wheel;
 pub mod wipe;
 
@@ -97,6 +98,16 @@ pub const KINDS: &[SectionKind] = &[
         params,
     },
     SectionKind {
+        name: "stream",
+        about: "a brain's scalar inspectable: its mean early and late in the run",
+        params,
+    },
+    SectionKind {
+        name: "tracking",
+        about: "how closely the commands follow a brain's recorded target (normalised RMS error)",
+        params,
+    },
+    SectionKind {
         name: "dummy",
         about: "arm–dummy correlation along the learned and other paths",
         params,
@@ -119,6 +130,8 @@ pub fn params(kind: &str) -> SectionParams {
     match kind {
         "pendulum" => (base(r), &[]),
         "path_shape" => (base(r), &["name", "channels"]),
+        "stream" => (base(r), &["name", "stream"]),
+        "tracking" => (base(r), &["name", "stream", "channels"]),
         "frequency" => (
             base(r)
                 .with(ParamSpec::num(
@@ -399,6 +412,8 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
         match sec.kind.as_str() {
             "pendulum" => pendulum(sc, &w, dt, last, &mut m)?,
             "path_shape" => path_shape(&w, sec, last, &mut m)?,
+            "stream" => stream::means(rec, sec, last, &mut m)?,
+            "tracking" => stream::tracking(&w, sec, last, &mut m)?,
             "frequency" => {
                 let name = sec.word("name", "arm");
                 let chans: Vec<Vec<f64>> = select(&w, sec, "x").into_iter().map(|c| c.1).collect();
@@ -500,15 +515,17 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
                     "1",
                     &format!("root mean square of the selected channels over the last {last} s"),
                 );
+                // Bodies whose sensors are not named x0, x1 … (the soft arm) have no such mean.
                 let xs: Vec<Vec<f64>> = w.indexed_values("x");
-                let motion: f64 =
-                    xs.iter().map(|x| stats::std(x)).sum::<f64>() / xs.len().max(1) as f64;
-                m.add(
-                    "activity.sensor_std",
-                    motion,
-                    "1",
-                    "mean over sensor channels of their standard deviation",
-                );
+                if !xs.is_empty() {
+                    let motion = xs.iter().map(|x| stats::std(x)).sum::<f64>() / xs.len() as f64;
+                    m.add(
+                        "activity.sensor_std",
+                        motion,
+                        "1",
+                        "mean over the x0, x1 … sensor channels of their standard deviation",
+                    );
+                }
             }
             "phase" => {
                 let ch = select(&w, sec, "x");

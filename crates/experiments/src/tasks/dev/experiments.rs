@@ -2,7 +2,7 @@
 
 use somalab_analysis::figures::{self, Segment};
 use somalab_bodies::dev_arm::{DevArm, DevArmConfig, TablePhysics};
-use somalab_brains::develop::agent::Replay;
+use somalab_brains::develop::params;
 use somalab_brains::develop::stages::{self, TrialSummary};
 use somalab_brains::develop::{
     Action, AgentConfig, ArmGeometry, DevAgent, Encoding, FieldKind, StopReason, TrialRecord,
@@ -24,36 +24,13 @@ fn agent_config(
     seed: u64,
     encoding: Encoding,
     coarse_to_fine: bool,
-) -> AgentConfig {
-    let p = &task.params;
-    AgentConfig {
+) -> Result<AgentConfig, Error> {
+    // The task's resolved parameters hold the agent's keys; it picks the encoding itself.
+    Ok(AgentConfig {
         encoding,
-        sheet: p.num("sheet"),
-        diameters: [p.num("small"), p.num("medium"), p.num("large")],
-        spacing_ratio: p.num("spacing_ratio"),
-        driving: match p.text("driving") {
-            "small" => 0,
-            "large" => 2,
-            _ => 1,
-        },
-        eta: p.num("eta"),
-        eta_neighbour: p.num("eta_neighbour"),
-        novelty_decay: p.num("novelty_decay"),
-        recovery: p.num("recovery"),
-        sigma_touch: p.num("sigma_touch"),
-        sigma_decay: p.num("sigma_decay"),
-        attention_threshold: p.num("attention_threshold"),
-        replay: if p.text("replay") == "stored_value" {
-            Replay::StoredValue
-        } else {
-            Replay::FieldCentre
-        },
-        contact_window: p.int("contact_window") as usize,
         coarse_to_fine,
-        scale_window: p.int("scale_window") as usize,
-        seed,
-        ..Default::default()
-    }
+        ..params::agent_config(&task.params, seed)?
+    })
 }
 
 fn arm(task: &Section) -> Result<DevArm, Error> {
@@ -355,7 +332,7 @@ fn dev_stages(
     m: &mut Metrics,
 ) -> Result<(), Error> {
     let enc = Encoding::from_name(task.params.text("encoding"))?;
-    let cfg = agent_config(task, sc.seed(), enc, false);
+    let cfg = agent_config(task, sc.seed(), enc, false)?;
     let (rows, agent, body) = run_trials(task, cfg, true)?;
     let d = agent.driving;
     let n = rows.len();
@@ -639,7 +616,7 @@ fn dev_scales(
     m: &mut Metrics,
 ) -> Result<(), Error> {
     let enc = Encoding::from_name(task.params.text("encoding"))?;
-    let cfg = agent_config(task, sc.seed(), enc, true);
+    let cfg = agent_config(task, sc.seed(), enc, true)?;
     let (rows, agent, _) = run_trials(task, cfg, false)?;
     let switches: Vec<u32> = rows
         .iter()
@@ -737,7 +714,7 @@ fn dev_encodings(
     ];
     let mut boundary_q: Vec<[f64; 2]> = Vec::new();
     for enc in Encoding::ALL {
-        let cfg = agent_config(task, sc.seed(), enc, false);
+        let cfg = agent_config(task, sc.seed(), enc, false)?;
         let (rows, agent, _) = run_trials(task, cfg, false)?;
         let d = agent.driving;
         let r = &rows[rows.len() - 1].rec;

@@ -5,6 +5,7 @@
 mod experiments;
 mod trial;
 
+use somalab_brains::develop::params::with_agent_params;
 use somalab_core::{ParamSpec, Registry, Sink};
 
 use crate::config::{Scenario, Section};
@@ -34,8 +35,7 @@ pub fn params(kind: &str) -> (Registry, &'static [&'static str]) {
             &[],
         );
     }
-    let r = r
-        .with(ParamSpec::int(
+    let r = with_agent_params(r.with(ParamSpec::int(
             "trials",
             match kind {
                 "dev-scales" => 150,
@@ -46,29 +46,7 @@ pub fn params(kind: &str) -> (Registry, &'static [&'static str]) {
             1_000_000,
             "1",
             "trials (one outward action and the return to rest)",
-        ))
-        .with(ParamSpec::choice(
-            "encoding",
-            "joint",
-            somalab_brains::develop::encoding::ENCODING_NAMES,
-            "proprioceptive encoding of the sensory maps (dev-encodings runs all four)",
-        ))
-        .with(ParamSpec::choice("driving", "medium", &["small", "medium", "large"], "map that drives the actions (dev-scales starts from large)"))
-        .with(ParamSpec::num("sheet", 320.0, 10.0, 100_000.0, "1", "side of the map sheets"))
-        .with(ParamSpec::num("small", 10.0, 0.01, 1e6, "1", "field diameter of the small map"))
-        .with(ParamSpec::num("medium", 20.0, 0.01, 1e6, "1", "field diameter of the medium map"))
-        .with(ParamSpec::num("large", 40.0, 0.01, 1e6, "1", "field diameter of the large map"))
-        .with(ParamSpec::num("spacing_ratio", 0.5, 1e-3, 1e6, "1", "lattice spacing in field diameters"))
-        .with(ParamSpec::choice("replay", "field_centre", &["field_centre", "stored_value"], "what a directed action aims at"))
-        .with(ParamSpec::int("contact_window", 10, 1, 10_000, "trials", "plateau window that lifts contact sensing"))
-        .with(ParamSpec::int("scale_window", 5, 1, 10_000, "trials", "plateau window that switches to a finer map (dev-scales)"))
-        .with(ParamSpec::num("eta", 0.5, 0.0, 1.0, "1", "habituation η of an attended or revisited field"))
-        .with(ParamSpec::num("eta_neighbour", 0.25, 0.0, 1.0, "1", "habituation of the support set"))
-        .with(ParamSpec::num("novelty_decay", 0.35, 0.0, 1.0, "1", "novelty decay λ_ν per trial"))
-        .with(ParamSpec::num("recovery", 0.9, 0.0, 1.0, "1", "habituation recovery ρ per trial"))
-        .with(ParamSpec::num("sigma_touch", 0.6, 0.0, 10.0, "1", "salience σ of a touch"))
-        .with(ParamSpec::num("sigma_decay", 0.85, 0.0, 1.0, "1", "salience decay γ_σ per familiar touch"))
-        .with(ParamSpec::num("attention_threshold", 0.4, 0.0, 10.0, "1", "excitation θ_act that attracts a directed action"))
+        )))
         .with(ParamSpec::flag("tall_object", true, "a tall object (pushed when met blind) placed on the table during the blind phase"))
         .with(ParamSpec::int("tall_object_trial", 30, 1, 1_000_000, "trial", "trial at which the tall object is placed"))
         .with(ParamSpec::num("object_radius", 1.5, 0.1, 20.0, "unit", "radius of the objects"))

@@ -3,6 +3,8 @@
 //! ends, task vector `(x, y, φ)` of the tip so that the Jacobian is square. A joint torque is
 //! applied as equal and opposite torques on the two links it joins.
 
+pub mod body;
+
 use crate::backend::rapier::RapierChain;
 use crate::backend::{ChainSpec, JointSpec, LinkSpec, Physics};
 
@@ -26,6 +28,16 @@ impl Default for PulseArm3 {
 
 impl PulseArm3 {
     fn chain(&self, q: &[f64; 3], dt: f64) -> Result<RapierChain, String> {
+        self.chain_damped(q, dt, 0.0)
+    }
+
+    /// The rapier chain at rest in `q`, physics step `dt`, viscous joint damping `damping`.
+    pub(crate) fn chain_damped(
+        &self,
+        q: &[f64; 3],
+        dt: f64,
+        damping: f64,
+    ) -> Result<RapierChain, String> {
         let links = (0..3)
             .map(|j| LinkSpec {
                 parent: j,
@@ -42,7 +54,7 @@ impl PulseArm3 {
                 mass: self.m[j],
                 com: [self.l[j], 0.0, 0.0],
                 inertia: [1e-6; 3],
-                damping: 0.0,
+                damping,
                 initial_angle: q[j],
             })
             .collect();
@@ -126,20 +138,11 @@ mod tests {
     use super::*;
 
     fn solve3(m: &[f64; 9], b: &[f64; 3]) -> [f64; 3] {
-        let det = |a: &[f64; 9]| {
-            a[0] * (a[4] * a[8] - a[5] * a[7]) - a[1] * (a[3] * a[8] - a[5] * a[6])
-                + a[2] * (a[3] * a[7] - a[4] * a[6])
-        };
-        let d = det(m);
-        let mut x = [0.0; 3];
-        for c in 0..3 {
-            let mut mc = *m;
-            for r in 0..3 {
-                mc[r * 3 + c] = b[r];
-            }
-            x[c] = det(&mc) / d;
-        }
-        x
+        let x = nalgebra::Matrix3::from_row_slice(m)
+            .lu()
+            .solve(&nalgebra::Vector3::from(*b))
+            .expect("the inertia matrix is positive definite");
+        [x[0], x[1], x[2]]
     }
 
     #[test]
