@@ -1,27 +1,9 @@
 //! The command line as a user meets it: exit codes, messages, run directories, determinism.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod support;
+use support::*;
 
-fn somalab() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_somalab"))
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("somalab-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn run(args: &[&str]) -> (i32, String, String) {
-    let out = somalab().args(args).output().unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use std::path::Path;
 
 #[test]
 fn list_shows_the_catalog() {

@@ -2,37 +2,13 @@
 //! for CI. dep-pendulum-released (Fig. 5): with the motors stopped, the tendon forces feel the
 //! swinging weight at the pendulum's frequency and fall quiet when it is held.
 
-use std::process::Command;
-
-fn metric(m: &serde_json::Value, key: &str) -> f64 {
-    let mut v = m;
-    for p in key.split('.') {
-        v = &v[p];
-    }
-    v["value"].as_f64().unwrap_or(f64::NAN)
-}
+mod support;
+use support::*;
 
 #[test]
 fn with_the_motors_stopped_the_forces_feel_the_weight_until_it_is_held() {
-    let d = std::env::temp_dir().join(format!("somalab-held-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    let out = Command::new(env!("CARGO_BIN_EXE_somalab"))
-        .args([
-            "run",
-            "dep-pendulum-released",
-            "--out",
-            d.to_str().unwrap(),
-            "--quiet",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let m: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.join("metrics.json")).unwrap()).unwrap();
+    let d = tmp("dep-pendulum-released");
+    let m = scenario("dep-pendulum-released", &d, &[]);
     assert_eq!(metric(&m, "motors.std"), 0.0, "the motors are stopped");
     // The pivot (the arm's tip) gives a little: the swing is slightly slower than the fixed-
     // pivot √(g/L)/2π = 0.91 Hz; the frequency resolution over 24 s is 0.04 Hz.
@@ -64,20 +40,9 @@ fn handshake(name: &str) {
     assert!((f - 0.8).abs() < 0.08, "after the release {f} Hz");
 }
 
-/// Runs a catalog scenario into a fresh temporary directory; returns its metrics.
+/// Runs a catalog scenario as it is into a directory of its own; returns its metrics.
 fn run_scenario(name: &str) -> serde_json::Value {
-    let d = std::env::temp_dir().join(format!("somalab-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    let out = Command::new(env!("CARGO_BIN_EXE_somalab"))
-        .args(["run", name, "--out", d.to_str().unwrap(), "--quiet"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_str(&std::fs::read_to_string(d.join("metrics.json")).unwrap()).unwrap()
+    scenario(name, &tmp(name), &[])
 }
 
 #[test]
@@ -189,7 +154,8 @@ fn the_vision_columns_carry_weight_and_a_new_mode_forms_after_each_camera_roll()
 
 #[test]
 fn a_frozen_controller_follows_a_dummy_on_the_learned_path_only() {
-    let m = run_scenario("dep-dummy-fist");
+    let d = tmp("dep-dummy-fist");
+    let m = scenario("dep-dummy-fist", &d, &[]);
     let learned = metric(&m, "dummy.follow_learned_path");
     let unrelated = metric(&m, "dummy.follow_unrelated_path");
     assert!(learned > 0.9, "learned path: {learned}");
@@ -200,16 +166,8 @@ fn a_frozen_controller_follows_a_dummy_on_the_learned_path_only() {
     let reversed = metric(&m, "dummy.follow_reversed_path");
     assert!((0.0..=1.0).contains(&reversed));
     // The record reads back: `report` recomputes the same metrics from it.
-    let d = std::env::temp_dir().join(format!("somalab-dep-dummy-fist-{}", std::process::id()));
-    let out = Command::new(env!("CARGO_BIN_EXE_somalab"))
-        .args(["report", d.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let (code, _, err) = run(&["report", d.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
     let again: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("metrics.json")).unwrap()).unwrap();
     assert_eq!(metric(&again, "dummy.follow_learned_path"), learned);

@@ -2,44 +2,8 @@
 //! (boundary first, internal fields only after contact sensing, the stages in order), the two
 //! coarse-to-fine switches, the spindle numbers of developmental.md §7, determinism, bad input.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("somalab-dev-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
-fn run(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_somalab"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn scenario(name: &str, dir: &Path, sets: &[&str]) -> serde_json::Value {
-    let mut args = vec!["run", name, "--out", dir.to_str().unwrap(), "--quiet"];
-    for s in sets {
-        args.push("--set");
-        args.push(s);
-    }
-    let (code, err) = run(&args);
-    assert_eq!(code, 0, "{name}: {err}");
-    serde_json::from_str(&std::fs::read_to_string(dir.join("metrics.json")).unwrap()).unwrap()
-}
-
-fn metric(m: &serde_json::Value, key: &str) -> f64 {
-    let mut v = m;
-    for p in key.split('.') {
-        v = &v[p];
-    }
-    v["value"].as_f64().unwrap_or(f64::NAN)
-}
+mod support;
+use support::*;
 
 #[test]
 fn dev_stages_grows_boundary_first_and_passes_the_stages_in_order() {
@@ -134,7 +98,7 @@ fn bad_developmental_values_are_named() {
             args.push("--set");
             args.push(s);
         }
-        let (code, err) = run(&args);
+        let (code, _, err) = run(&args);
         assert_eq!(code, 2, "{sets:?}: {err}");
         assert!(err.contains(key), "{sets:?}: {err}");
     }

@@ -3,48 +3,8 @@
 //! hold in the simulation (circle tracked, payload after learning spirals in, payload in both
 //! phases tracked), every experiment kind running to its metrics, determinism, and bad input.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("somalab-soft-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
-fn run(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_somalab"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-/// Runs a catalog scenario with `sets` into `dir`; returns its metrics.
-fn scenario(name: &str, dir: &Path, sets: &[&str]) -> serde_json::Value {
-    let mut args = vec!["run", name, "--out", dir.to_str().unwrap(), "--quiet"];
-    for s in sets {
-        args.push("--set");
-        args.push(s);
-    }
-    let (code, out, err) = run(&args);
-    assert_eq!(code, 0, "{name}: {out}\n{err}");
-    serde_json::from_str(&std::fs::read_to_string(dir.join("metrics.json")).unwrap()).unwrap()
-}
-
-fn metric(m: &serde_json::Value, key: &str) -> f64 {
-    let mut v = m;
-    for part in key.split('.') {
-        v = &v[part];
-    }
-    v["value"]
-        .as_f64()
-        .unwrap_or_else(|| panic!("metric `{key}` missing or not a number"))
-}
+mod support;
+use support::*;
 
 const SHORT: &[&str] = &[
     "task.collect=450",

@@ -1,29 +1,12 @@
 //! `somalab som train` / `eval` as a user runs them: MiniSom conformance through the command
 //! line, and bad input answered with file, line and column (exit code 2).
 
+mod support;
+use support::*;
+
 use std::path::PathBuf;
-use std::process::Command;
 
 const FIX: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../brains/tests/data/minisom");
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("somalab-som-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn run(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_somalab"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 fn numbers(path: &std::path::Path) -> Vec<f64> {
     std::fs::read_to_string(path)
