@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Regenerates crates/brains/tests/data/minisom/ with MiniSom 2.3.6 (needs Python, numpy and
-# `pip install minisom==2.3.6`) and shared/tools/minisom_bench.py. The Rust tests read only the
+# `pip install minisom==2.3.6`) and scripts/minisom_bench.py. The Rust tests read only the
 # committed files; this script is for whoever changes the fixtures.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
-bench=${MINISOM_BENCH:-$here/../shared/tools/minisom_bench.py}
+bench=${MINISOM_BENCH:-$here/scripts/minisom_bench.py}
 out=$here/crates/brains/tests/data/minisom
 work=$(mktemp -d)
 cd "$work"

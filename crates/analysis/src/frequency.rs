@@ -1,4 +1,4 @@
-//! Dominant frequency: the peak of a Hann-windowed power spectrum (dep.md §8.6), refined by
+//! Dominant frequency: the peak of a Hann-windowed power spectrum (docs/model/dep.md §8.6), refined by
 //! parabolic interpolation of the log power around the peak bin.
 
 use rustfft::num_complex::Complex;

@@ -1,4 +1,4 @@
-//! Hilbert phase via the FFT analytic signal (dep.md §8.4).
+//! Hilbert phase via the FFT analytic signal (docs/model/dep.md §8.4).
 
 use rustfft::num_complex::Complex;
 use rustfft::FftPlanner;

@@ -1,4 +1,4 @@
-//! Windowed time lag between spring force and motor command (dep.md §8.5, paper Fig. 6A):
+//! Windowed time lag between spring force and motor command (docs/model/dep.md §8.5, paper Fig. 6A):
 //! over a window of W seconds ending at t, for lags ℓ in [−L, L],
 //! `ρ(ℓ) = corr(f[t−W+1 … t], −y[t−W+1−ℓ … t−ℓ])`, pooled over channels (covariances summed
 //! before normalising, so that channels that barely move do not add noise), and

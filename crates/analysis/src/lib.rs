@@ -1,4 +1,4 @@
-//! From a recording to the numbers and figures of the papers (dep.md §8): eigen-spectra of the
+//! From a recording to the numbers and figures of the papers (docs/model/dep.md §8): eigen-spectra of the
 //! controller's response matrix, local Lyapunov exponents, ‖ΔC‖ per second, Hilbert phase,
 //! force–motor time lag, dominant frequency, and the shape of a planar path.
 

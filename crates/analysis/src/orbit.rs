@@ -1,4 +1,4 @@
-//! Closed-loop trajectory metrics of reservoir.md §6: errors that do not punish an autonomous
+//! Closed-loop trajectory metrics of docs/model/reservoir.md §6: errors that do not punish an autonomous
 //! loop for its free phase (phase-aligned and Chamfer orbit errors), per-cycle radius, decay,
 //! period, chattering, the similarity (Umeyama) fit and the moment ellipse of a path.
 
@@ -105,7 +105,7 @@ pub struct Cycle {
 }
 
 /// Cycles cut at the upward zero crossings of coordinate `axis` minus its window mean (y, axis
-/// 1, in reservoir.md §6.4; x for targets that hardly move in y), with a hysteresis of a quarter
+/// 1, in docs/model/reservoir.md §6.4; x for targets that hardly move in y), with a hysteresis of a quarter
 /// standard deviation, and per-cycle radius r_n = mean‖p − c_n‖.
 pub fn cycles(out: &[P2], axis: usize) -> Vec<Cycle> {
     let c = mean(out);

@@ -1,4 +1,4 @@
-//! Eigen-spectra of the controller's linear response `R = Ĉ Mᵀ` (dep.md §8.1–§8.3). Its nonzero
+//! Eigen-spectra of the controller's linear response `R = Ĉ Mᵀ` (docs/model/dep.md §8.1–§8.3). Its nonzero
 //! eigenvalues are those of the paper's `L = Mᵀ Ĉ`; local Lyapunov exponents are `ln|λ|`.
 
 use nalgebra::DMatrix;

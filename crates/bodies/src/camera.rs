@@ -1,4 +1,4 @@
-//! Pinhole cameras for visual servoing (som.md §5.5): focal length in pixels, image size, pixel
+//! Pinhole cameras for visual servoing (docs/model/som.md §5.5): focal length in pixels, image size, pixel
 //! noise and quantisation; a stereo rig of two cameras with vergence gives the 4-D "retinal"
 //! vector `(u1, v1, u2, v2)` of the visuomotor papers.
 

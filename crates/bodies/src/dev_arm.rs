@@ -1,4 +1,4 @@
-//! The planar 2-link arm of Lee, Meng & Chao 2007 (developmental.md §1): it moves a few
+//! The planar 2-link arm of Lee, Meng & Chao 2007 (docs/model/developmental.md §1): it moves a few
 //! centimetres above a table, driven by the paper's abstract motor model (drive Mᵢ sets the
 //! joint speed), with joint encoders and a downward proximity probe at the fingertip. Cylinders
 //! stand on the table: those lower than the arm–table gap pass under the arm and can be sensed;
@@ -22,7 +22,7 @@ use crate::backend::table::RapierTable;
 pub enum TablePhysics {
     /// rapier3d-f64: a table slab, cylinders with friction and gravity, a fingertip rod.
     Rapier,
-    /// Geometry only: a pushed object stays exactly touching the probe (developmental.md §1.5).
+    /// Geometry only: a pushed object stays exactly touching the probe (docs/model/developmental.md §1.5).
     Geometric,
 }
 
@@ -166,7 +166,7 @@ impl DevArm {
         Ok(arm)
     }
 
-    /// Hand position at joint angles `q` (developmental.md §1.1, θ₁ = π − q₁, θ₂ = q₂).
+    /// Hand position at joint angles `q` (docs/model/developmental.md §1.1, θ₁ = π − q₁, θ₂ = q₂).
     pub fn hand_at(&self, q: [f64; 2]) -> [f64; 2] {
         let (t1, t2) = (PI - q[0], q[1]);
         [

@@ -1,4 +1,4 @@
-//! Analytic kinematic chains from standard Denavit–Hartenberg parameters (som.md §5): the planar
+//! Analytic kinematic chains from standard Denavit–Hartenberg parameters (docs/model/som.md §5): the planar
 //! 2R/3R/5R arms, SCARA and the first three joints of a PUMA 560 used by the self-organizing-map
 //! experiments. Link `j` contributes `Rot_z(θ_j) · Trans_z(d_j) · Trans_x(a_j) · Rot_x(α_j)`.
 
@@ -70,7 +70,7 @@ impl Chain {
         [p[0] + t[0], p[1] + t[1], p[2] + t[2]]
     }
 
-    /// Scales the length `a` of link `j` (run-time elongation, som.md §2.8 and review §5.5).
+    /// Scales the length `a` of link `j` (run-time elongation, docs/model/som.md §2.8 and review §5.5).
     pub fn elongate(&mut self, j: usize, factor: f64) {
         if let Some(l) = self.links.get_mut(j) {
             l.a *= factor;
@@ -86,7 +86,7 @@ impl Chain {
         }
     }
 
-    /// The 2R test arm of som.md §5.1 (l = 1.0, 0.8; θ1 ∈ [−90°, 90°], θ2 ∈ [0.1, 3.0]).
+    /// The 2R test arm of docs/model/som.md §5.1 (l = 1.0, 0.8; θ1 ∈ [−90°, 90°], θ2 ∈ [0.1, 3.0]).
     pub fn planar_2r() -> Self {
         Self::planar(
             &[1.0, 0.8],
@@ -97,13 +97,13 @@ impl Chain {
         )
     }
 
-    /// The redundant planar 3R arm of som.md §5.2 (l = 0.5, 0.4, 0.3; joints ±π).
+    /// The redundant planar 3R arm of docs/model/som.md §5.2 (l = 0.5, 0.4, 0.3; joints ±π).
     pub fn planar_3r() -> Self {
         let pi = std::f64::consts::PI;
         Self::planar(&[0.5, 0.4, 0.3], &[[-pi, pi]; 3])
     }
 
-    /// A SCARA (Jones & Vernon, som.md §5.4): a prismatic z axis (0–0.35 m) under two horizontal
+    /// A SCARA (Jones & Vernon, docs/model/som.md §5.4): a prismatic z axis (0–0.35 m) under two horizontal
     /// revolute links of 0.25 m; joint order (z, shoulder, elbow).
     pub fn scara() -> Self {
         let h = std::f64::consts::FRAC_PI_2;
@@ -124,7 +124,7 @@ impl Chain {
         }
     }
 
-    /// PUMA 560, first three joints, wrist centre as tool (som.md §5.3), reference joint box
+    /// PUMA 560, first three joints, wrist centre as tool (docs/model/som.md §5.3), reference joint box
     /// q1 ∈ [−45°, 45°], q2 ∈ [−90°, 0°], q3 ∈ [−45°, 45°].
     pub fn puma560_wrist() -> Self {
         let h = std::f64::consts::FRAC_PI_2;

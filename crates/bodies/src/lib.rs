@@ -1,5 +1,5 @@
 //! Simulated bodies for somalab: a muscle-tendon arm modelled on the Myorobotics arm of Der &
-//! Martius 2017 with attachable objects, and the damped servo-oscillators of dep.md §9 as a fast
+//! Martius 2017 with attachable objects, and the damped servo-oscillators of docs/model/dep.md §9 as a fast
 //! reference plant. The physics engine (rapier3d-f64) is hidden in [`backend`]; actuator and
 //! sensor physics ([`tendon`]) are engine-neutral.
 

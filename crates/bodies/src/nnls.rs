@@ -1,5 +1,5 @@
 //! Non-negative least squares, Lawson & Hanson (1974, ch. 23): minimise ‖A x − b‖ subject to
-//! x ≥ 0. Used for the start-up tensioning of tendon bodies (muscle-arm.md §3.5).
+//! x ≥ 0. Used for the start-up tensioning of tendon bodies (docs/model/muscle-arm.md §3.5).
 
 use nalgebra::{DMatrix, DVector};
 

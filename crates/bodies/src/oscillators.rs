@@ -1,4 +1,4 @@
-//! Damped servo-oscillators, the reference plant of dep.md §9.2 (R1) and §9.5 (R3):
+//! Damped servo-oscillators, the reference plant of docs/model/dep.md §9.2 (R1) and §9.5 (R3):
 //! `q̈_i = ω_i² (y_i − q_i) − γ q̇_i − (K q)_i + kick_i`, sensor `x_i = q_i`, integrated by
 //! semi-implicit Euler with a fixed number of substeps per control tick (the command is held).
 //! With `coupling = k`, `K = k (2I − P − Pᵀ)` joins the channels in a ring (P the cyclic shift).
@@ -315,7 +315,7 @@ mod tests {
 
     #[test]
     fn threshold_matches_spec() {
-        // dep.md §9.2: Ω = 6.20 rad/s, κ_c = 0.315 for ω = 2π, γ = 2, θ = 25 ticks, δ = 1 tick.
+        // docs/model/dep.md §9.2: Ω = 6.20 rad/s, κ_c = 0.315 for ω = 2π, γ = 2, θ = 25 ticks, δ = 1 tick.
         let (w, kc) = critical_gain(2.0 * std::f64::consts::PI, 2.0, 0.25, 0.01);
         assert!((w - 6.20).abs() < 0.01, "{w}");
         assert!((kc - 0.315).abs() < 0.001, "{kc}");

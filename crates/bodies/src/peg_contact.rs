@@ -1,4 +1,4 @@
-//! A quasi-static 2-D peg-in-hole contact model (Cervera et al. 1996, review §7.2; som.md
+//! A quasi-static 2-D peg-in-hole contact model (Cervera et al. 1996, review §7.2; docs/model/som.md
 //! §2.11) that yields the six wrench components a wrist force/torque sensor reads. The peg
 //! (width 20 mm, wrist 100 mm above its tip) is pushed down with a random force; each contact
 //! state has its own contact points and normals, and the contact forces balance the push with

@@ -1,4 +1,4 @@
-//! A horizontal planar 2R arm with point masses at the link ends (som.md §5.6): closed-form
+//! A horizontal planar 2R arm with point masses at the link ends (docs/model/som.md §5.6): closed-form
 //! inertia `M(q)` and Coriolis terms, integrated exactly enough for the ballistic torque-pulse
 //! experiments of the review (§7.1, eqs. 21–22). No gravity (the arm moves in the horizontal
 //! plane).

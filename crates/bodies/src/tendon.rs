@@ -1,4 +1,4 @@
-//! The series-elastic tendon unit, engine-neutral (muscle-arm.md §3): a position-servoed motor
+//! The series-elastic tendon unit, engine-neutral (docs/model/muscle-arm.md §3): a position-servoed motor
 //! sets the rest length ℓ of cable plus unloaded spring; the spring is compressed by
 //! `s = L − ℓ` where L is the musculotendon path length, and pulls with `F = k s + c ṡ` while
 //! taut, never pushing. Past its travel the spring goes solid (a stiff term `10 k`).

@@ -1,4 +1,4 @@
-//! DEP tick cost (dep.md §2.2) for the MyoArm size (9 raw sensors + 9 delay copies → 9 motors)
+//! DEP tick cost (docs/model/dep.md §2.2) for the MyoArm size (9 raw sensors + 9 delay copies → 9 motors)
 //! and a large body (300 + 300 → 300).
 
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};

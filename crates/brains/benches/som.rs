@@ -1,4 +1,4 @@
-//! Winner search and one online update of a 20×20 map with d = 4 (som.md §7's reference case),
+//! Winner search and one online update of a 20×20 map with d = 4 (docs/model/som.md §7's reference case),
 //! and the update across map sizes.
 
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};

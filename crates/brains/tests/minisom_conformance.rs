@@ -1,4 +1,4 @@
-//! MiniSom conformance (som.md §6.1): given MiniSom 2.3.6's training matrix, start codebook and
+//! MiniSom conformance (docs/model/som.md §6.1): given MiniSom 2.3.6's training matrix, start codebook and
 //! sample order, the online map reproduces MiniSom's final codebook to 1e-12 on rectangular and
 //! hexagonal lattices with the default (asymptotic) and the linear schedules, and the quality
 //! metrics match MiniSom's to 1e-9. Fixtures: `scripts/make-minisom-fixtures.sh`.

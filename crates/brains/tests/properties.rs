@@ -1,4 +1,4 @@
-//! Properties of DEP that hold for any input (dep.md §4.1, §9.1 U8).
+//! Properties of DEP that hold for any input (docs/model/dep.md §4.1, §9.1 U8).
 
 use proptest::prelude::*;
 use somalab_brains::{Dep, DepConfig};

@@ -1,4 +1,4 @@
-//! The behaviour that defines each member of the map family (som.md §2.2–§2.8).
+//! The behaviour that defines each member of the map family (docs/model/som.md §2.2–§2.8).
 
 use somalab_brains::som::arras::Arras;
 use somalab_brains::som::gas::{GasConfig, NeuralGas};
@@ -9,7 +9,7 @@ use somalab_brains::som::vqtam::{mask, Vqtam};
 use somalab_brains::som::{metrics, Lattice, Neighborhood, Schedule, Som, SomConfig, Topology};
 use somalab_core::Rng;
 
-/// 2R arm of som.md §5.1: rows (θ1, θ2, x, y).
+/// 2R arm of docs/model/som.md §5.1: rows (θ1, θ2, x, y).
 fn arm2(n: usize, seed: u64) -> Vec<f64> {
     let mut rng = Rng::new(seed);
     let mut d = Vec::with_capacity(4 * n);
@@ -65,7 +65,7 @@ fn vqtam_ik_nrmse(side: usize) -> f64 {
 #[test]
 fn vqtam_recall_improves_with_map_size() {
     let e: Vec<f64> = [5, 10, 20].iter().map(|&s| vqtam_ik_nrmse(s)).collect();
-    // Zero-order recall is a lookup: its error falls roughly like 1/√N (som.md §7: 0.21, 0.11,
+    // Zero-order recall is a lookup: its error falls roughly like 1/√N (docs/model/som.md §7: 0.21, 0.11,
     // 0.082 for 10×10, 20×20, 30×30 with MiniSom).
     assert!(e[0] > e[1] && e[1] > e[2], "{e:?}");
     assert!(e[2] < 0.15, "{e:?}");
@@ -388,7 +388,7 @@ fn psom_basis_interpolates() {
     assert!(m.cost < 1e-20, "{m:?}");
 }
 
-/// PUMA 560 wrist centre (som.md §5.3).
+/// PUMA 560 wrist centre (docs/model/som.md §5.3).
 fn puma(q: &[f64]) -> [f64; 3] {
     let (a2, a3, d3, d4) = (0.4318, 0.0203, 0.15005, 0.4318);
     let x = a2 * q[1].cos() + a3 * (q[1] + q[2]).cos() - d4 * (q[1] + q[2]).sin();
@@ -441,7 +441,7 @@ fn psom_puma_ik_error_falls_as_the_grid_grows() {
             / 200.0;
         errors.push(mean * 1000.0);
     }
-    // som.md §2.7 (numpy check of the review's Walter 1996 result): 19.5 / 1.88 / 0.124 mm for
+    // docs/model/som.md §2.7 (numpy check of the review's Walter 1996 result): 19.5 / 1.88 / 0.124 mm for
     // 27 / 64 / 125 nodes; our test points differ, so allow ±50 % around those.
     for (e, want) in errors.iter().zip([19.5, 1.88, 0.124]) {
         assert!(*e > 0.5 * want && *e < 1.5 * want, "{errors:?} mm");

@@ -1,4 +1,4 @@
-//! The experiment loop (DESIGN.md): at each control tick read the body's sensors, add sensor
+//! The experiment loop (docs/architecture.md, "One tick of the closed loop"): at each control tick read the body's sensors, add sensor
 //! noise, let the brain learn and act, send its commands to the body, record, fire due events,
 //! and advance the body by one control period. Buffers are sized once; the tick allocates nothing
 //! (events and snapshots aside, which are rare and scheduled).

@@ -1,4 +1,4 @@
-//! The vocabulary of the sensorimotor loop (DESIGN.md, "The idea in one picture").
+//! The vocabulary of the sensorimotor loop (docs/architecture.md).
 //!
 //! A [`Body`] produces sensor values, a [`Brain`] turns them into motor values while it learns,
 //! the [`Experiment`] loop ticks both at the control rate, fires scheduled [`Event`]s and keeps a

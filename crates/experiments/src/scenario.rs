@@ -1,4 +1,4 @@
-//! Scenario files (DESIGN.md, "Scenarios and the catalog"): TOML with `[scenario]`, `[run]`,
+//! Scenario files (docs/architecture.md, "One run of a scenario"): TOML with `[scenario]`, `[run]`,
 //! `[body]`, `[brain]`, `[[event]]`, `[record]`, `[[analysis]]` and `[[figure]]`. Every key is
 //! checked; an unknown one is an error that names the nearest valid key. `--set a.b=v`
 //! overrides a key before checking.

@@ -129,7 +129,7 @@ pub fn run(reps: usize) {
     }
 }
 
-/// A 2R planar arm data set (som.md §5.1): θ1 ∈ [−π/2, π/2], θ2 ∈ [0.1, 3.0], l1 = 1, l2 = 0.8;
+/// A 2R planar arm data set (docs/model/som.md §5.1): θ1 ∈ [−π/2, π/2], θ2 ∈ [0.1, 3.0], l1 = 1, l2 = 0.8;
 /// columns (θ1, θ2, x, y), z-scored.
 pub fn arm2_data(n: usize, seed: u64) -> Vec<f64> {
     let mut rng = somalab_core::Rng::new(seed);

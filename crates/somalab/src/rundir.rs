@@ -1,4 +1,4 @@
-//! Run directories (DESIGN.md, "A run directory"): everything is written into a hidden sibling
+//! Run directories (README.md, "What a run produces"): everything is written into a hidden sibling
 //! `.NAME.partial-PID` and renamed into place when complete, so an interrupted run never leaves a
 //! directory that looks finished.
 

@@ -1,5 +1,5 @@
 //! `somalab som train` and `somalab som eval`: self-organizing maps from the command line, with
-//! MiniSom's conventions (som.md §6.1): CSVs with a header line, codebooks one node per row in
+//! MiniSom's conventions (docs/model/som.md §6.1): CSVs with a header line, codebooks one node per row in
 //! row-major order (node = i·cols + j), schedules by MiniSom's names.
 
 use std::path::{Path, PathBuf};

@@ -1,4 +1,4 @@
-//! `somalab brain run` against an independent implementation of dep.md §2.2, written here from
+//! `somalab brain run` against an independent implementation of docs/model/dep.md §2.2, written here from
 //! the text alone: delay copies use s_0 before tick d, learning starts at tick θ+1, C is an EMA
 //! of (M χ) vᵀ with rate 1/τ, Ĉ_i = κ C_i/(‖C_i‖ + ε), y = tanh(Ĉ x).
 

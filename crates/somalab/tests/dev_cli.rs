@@ -1,6 +1,6 @@
 //! The developmental-learning scenarios as a user runs them: the paper's shape in dev-stages
 //! (boundary first, internal fields only after contact sensing, the stages in order), the two
-//! coarse-to-fine switches, the spindle numbers of developmental.md §7, determinism, bad input.
+//! coarse-to-fine switches, the spindle numbers of docs/model/developmental.md §7, determinism, bad input.
 
 mod support;
 use support::*;
@@ -9,7 +9,7 @@ use support::*;
 fn dev_stages_grows_boundary_first_and_passes_the_stages_in_order() {
     let d = tmp("stages");
     let m = scenario("dev-stages", &d.join("a"), &[]);
-    // D1: boundary fields saturate first (developmental.md D1 accepts 0.70–0.90; paper 0.85).
+    // D1: boundary fields saturate first (docs/model/developmental.md D1 accepts 0.70–0.90; paper 0.85).
     let f = metric(&m, "fields.boundary_fraction_at_trial_100");
     assert!((0.70..=0.90).contains(&f), "{f}");
     assert!(metric(&m, "actions.reflex_at_start") >= 3.0);
@@ -42,7 +42,7 @@ fn dev_scales_switches_twice_coarse_to_fine() {
         .map(|v| v.as_f64().unwrap())
         .collect();
     assert_eq!(s.len(), 2);
-    // developmental.md D9's acceptance (paper: 34 and 68).
+    // docs/model/developmental.md D9's acceptance (paper: 34 and 68).
     assert!(
         (20.0..=60.0).contains(&s[0]) && (45.0..=110.0).contains(&s[1]),
         "{s:?}"
@@ -54,7 +54,7 @@ fn dev_scales_switches_twice_coarse_to_fine() {
 fn dev_spindle_reproduces_the_linearity_table() {
     let d = tmp("spindle");
     let m = scenario("dev-spindle", &d, &[]);
-    // developmental.md §7, tolerance 1e-3 on R².
+    // docs/model/developmental.md §7, tolerance 1e-3 on R².
     for (k, want) in [
         ("spindle.joint_0_60.r2", 0.9397),
         ("spindle.spindle_0_60.r2", 0.9998),

@@ -1,4 +1,4 @@
-//! Paper-level claims, with tolerances from the analysis in dep.md §9 and muscle-arm.md §7.
+//! Paper-level claims, with tolerances from the analysis in docs/model/dep.md §9 and docs/model/muscle-arm.md §7.
 
 use std::path::PathBuf;
 
@@ -33,7 +33,7 @@ fn get(m: &Metrics, k: &str) -> f64 {
     m.get(k).unwrap_or_else(|| panic!("metric {k} missing"))
 }
 
-/// dep.md §9.2 R1: rest well below κ_c = 0.315.
+/// docs/model/dep.md §9.2 R1: rest well below κ_c = 0.315.
 #[test]
 fn oscillators_rest_below_threshold() {
     let m = metrics("dep-oscillators", &["brain.kappa=0.2"]);
@@ -44,7 +44,7 @@ fn oscillators_rest_below_threshold() {
     );
 }
 
-/// dep.md §9.2 R1 pass criteria at κ = 0.5 and 1.0: f within ±3 % of 0.985 Hz, |Δφ| = 90° ± 5°,
+/// docs/model/dep.md §9.2 R1 pass criteria at κ = 0.5 and 1.0: f within ±3 % of 0.985 Hz, |Δφ| = 90° ± 5°,
 /// |λ_max|/κ ∈ [0.97, 1.03], |arg λ| = 2π f θ Δt ± 2° (θ Δt = 0.25 s).
 #[test]
 fn oscillators_circular_mode_above_threshold() {
@@ -66,7 +66,7 @@ fn oscillators_circular_mode_above_threshold() {
     }
 }
 
-/// dep.md §9.4 R2: with delay copies the mode is a standing one at 0.738 Hz (rest at κ = 0.3,
+/// docs/model/dep.md §9.4 R2: with delay copies the mode is a standing one at 0.738 Hz (rest at κ = 0.3,
 /// below the measured threshold 0.38–0.40), with a real leading eigenvalue.
 #[test]
 fn delay_copies_select_a_standing_mode() {
@@ -88,7 +88,7 @@ fn delay_copies_select_a_standing_mode() {
 /// frequency within 20 % of √(g/L)/2π (a 30° swing on a compliant arm runs ≈ 11 % slow), a
 /// steady force–motor lag (std below two control ticks), taut tendons, and one dominant mode of
 /// R. The mode on this body is a standing (planar) swing, so its leading eigenvalue is real
-/// (dep.md §9.4); see docs/dep-pendulum.md.
+/// (docs/model/dep.md §9.4); see docs/dep-pendulum.md.
 #[test]
 fn pendulum_pilots_the_arm() {
     let m = metrics("dep-pendulum", &[]);
@@ -110,7 +110,7 @@ fn pendulum_pilots_the_arm() {
     );
 }
 
-/// Piloting proper: the emergent frequency follows the string (muscle-arm.md §8: 0.3 m against
+/// Piloting proper: the emergent frequency follows the string (docs/model/muscle-arm.md §8: 0.3 m against
 /// 0.5 m, nominal 0.91 and 0.70 Hz).
 #[test]
 fn frequency_follows_the_string() {
@@ -149,7 +149,7 @@ fn rest_below_critical_gain() {
 }
 
 /// Store, lower κ below threshold (the mode dies), then recall the stored Ĉ with learning
-/// frozen: the same circular mode comes back (dep.md §9.8, "frozen recall").
+/// frozen: the same circular mode comes back (docs/model/dep.md §9.8, "frozen recall").
 #[test]
 fn store_and_frozen_recall_restore_the_mode() {
     let text = std::fs::read_to_string(concat!(
@@ -204,7 +204,7 @@ fn psom_ik_matches_the_review_table() {
 }
 
 /// Zero-order VQTAM IK: the error falls with map size, and matches MiniSom-trained maps of the
-/// same arm (som.md §7: 6.3 / 3.0 / 2.0 % of reach) within ±25 % (seed-to-seed spread ≈ 3 %).
+/// same arm (docs/model/som.md §7: 6.3 / 3.0 / 2.0 % of reach) within ±25 % (seed-to-seed spread ≈ 3 %).
 #[test]
 fn vqtam_ik_error_falls_with_map_size() {
     let m = metrics("som-ik-vqtam", &["task.updates_per_node=40"]);
@@ -222,7 +222,7 @@ fn vqtam_ik_error_falls_with_map_size() {
     }
 }
 
-/// Path planning on a learned map (som.md §2.10): diffusion finds a shortest open path around
+/// Path planning on a learned map (docs/model/som.md §2.10): diffusion finds a shortest open path around
 /// the obstacle; both detours are longer than the blocked straight line.
 #[test]
 fn planners_go_around_the_obstacle() {
@@ -291,7 +291,7 @@ fn redundancy_is_resolved_smoothly() {
     );
 }
 
-/// Torque pulses (som.md §2.9): the relative response error on held-out configurations falls
+/// Torque pulses (docs/model/som.md §2.9): the relative response error on held-out configurations falls
 /// from ≈ 1 (an uninformed guess) to below 15 % (the residual is the map's discretisation).
 #[test]
 fn torque_pulses_are_learned() {
@@ -303,7 +303,7 @@ fn torque_pulses_are_learned() {
     assert!(after < 0.15 && after < before / 5.0, "{before} → {after}");
 }
 
-/// Contact states from the wrist wrench (som.md §2.11): most held-out samples get their state,
+/// Contact states from the wrist wrench (docs/model/som.md §2.11): most held-out samples get their state,
 /// and the unseen side-obstacle state is flagged while known states rarely are. Surface and
 /// bottom contacts give nearly the same wrench, which bounds the accuracy (docs/som-robots.md).
 #[test]

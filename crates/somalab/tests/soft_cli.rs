@@ -19,7 +19,7 @@ fn soft_circle_is_tracked_in_closed_loop_and_deterministic() {
     let mut sets = SHORT.to_vec();
     sets.push("task.seeds=[2]");
     let m = scenario("soft-circle", &d.join("a"), &sets);
-    // E1: offline fit; E2: the limit-cycle criterion of reservoir.md §6.3.
+    // E1: offline fit; E2: the limit-cycle criterion of docs/model/reservoir.md §6.3.
     assert!(metric(&m, "offline.nrmse_2d") < 0.1);
     assert_eq!(metric(&m, "closed_loop.success"), 1.0);
     assert!(metric(&m, "closed_loop.orbit_error") < 0.15);
@@ -161,7 +161,7 @@ fn every_soft_experiment_runs_to_its_metrics() {
 #[test]
 fn the_ablation_without_a_body_still_draws_the_circle() {
     // E11's strongest finding: three commanded pressures of one step before are enough to
-    // carry the circle (the pressure lag is a linear memory of the commands; reservoir.md §9).
+    // carry the circle (the pressure lag is a linear memory of the commands; docs/model/reservoir.md §9).
     let d = tmp("ablation");
     let m = scenario(
         "soft-circle",

@@ -1,4 +1,4 @@
-//! The physics backend behind a small, point-based interface (physics-engines.md §6). Bodies
+//! The physics backend behind a small, point-based interface (docs/model/muscle-arm.md §1.4 says why bodies keep to it). Bodies
 //! describe a kinematic tree in engine-neutral terms ([`ChainSpec`]); a backend builds it, moves
 //! it, and applies forces at points. Engine types never leave this module.
 

@@ -1,5 +1,5 @@
 //! The rapier3d-f64 backend: a reduced-coordinate multibody (exact joints, energy-conserving
-//! spherical pendulum; physics-engines.md §2). Links carry explicit mass properties and no
+//! spherical pendulum: the test below checks its energy). Links carry explicit mass properties and no
 //! colliders, so the tree has no self-contacts.
 
 use rapier3d_f64::prelude::*;
@@ -303,7 +303,8 @@ mod tests {
             p.step();
             worst = worst.max((energy(&p) - e0).abs());
         }
-        // physics-engines.md measured a bounded 0.25 % wobble at 1 ms; allow 1 % of the swing.
+        // Rapier's multibody integrator keeps a pendulum's energy to a bounded wobble (0.25 % at
+        // 1 ms when the backend was chosen); allow 1 % of the swing.
         assert!(worst < 0.01 * swing, "worst {worst} of swing {swing}");
     }
 

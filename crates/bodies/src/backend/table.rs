@@ -1,4 +1,4 @@
-//! A table world in rapier3d-f64 for the developmental arm (developmental.md §1.5): a fixed
+//! A table world in rapier3d-f64 for the developmental arm (docs/model/developmental.md §1.5): a fixed
 //! table slab, a kinematic fingertip rod that clears the table by the arm's gap, and upright
 //! cylinders that stand on the table under gravity, slide with Coulomb friction when the rod
 //! pushes them, and fall when pushed over the edge. Rapier's y axis is vertical here; the

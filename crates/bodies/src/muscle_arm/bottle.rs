@@ -1,5 +1,5 @@
 //! A half-filled 1 L bottle rigidly fixed under the tip, its water replaced by the standard
-//! equivalent mechanical model of sloshing (muscle-arm.md §4.2): a fixed mass plus one
+//! equivalent mechanical model of sloshing (docs/model/muscle-arm.md §4.2): a fixed mass plus one
 //! spring–mass per mode, tuned to the first slosh mode, with one-sided contact springs where
 //! the wave hits the walls or the caps. Each slosh mass is a multibody link on a prismatic
 //! joint (exact reduced coordinates); springs, stops and their reactions are applied here.
@@ -68,7 +68,7 @@ pub struct Bottle {
 }
 
 /// Natural pulsation of the first lateral mode of an upright cylinder, fill depth `h`:
-/// ω² = (g ξ / R) tanh(ξ h / R), ξ = 1.8412 (muscle-arm.md §4.2).
+/// ω² = (g ξ / R) tanh(ξ h / R), ξ = 1.8412 (docs/model/muscle-arm.md §4.2).
 pub fn upright_lateral_omega(g: f64, h: f64) -> f64 {
     let xi = 1.8412;
     (g * xi / RADIUS * (xi * h / RADIUS).tanh()).sqrt()

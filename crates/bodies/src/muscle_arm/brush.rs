@@ -1,4 +1,4 @@
-//! A brush on the tip wiping a table (muscle-arm.md §4.4). The brush head hangs 6.5 cm under
+//! A brush on the tip wiping a table (docs/model/muscle-arm.md §4.4). The brush head hangs 6.5 cm under
 //! the tip; the table is a horizontal plane that rises over `rise` seconds to `height` above
 //! where the head rests, lifting the arm. The contact is engine-neutral:
 //!

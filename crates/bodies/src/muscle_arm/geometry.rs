@@ -1,4 +1,4 @@
-//! Geometry of the Myorobotics-like arm (muscle-arm.md §1–§2): frames, segments, the 11 muscles'
+//! Geometry of the Myorobotics-like arm (docs/model/muscle-arm.md §1–§2): frames, segments, the 11 muscles'
 //! attachment points, and analytic forward kinematics used for the start-up tensioning.
 //!
 //! Frames: Z up, X forward, Y left; a right arm. Shoulder: flexion about −Y, then abduction about
@@ -27,7 +27,7 @@ pub mod link {
     pub const BOB: usize = 5;
 }
 
-/// Joint axes in their parent frames, and limits (rad), muscle-arm.md §1.3.
+/// Joint axes in their parent frames, and limits (rad), docs/model/muscle-arm.md §1.3.
 pub const JOINTS: [(V3, [f64; 2], &str); 4] = [
     ([0.0, -1.0, 0.0], [-0.8, 2.1], "shoulder_flexion"),
     ([-1.0, 0.0, 0.0], [-0.35, 1.4], "shoulder_abduction"),
@@ -46,7 +46,7 @@ pub struct MuscleSpec {
     pub active: bool,
 }
 
-/// The 11 muscles of muscle-arm.md §2.1 (positions in metres).
+/// The 11 muscles of docs/model/muscle-arm.md §2.1 (positions in metres).
 pub fn muscles() -> Vec<MuscleSpec> {
     use link::{FORE, TORSO, UPPER};
     let m = |name, path: Vec<(usize, V3)>, active| MuscleSpec { name, path, active };
@@ -187,7 +187,7 @@ mod tests {
 
     #[test]
     fn moment_arms_match_table() {
-        // muscle-arm.md §2.2, cm, at the rest pose.
+        // docs/model/muscle-arm.md §2.2, cm, at the rest pose.
         let q = [0.0, 0.0, 0.0, std::f64::consts::FRAC_PI_2];
         let ms = muscles();
         let paths: Vec<&[(usize, V3)]> = ms.iter().map(|m| m.path.as_slice()).collect();

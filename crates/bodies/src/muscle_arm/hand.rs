@@ -1,4 +1,4 @@
-//! The hand (muscle-arm.md §4.5): a point moving as A sin(2π f t) along an axis, pulling the
+//! The hand (docs/model/muscle-arm.md §4.5): a point moving as A sin(2π f t) along an axis, pulling the
 //! tip through a spring–damper; stiffness 0 releases it, amplitude 0 holds the tip still.
 
 use crate::backend::{LinkId, Physics};

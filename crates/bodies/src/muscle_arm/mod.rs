@@ -1,5 +1,5 @@
 //! A muscle-tendon arm modelled on the Myorobotics arm–shoulder of Der & Martius 2017 (§3,
-//! Figs. 2–3; concretely `shared/spec/muscle-arm.md`): a 3-DOF shoulder built from three
+//! Figs. 2–3; concretely docs/model/muscle-arm.md): a 3-DOF shoulder built from three
 //! revolute joints, a hinged elbow, 11 series-elastic muscles (two shoulder muscles disconnected
 //! by default), position control of the tendon rest lengths, sensors `x_i = l_i + β f_i`
 //! (paper Eq. 9), gravity, and the paper's objects (§4 of the spec): a pendulum, a half-filled
@@ -87,7 +87,7 @@ pub struct MuscleArm {
 const TIP: V3 = [0.0, 0.0, -FORE_LEN];
 
 impl MuscleArm {
-    /// Builds the arm in its rest pose and tensions every tendon (muscle-arm.md §3.5).
+    /// Builds the arm in its rest pose and tensions every tendon (docs/model/muscle-arm.md §3.5).
     pub fn new(p: &Params, seed: u64) -> Result<Self, Error> {
         let q_rest = [0.0, 0.0, 0.0, p.num("elbow_rest").to_radians()];
         let poses = geometry::forward_kinematics(&q_rest);

@@ -1,4 +1,4 @@
-//! The muscle arm's parameters: body, objects, hand and camera (muscle-arm.md §§1–4).
+//! The muscle arm's parameters: body, objects, hand and camera (docs/model/muscle-arm.md §§1–4).
 
 use somalab_core::{ParamSpec, Registry};
 
@@ -38,7 +38,7 @@ pub fn registry() -> Registry {
         .with(ParamSpec::num("table_height", 0.05, -0.05, 0.2, "m", "table top above the brush head's rest height, once raised"))
         .with(ParamSpec::num("table_rise", 2.0, 0.0, 60.0, "s", "time the table takes to rise from below the brush"))
         .with(ParamSpec::num("table_friction", 0.5, 0.0, 2.0, "1", "Coulomb friction coefficient μ of bristles on the table"))
-        .with(ParamSpec::flag("camera", false, "a camera in front watching a marker on the tip: three more sensors (x, y, size-based z), muscle-arm.md §4.6"))
+        .with(ParamSpec::flag("camera", false, "a camera in front watching a marker on the tip: three more sensors (x, y, size-based z), docs/model/muscle-arm.md §4.6"))
         .with(ParamSpec::num("camera_roll", 0.0, -360.0, 360.0, "deg", "camera roll about its optical axis (settable during a run: the camera turns there at camera_roll_rate)"))
         .with(ParamSpec::num("camera_roll_rate", 30.0, 0.1, 1e4, "deg/s", "how fast the camera rolls to a new angle"))
         .with(ParamSpec::flag("camera_covered", false, "the marker is covered: the vision sensors hold their last values (settable during a run)"))

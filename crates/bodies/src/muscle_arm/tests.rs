@@ -1,4 +1,4 @@
-//! Physics tests of the muscle arm against analytic results (muscle-arm.md §8).
+//! Physics tests of the muscle arm against analytic results (docs/model/muscle-arm.md §8).
 
 use std::collections::BTreeMap;
 
@@ -29,7 +29,7 @@ fn rapier_pose_matches_analytic_kinematics() {
 
 #[test]
 fn start_up_tensions_match_spec() {
-    // muscle-arm.md §3.5: 41.7, 18, 21.1, 18, 28.2, 18, 18, 18, 56.3 N with the 0.5 kg pendulum.
+    // docs/model/muscle-arm.md §3.5: 41.7, 18, 21.1, 18, 28.2, 18, 18, 18, 56.3 N with the 0.5 kg pendulum.
     // Our inertia and mass layout is the spec's, so the statics agree to the table's rounding
     // (0.1 N) plus the finite-difference error of the moment arms (< 0.01 N).
     let a = arm(&[]);
@@ -119,7 +119,7 @@ fn unknown_push_part_is_an_error() {
 
 #[test]
 fn slosh_modes_match_the_spec_table() {
-    // muscle-arm.md §4.2: upright ω = 21.3 rad/s with share 0.18 at h = 0.10 m (the exact
+    // docs/model/muscle-arm.md §4.2: upright ω = 21.3 rad/s with share 0.18 at h = 0.10 m (the exact
     // h = 0.0995 m gives 21.25); the shallow layer (πR/4 deep, 0.25 m long) ω = 6.8 rad/s with
     // share 0.77.
     let h = 0.5 / (1000.0 * std::f64::consts::PI * 0.04f64.powi(2));
@@ -180,7 +180,7 @@ fn horizontal_slosh_rings_near_its_mode() {
 
 #[test]
 fn the_rising_table_lifts_the_arm_onto_the_brush() {
-    // muscle-arm.md §4.4: the table rises over 2 s to 5 cm above the resting brush head and
+    // docs/model/muscle-arm.md §4.4: the table rises over 2 s to 5 cm above the resting brush head and
     // lifts the arm, which then rests on it with part of its weight: the bristles are pressed
     // by less than their 1 cm travel and the normal force is below the whole arm's weight.
     let mut a = arm(&[("object", Value::Text("brush".into()))]);
@@ -236,7 +236,7 @@ fn objects_and_camera_are_deterministic_for_a_seed() {
 
 #[test]
 fn a_stiff_still_hand_holds_the_tip() {
-    // muscle-arm.md §4.5 hold(): the hand freezes where it takes the tip (k_h = 2000 N/m).
+    // docs/model/muscle-arm.md §4.5 hold(): the hand freezes where it takes the tip (k_h = 2000 N/m).
     // With the motors swinging ±0.5 at 0.8 Hz, the held tip moves a small fraction of the free
     // one. In statics an arm of tip stiffness k_a against a hand of k_h keeps k_a / (k_a + k_h)
     // of its motion; the bound 0.3 allows any k_a below 850 N/m.

@@ -1,4 +1,4 @@
-//! A camera in front of the arm watching a green marker on the tip (muscle-arm.md §4.6; Der &
+//! A camera in front of the arm watching a green marker on the tip (docs/model/muscle-arm.md §4.6; Der &
 //! Martius 2017 §3.8). Three sensors: the marker's image x and y from its centroid and a
 //! size-based z, each scaled to [−1, 1]; 30 frames/s held to the control tick, one tick of
 //! latency, 0.5 px centroid noise and 2 % area noise. The camera can roll about its optical

@@ -1,5 +1,5 @@
 //! A horizontal planar 3R arm simulated in rapier for the torque-pulse experiments (review §7.1;
-//! som.md §5.6): three revolute joints about the vertical axis, point-like masses at the link
+//! docs/model/som.md §5.6): three revolute joints about the vertical axis, point-like masses at the link
 //! ends, task vector `(x, y, φ)` of the tip so that the Jacobian is square. A joint torque is
 //! applied as equal and opposite torques on the two links it joins.
 

@@ -1,4 +1,4 @@
-//! Constant-curvature kinematics of the soft arm (reservoir.md §4.3): each segment is a bending
+//! Constant-curvature kinematics of the soft arm (docs/model/reservoir.md §4.3): each segment is a bending
 //! vector κ = (a, b) (the rotation axis scaled by the bend angle) and an extension e. Plate s
 //! follows plate s−1 by a half rotation, the chord, and another half rotation, which is exact for
 //! a constant-curvature segment, twist-free, and smooth through κ = 0.

@@ -1,4 +1,4 @@
-//! The 4-segment pneumatic soft arm of reservoir.md §4 (after Eder, Hisch & Hauser 2018): plates
+//! The 4-segment pneumatic soft arm of docs/model/reservoir.md §4 (after Eder, Hisch & Hauser 2018): plates
 //! joined by constant-curvature segments, each moved by three McKibben muscles at 120° against
 //! three preloaded springs, with first-order pressure dynamics, gravity, an optional tip payload,
 //! and the 48 body sensors of §4.6 (per segment 3 stretch, 3 pressure, 3 accelerometer, 3 gyro).
@@ -23,7 +23,7 @@ use somalab_core::{Error, Rng, SimFailure};
 pub const G: f64 = 9.81;
 /// Sensors per segment (3 stretch, 3 pressure, 3 accelerometer, 3 gyro).
 pub const SENSORS_PER_SEGMENT: usize = 12;
-/// Muscle angles on the plate (φ₁ = 90°, φ₂ = 210°, φ₃ = 330°; reservoir.md §3.1).
+/// Muscle angles on the plate (φ₁ = 90°, φ₂ = 210°, φ₃ = 330°; docs/model/reservoir.md §3.1).
 pub const MUSCLE_ANGLES_DEG: [f64; 3] = [90.0, 210.0, 330.0];
 /// Spring angles on the plate (between the muscles).
 pub const SPRING_ANGLES_DEG: [f64; 3] = [30.0, 150.0, 270.0];
@@ -37,7 +37,7 @@ pub enum Mount {
     Upright,
 }
 
-/// Parameters of the arm (defaults: reservoir.md §4.2).
+/// Parameters of the arm (defaults: docs/model/reservoir.md §4.2).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SoftArmConfig {
     /// Number of segments.
@@ -70,7 +70,7 @@ pub struct SoftArmConfig {
     pub slew_limit: f64,
     /// Volume coupling β of ṗ −= β p L̇/ℓ₀ (0: none).
     pub volume_coupling: f64,
-    /// Bending damping, N·m·s/rad (10: a step overshoots by 5 %; reservoir.md §4.2's 2 rings
+    /// Bending damping, N·m·s/rad (10: a step overshoots by 5 %; docs/model/reservoir.md §4.2's 2 rings
     /// with 29 % overshoot, which is no low-pass body).
     pub damping_bend: f64,
     /// Axial damping, N·s/m.
@@ -218,7 +218,7 @@ impl SoftArmConfig {
     }
 }
 
-/// A stiff spring–damper holding the tip's horizontal position (reservoir.md §4.7, E3).
+/// A stiff spring–damper holding the tip's horizontal position (docs/model/reservoir.md §4.7, E3).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Clamp {
     /// World (x, y) the tip is held at, m.
@@ -229,7 +229,7 @@ pub struct Clamp {
     pub damping: f64,
 }
 
-/// Noise σ of each sensor group (reservoir.md §4.6), in the units the sensors report.
+/// Noise σ of each sensor group (docs/model/reservoir.md §4.6), in the units the sensors report.
 struct Noise {
     stretch: f64,
     pressure: f64,
@@ -383,7 +383,7 @@ impl SoftArm {
     }
 
     /// Sensor names in output order: `s{k}.stretch{i}`, `s{k}.pressure{i}`, `s{k}.acc_{x,y,z}`,
-    /// `s{k}.gyro_{x,y,z}` for segment k = 1..n and muscle i = 1..3 (reservoir.md §4.6).
+    /// `s{k}.gyro_{x,y,z}` for segment k = 1..n and muscle i = 1..3 (docs/model/reservoir.md §4.6).
     pub fn sensor_names(&self) -> Vec<String> {
         let mut v = Vec::with_capacity(self.n_sensors());
         for s in 1..=self.cfg.segments {
@@ -477,7 +477,7 @@ impl SoftArm {
         Ok(())
     }
 
-    /// The 3n sensor readings of the last control interval, with noise (reservoir.md §4.6).
+    /// The 3n sensor readings of the last control interval, with noise (docs/model/reservoir.md §4.6).
     pub fn sense(&mut self) -> Vec<f64> {
         let mut out = vec![0.0; self.n_sensors()];
         self.sense_into(&mut out);

@@ -1,4 +1,4 @@
-//! The simulator validation tests of reservoir.md §4.5 (i)–(vi), the energy check that makes
+//! The simulator validation tests of docs/model/reservoir.md §4.5 (i)–(vi), the energy check that makes
 //! dropping the velocity-product terms admissible, and the statics against a hand estimate.
 
 use super::*;
@@ -12,7 +12,7 @@ fn quiet(cfg: SoftArmConfig) -> SoftArm {
     .unwrap()
 }
 
-/// Mapping A1 of reservoir.md §3.1 with g = 1 on [1, 3] bar (repeated here: bodies do not
+/// Mapping A1 of docs/model/reservoir.md §3.1 with g = 1 on [1, 3] bar (repeated here: bodies do not
 /// depend on the readout crate).
 fn a1(x: f64, y: f64) -> [f64; 3] {
     let mut m = [0.0; 3];

@@ -1,26 +1,26 @@
 //! DEP's configuration: the checked parameter struct and the scenario keys that build it.
 //!
 //! Time parameters are given in seconds in scenario files and rounded to control ticks here
-//! (dep.md: "every time parameter is given in ticks; convert with round(seconds / Δt)").
+//! (docs/model/dep.md: "every time parameter is given in ticks; convert with round(seconds / Δt)").
 //!
-//! Accepted aliases (dep.md §7, §11), with their meaning where it differs from ours:
+//! Accepted aliases (docs/model/dep.md §7, §11), with their meaning where it differs from ours:
 //! * `synboost` (LpzRobots): per-neuron gain `0.3·synboost` under `per_neuron_lpz`, so
 //!   `kappa = 0.3·synboost`; under `global` LpzRobots uses `synboost` itself as the gain.
 //! * `urate` (LpzRobots): EMA rate per tick, `tau = Δt / urate`.
 //! * `timedist` (LpzRobots) for `time_dist`: LpzRobots and DEP-RL count θ in ticks; here
 //!   both spellings are in seconds, like every time in a scenario file.
-//! * `epsh` (LpzRobots), `bias_rate` (DEP-RL): the bias rate ε_h, same formula (dep.md §6).
+//! * `epsh` (LpzRobots), `bias_rate` (DEP-RL): the bias rate ε_h, same formula (docs/model/dep.md §6).
 //! * `indnorm` (LpzRobots): 1 → `per_neuron_lpz`, 0 → `global`, 2 → `none`.
 //! * `regularization` (both): gain regularizer ε = 10^−regularization.
 //! * `mode = "deprl"`: `tau` is DEP-RL's window length (in seconds here); DEP-RL's κ is applied twice and followed by an l2
-//!   normalisation of the motor pre-activations (dep.md §4.4): there, κ is an amplitude knob
+//!   normalisation of the motor pre-activations (docs/model/dep.md §4.4): there, κ is an amplitude knob
 //!   and there is no rest regime. Never copy κ values between modes.
 
 use std::collections::BTreeMap;
 
 use somalab_core::{Error, ParamSpec, Params, Registry, Value};
 
-/// How `C` is turned into the acting matrix `Ĉ` (dep.md §4).
+/// How `C` is turned into the acting matrix `Ĉ` (docs/model/dep.md §4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Normalization {
     /// §4.1 (paper, default): `Ĉ_i = κ C_i / (‖C_i‖ + ε)`.
@@ -33,7 +33,7 @@ pub enum Normalization {
     None,
 }
 
-/// Optional normalisation of the velocities (dep.md §3).
+/// Optional normalisation of the velocities (docs/model/dep.md §3).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum VelocityNorm {
     /// Canonical rule: no velocity normalisation.
@@ -50,7 +50,7 @@ pub enum VelocityNorm {
     },
 }
 
-/// How `C` remembers the past (dep.md §2.2 and §2.3).
+/// How `C` remembers the past (docs/model/dep.md §2.2 and §2.3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Memory {
     /// Exponential moving average with rate `1/τ` (paper, LpzRobots).
@@ -125,15 +125,15 @@ pub fn registry() -> Registry {
             "mode",
             "paper",
             MODES,
-            "paper: EMA rule of dep.md §2.2; deprl: DEP-RL compatibility (window sum, κ twice, l2 output norm)",
+            "paper: EMA rule of docs/model/dep.md §2.2; deprl: DEP-RL compatibility (window sum, κ twice, l2 output norm)",
         ))
         .with(ParamSpec::num("kappa", 0.5, 0.0, 1e4, "1", "feedback gain κ per motor neuron"))
         .with(ParamSpec::num("tau", 1.0, 1e-3, 1e4, "s", "memory of C (EMA time constant, or DEP-RL window)"))
         .with(ParamSpec::num("time_dist", 0.08, 0.0, 100.0, "s", "time distance θ between the two velocities"))
         .with(ParamSpec::num("delay", 0.0, 0.0, 100.0, "s", "lag of the delay copies [s_t; s_{t−d}]; 0 = none"))
-        .with(ParamSpec::choice("normalization", "per_neuron", NORMALIZATIONS, "how Ĉ is normalised (dep.md §4)"))
+        .with(ParamSpec::choice("normalization", "per_neuron", NORMALIZATIONS, "how Ĉ is normalised (docs/model/dep.md §4)"))
         .with(ParamSpec::num("epsilon", 1e-12, 0.0, 1.0, "1", "gain regularizer ε in κ/(‖·‖+ε)"))
-        .with(ParamSpec::choice("velocity_norm", "none", &["none", "paper", "chi"], "velocity normalisation (dep.md §3)"))
+        .with(ParamSpec::choice("velocity_norm", "none", &["none", "paper", "chi"], "velocity normalisation (docs/model/dep.md §3)"))
         .with(ParamSpec::num("r", 1e-5, 0.0, 1.0, "1", "regularizer of the paper's v/(‖v‖²+r)"))
         .with(ParamSpec::num("chi_c", 1e-3, 0.0, 1.0, "1", "regularizer of LpzRobots' χ/(‖χ‖+c)"))
         .with(ParamSpec::num("bias_rate", 0.0, 0.0, 10.0, "1", "bias integrator rate ε_h (0 = no bias)"))
@@ -282,7 +282,7 @@ impl DepConfig {
         })
     }
 
-    /// The canonical configuration of dep.md §2.2 for tests: EMA, per-neuron norm, no extras.
+    /// The canonical configuration of docs/model/dep.md §2.2 for tests: EMA, per-neuron norm, no extras.
     pub fn canonical(n: usize, kappa: f64, tau: usize, theta: usize) -> Self {
         DepConfig {
             n_raw: n,

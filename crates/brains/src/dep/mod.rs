@@ -1,5 +1,5 @@
 //! DEP, differential extrinsic plasticity (Der & Martius 2017, Front. Neurorobot. 11:8, Eqs. 1–9;
-//! implemented as `shared/spec/dep.md` §2.2, the LpzRobots tick order).
+//! implemented as docs/model/dep.md §2.2, the LpzRobots tick order).
 //!
 //! One tick, with raw sensors `s_t`:
 //! 1. delay copies `x_t = [s_t; s_{t−d}]` (`s_0` before tick d);
@@ -22,7 +22,7 @@ use nalgebra::DMatrix;
 use somalab_core::snapshot::Array;
 use somalab_core::{Brain, Error, Inspect, Inspection, Snapshot, Value};
 
-/// Bias step clip and leak (dep.md §6).
+/// Bias step clip and leak (docs/model/dep.md §6).
 const BIAS_CLIP: f64 = 0.05;
 const BIAS_LEAK: f64 = 0.001;
 
@@ -186,7 +186,7 @@ impl Dep {
         self.normalize();
     }
 
-    /// `R = Ĉ Mᵀ` (`n_m × n_m`), the controller's linear response in motor space (dep.md §8.1).
+    /// `R = Ĉ Mᵀ` (`n_m × n_m`), the controller's linear response in motor space (docs/model/dep.md §8.1).
     pub fn response_matrix(&self) -> DMatrix<f64> {
         response_matrix(&self.c_hat, &self.m, self.n_m, self.n_s)
     }
@@ -328,7 +328,7 @@ impl Dep {
                 }
             }
             Memory::Window => {
-                // dep.md §2.3: W = min(t − θ, τ) − 2 products, the newest pair skipped.
+                // docs/model/dep.md §2.3: W = min(t − θ, τ) − 2 products, the newest pair skipped.
                 let avail = self.t.saturating_sub(theta).min(self.cfg.tau);
                 if avail < 3 {
                     return;

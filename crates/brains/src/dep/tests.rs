@@ -1,4 +1,4 @@
-//! Open-loop tests with exact answers (dep.md §9.1).
+//! Open-loop tests with exact answers (docs/model/dep.md §9.1).
 
 use super::*;
 
@@ -122,7 +122,7 @@ fn u5_decay() {
 }
 
 /// U6: with Ĉ fixed and y held at c, h steps by −clip(ε_h c, ±0.05) − 0.001 h and approaches
-/// −clip(ε_h c)/0.001 (dep.md §6).
+/// −clip(ε_h c)/0.001 (docs/model/dep.md §6).
 #[test]
 fn u6_bias_integrator() {
     // τ of 10⁹ ticks keeps C at c0 = 1, so Ĉ = 1; the input is chosen so that y = c exactly.

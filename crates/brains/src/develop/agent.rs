@@ -1,4 +1,4 @@
-//! The developmental agent (developmental.md §3–§4): per trial it selects an action (directed
+//! The developmental agent (docs/model/developmental.md §3–§4): per trial it selects an action (directed
 //! to the most excited field, the "full on" reflex, or a spontaneous burst), observes where the
 //! action ended, updates its three field maps, and lifts constraints when its driving map's
 //! growth plateaus (contact sensing first; then, in the coarse-to-fine set-up, finer maps).
@@ -20,7 +20,7 @@ pub enum Replay {
     StoredValue,
 }
 
-/// The agent's constants (developmental.md §3.1 defaults).
+/// The agent's constants (docs/model/developmental.md §3.1 defaults).
 #[derive(Debug, Clone, PartialEq)]
 pub struct AgentConfig {
     /// Arm geometry, for the encodings.
@@ -161,7 +161,7 @@ impl Action {
     }
 }
 
-/// Why an outward action stopped (developmental.md §1.3).
+/// Why an outward action stopped (docs/model/developmental.md §1.3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StopReason {
     /// A driven joint reached its stop.
@@ -300,7 +300,7 @@ impl DevAgent {
 
     /// Lattice sites of map `map` that win for at least one point of the far edges of the
     /// joint box (q₁ = limit or q₂ = limit, 4000 samples each): the boundary fields the map can
-    /// have (developmental.md §2.1).
+    /// have (docs/model/developmental.md §2.1).
     pub fn possible_boundary(&self, map: usize) -> usize {
         let m = &self.maps[map.min(2)];
         let lim = self.cfg.geometry.limit;

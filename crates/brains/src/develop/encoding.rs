@@ -1,4 +1,4 @@
-//! The arm's geometry and the four proprioceptive encodings of developmental.md §1.4 (paper
+//! The arm's geometry and the four proprioceptive encodings of docs/model/developmental.md §1.4 (paper
 //! formulas). Joint coordinates q = (q₁, q₂) with θ₁ = π − q₁ and θ₂ = q₂; both in [0, π/2].
 
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -90,7 +90,7 @@ impl Encoding {
         ENCODING_NAMES[self as usize]
     }
 
-    /// (S₁, S₂) at joint configuration `q` (developmental.md §1.4).
+    /// (S₁, S₂) at joint configuration `q` (docs/model/developmental.md §1.4).
     pub fn signals(self, g: &ArmGeometry, q: [f64; 2]) -> [f64; 2] {
         let (t1, t2) = (PI - q[0], q[1]);
         match self {

@@ -1,4 +1,4 @@
-//! Field maps (developmental.md §2): a square sheet [0, L]² of circular, regularly spaced,
+//! Field maps (docs/model/developmental.md §2): a square sheet [0, L]² of circular, regularly spaced,
 //! overlapping fields of diameter d on a lattice of spacing s = d/2, created on demand, with a
 //! linked motor sheet. A field stores its stimulus, the motor extent that led to it, and the
 //! novelty ν, touch salience σ and habituation h whose product e = (ν + σ)·h is its excitation.

@@ -1,5 +1,5 @@
 //! Developmental learning after Lee, Meng & Chao 2007 ("Developmental learning for autonomous
-//! robots", RAS 55; our reading in developmental.md): proprioceptive [`encoding`]s of a planar
+//! robots", RAS 55; our reading in docs/model/developmental.md): proprioceptive [`encoding`]s of a planar
 //! 2-link arm, linked sensory/motor [`field_map`]s at three scales, novelty-driven attention
 //! with habituation ([`agent`]), the [`plateau`] detector that lifts constraints, and the
 //! behaviour-[`stages`] classifier. The agent sees joint angles, a touch flag and its own motor

@@ -6,7 +6,7 @@ use somalab_core::{Error, ParamSpec, Params, Registry};
 use super::agent::{AgentConfig, Replay};
 use super::encoding::{Encoding, ENCODING_NAMES};
 
-/// Adds the agent's keys (developmental.md §3.1 defaults) to `r`.
+/// Adds the agent's keys (docs/model/developmental.md §3.1 defaults) to `r`.
 #[rustfmt::skip]
 pub fn with_agent_params(r: Registry) -> Registry {
     r.with(ParamSpec::choice("encoding", "joint", ENCODING_NAMES, "proprioceptive encoding of the sensory maps (dev-encodings runs all four)"))

@@ -1,4 +1,4 @@
-//! The plateau detector of developmental.md §4.2: it fires when fewer than `min_new` new fields
+//! The plateau detector of docs/model/developmental.md §4.2: it fires when fewer than `min_new` new fields
 //! appeared on the driving map in the last `window` trials, then restarts its window.
 
 /// Growth-plateau detector.

@@ -1,4 +1,4 @@
-//! The behaviour-stage classifier of developmental.md §6 (D4), over a per-trial summary and a
+//! The behaviour-stage classifier of docs/model/developmental.md §6 (D4), over a per-trial summary and a
 //! sliding window of 10 trials:
 //! S1 ≥ 50 % reflex or body-field moves; S2 ≥ 50 % spontaneous moves stopped at a limit;
 //! S3 a push while contact sensing is off; S4 contact-stopped trials; S5 ≥ 3 consecutive

@@ -1,4 +1,4 @@
-//! Path planning on a map's graph (review §6; som.md §2.10): each node has a position `w_in`
+//! Path planning on a map's graph (review §6; docs/model/som.md §2.10): each node has a position `w_in`
 //! (workspace or sensor space) and the graph comes from a SOM lattice or TRN/ITM edges.
 //! Greedy neighbour descent (Zeller et al., eq. 17) and diffusion (Ritter & Schulten; Zeller
 //! et al., eq. 18) with obstacle nodes removed; and the SO-BoS potential field with a VITE
@@ -247,7 +247,7 @@ pub fn grid(rows: usize, cols: usize) -> MapGraph {
 mod tests {
     use super::*;
 
-    /// som.md §2.10's check: a 20×20 grid with a wall and a U-shaped pocket.
+    /// docs/model/som.md §2.10's check: a 20×20 grid with a wall and a U-shaped pocket.
     fn maze() -> MapGraph {
         let mut g = grid(20, 20);
         g.block(|p| {

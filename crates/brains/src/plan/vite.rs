@@ -1,5 +1,5 @@
 //! SO-BoS motor planning with a VITE virtual target (Morasso & Sanguineti; review eqs. 19–20;
-//! som.md §2.10c). A forward map `x_ef(μ)` with Jacobian `B(μ)` (motor → sensory, e.g. a local
+//! docs/model/som.md §2.10c). A forward map `x_ef(μ)` with Jacobian `B(μ)` (motor → sensory, e.g. a local
 //! linear map trained with the motor part as input) is all it needs:
 //! * virtual target `ẋ_c = Go(t) (x_T − x_c)`, gated by `Go(t) = g0 t²/(1 + t²)` (bell-shaped
 //!   speed);

@@ -1,4 +1,4 @@
-//! The Cartesian → muscle-pressure mapping (reservoir.md §3, reconstructing [E18]'s missing
+//! The Cartesian → muscle-pressure mapping (docs/model/reservoir.md §3, reconstructing [E18]'s missing
 //! Fig. 5): muscle i at φᵢ ∈ {90°, 210°, 330°} needs a contraction proportional to the
 //! projection uᵢ = x cos φᵢ + y sin φᵢ; the pressures are shifted, scaled and clipped into
 //! [p_min, p_max]. The clipping is part of the system.

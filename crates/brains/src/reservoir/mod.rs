@@ -1,4 +1,4 @@
-//! Physical reservoir computing (Eder, Hisch & Hauser 2018; reservoir.md §1–§3, §7): the body's
+//! Physical reservoir computing (Eder, Hisch & Hauser 2018; docs/model/reservoir.md §1–§3, §7): the body's
 //! sensors, linearly combined, are fed back as its commands. Targets ([`trajectory`]), the
 //! Cartesian → pressure mapping ([`mapping`]), and the readouts ([`readout`]: SVD
 //! pseudoinverse, reservoirpy-style ridge, RLS and NLMS). Nothing here knows the body: a readout

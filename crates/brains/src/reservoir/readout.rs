@@ -1,4 +1,4 @@
-//! Linear readouts of a physical reservoir (reservoir.md §1.3, §7, §8.3): a sensor vector s,
+//! Linear readouts of a physical reservoir (docs/model/reservoir.md §1.3, §7, §8.3): a sensor vector s,
 //! standardised and augmented with a bias, r = [1, z(s)], gives the output y = Wᵀ r ∈ ℝ².
 //!
 //! * [`Readout::fit_pinv`]: W = S⁺ Y by SVD, singular values below rcond·σ_max cut, optional
@@ -82,7 +82,7 @@ impl Default for ReadoutFit {
     }
 }
 
-/// Condition diagnostics of a fit (reservoir.md §6.8).
+/// Condition diagnostics of a fit (docs/model/reservoir.md §6.8).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Diagnostics {
     /// Singular values of the design matrix, largest first.
@@ -149,7 +149,7 @@ impl Readout {
         self.weights.nrows() - 1
     }
 
-    /// w = S⁺ Y (reservoir.md §1.3). Errors when the data are singular and nothing regularises
+    /// w = S⁺ Y (docs/model/reservoir.md §1.3). Errors when the data are singular and nothing regularises
     /// them (`rcond = 0` and `ridge = 0`).
     pub fn fit_pinv(
         features: &[Vec<f64>],
@@ -281,7 +281,7 @@ impl Readout {
     }
 }
 
-/// Recursive least squares with forgetting on the augmented input (reservoir.md §7.1):
+/// Recursive least squares with forgetting on the augmented input (docs/model/reservoir.md §7.1):
 /// k = P r/(λ_f + rᵀPr), e = Wᵀr − ŷ, W ← W − k eᵀ, P ← (P − k rᵀP)/λ_f, P₀ = I/α.
 #[derive(Debug, Clone)]
 pub struct Rls {

@@ -1,4 +1,4 @@
-//! Target trajectories of [E18] Table 1 as read in reservoir.md §2; time is the integer step
+//! Target trajectories of [E18] Table 1 as read in docs/model/reservoir.md §2; time is the integer step
 //! index t (Δ = 0.1 s) and ω = 2π/75 rad per step.
 
 use std::f64::consts::TAU;

@@ -1,4 +1,4 @@
-//! Error-driven annealing (Arras et al. 1992, review eqs. 14–16; som.md §2.8): a running
+//! Error-driven annealing (Arras et al. 1992, review eqs. 14–16; docs/model/som.md §2.8): a running
 //! positioning error `ε` drives the learning rate and the width between low and high bounds,
 //! `η* = (η_h − η_l) tanh(λ ε) + η_l`, approached with rate β, so learning switches itself off
 //! when the robot positions well and on again after an error burst.
@@ -25,7 +25,7 @@ pub struct Arras {
 }
 
 impl Default for Arras {
-    /// som.md's starting values: γ = β = 0.02, λ = 5, η ∈ [0.005, 0.5], σ ∈ [0.5, 3].
+    /// docs/model/som.md's starting values: γ = β = 0.02, λ = 5, η ∈ [0.005, 0.5], σ ∈ [0.5, 3].
     fn default() -> Self {
         Self {
             gamma: 0.02,

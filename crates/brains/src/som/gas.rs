@@ -1,6 +1,6 @@
-//! Neural gas (Martinetz et al.; review §4.2; som.md §2.3): every node moves towards the sample
+//! Neural gas (Martinetz et al.; review §4.2; docs/model/som.md §2.3): every node moves towards the sample
 //! with weight `exp(−k_i/λ(t))`, `k_i` its distance rank (winner 0), and the TRN extension
-//! (som.md §2.4): competitive Hebbian edges between the two nearest nodes, aged and removed
+//! (docs/model/som.md §2.4): competitive Hebbian edges between the two nearest nodes, aged and removed
 //! after a lifetime `T(t) = T_i (T_f/T_i)^(t/t_max)`.
 
 use super::schedule::Schedule;

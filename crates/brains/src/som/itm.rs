@@ -1,4 +1,4 @@
-//! The Instantaneous Topological Map (Jockusch & Ritter 1999; review §4.2; som.md §2.5), made
+//! The Instantaneous Topological Map (Jockusch & Ritter 1999; review §4.2; docs/model/som.md §2.5), made
 //! for temporally correlated streams: nodes are inserted where a sample falls outside the Thales
 //! sphere of the two nearest nodes and farther than `e_max` from the winner, and edges are cut
 //! when the second-nearest node lies inside the Thales sphere of the winner and a neighbour.
@@ -120,7 +120,7 @@ impl Itm {
         (best[0].1, best[1].1)
     }
 
-    /// One ITM step for sample `x` (som.md §2.5, steps 1–4).
+    /// One ITM step for sample `x` (docs/model/som.md §2.5, steps 1–4).
     pub fn step(&mut self, x: &[f64]) {
         debug_assert_eq!(x.len(), self.dim);
         match self.nodes.len() - self.free.len() {

@@ -1,4 +1,4 @@
-//! Map lattices (som.md §1): rectangular, MiniSom-compatible hexagonal, optionally toroidal.
+//! Map lattices (docs/model/som.md §1): rectangular, MiniSom-compatible hexagonal, optionally toroidal.
 
 use somalab_core::Error;
 
@@ -155,7 +155,7 @@ impl Lattice {
     }
 }
 
-/// Which nodes count as neighbours for the topographic error (som.md §6.2).
+/// Which nodes count as neighbours for the topographic error (docs/model/som.md §6.2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Adjacency {
     /// Rectangular 4-connectivity (lattice distance 1).

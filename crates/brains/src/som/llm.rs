@@ -1,4 +1,4 @@
-//! Local linear maps (Ritter 1991; review §4.3, eq. 10; som.md §2.6a): each node holds an input
+//! Local linear maps (Ritter 1991; review §4.3, eq. 10; docs/model/som.md §2.6a): each node holds an input
 //! centre `w_in`, an output `w_out` and a local Jacobian `A`; the first-order output is
 //! `ŷ = w_out_c + A_c (x − w_in_c)` with the winner from the input part. Training:
 //! `w_in += ε h (x − w_in)`, `w_out += ε' h (y − ŷ_i)`,
@@ -220,7 +220,7 @@ impl Llm {
     }
 }
 
-/// One trial of the Ritter–Martinetz–Schulten visuomotor rule (review §5.3; som.md §2.6b) on a
+/// One trial of the Ritter–Martinetz–Schulten visuomotor rule (review §5.3; docs/model/som.md §2.6b) on a
 /// map whose nodes hold retinal centres `w`, joint vectors `θ` and inverse Jacobians `A`
 /// (stored in an [`Llm`] with input = retina, output = joints).
 ///

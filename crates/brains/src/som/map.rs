@@ -1,4 +1,4 @@
-//! The online Kohonen map (som.md §2.1): `c = argmin_i ‖x − w_i‖²` (ties to the lowest index),
+//! The online Kohonen map (docs/model/som.md §2.1): `c = argmin_i ‖x − w_i‖²` (ties to the lowest index),
 //! then `w_i ← w_i + η(t)·h(i, c; σ(t))·(x − w_i)` for every node, with MiniSom's operation
 //! order (`g = h·η`, then `w += g·(x − w)`), so that given MiniSom's data, start codebook and
 //! sample order the final codebook agrees to rounding.
@@ -171,7 +171,7 @@ impl Som {
     }
 
     /// Best-matching node under a per-component weight mask `m` (VQTAM's projection P,
-    /// som.md §2.2): `argmin_i Σ_j m_j (x_j − w_ij)²`; masked-out components are never read.
+    /// docs/model/som.md §2.2): `argmin_i Σ_j m_j (x_j − w_ij)²`; masked-out components are never read.
     pub fn winner_masked(&self, x: &[f64], mask: &[f64]) -> usize {
         let d = self.cfg.dim;
         let mut best = (f64::INFINITY, 0);
@@ -265,7 +265,7 @@ impl Som {
         Ok(())
     }
 
-    /// One epoch of Kohonen's batch map (no learning rate; som.md §2.1):
+    /// One epoch of Kohonen's batch map (no learning rate; docs/model/som.md §2.1):
     /// `w_i ← Σ_k h(i, c_k) x_k / Σ_k h(i, c_k)` with every winner `c_k` taken from the codebook
     /// before the epoch and the width σ of epoch `epoch` of `epochs`. Nodes with no weight left
     /// keep their vector. Needs the whole data set, so it is not for streams.

@@ -1,4 +1,4 @@
-//! Map quality (som.md §6): quantization error, topographic error under an explicit adjacency,
+//! Map quality (docs/model/som.md §6): quantization error, topographic error under an explicit adjacency,
 //! U-matrix and hit map.
 
 use super::lattice::Adjacency;
@@ -89,7 +89,7 @@ pub fn hits(som: &Som, data: &[f64]) -> Vec<usize> {
     h
 }
 
-/// Recall NRMSE (som.md §6.3): for each output component j,
+/// Recall NRMSE (docs/model/som.md §6.3): for each output component j,
 /// `sqrt(mean_k (ŷ_kj − y_kj)²) / std_k(y_kj)` (population std), averaged over j.
 /// `pred` and `truth` are `n × m` row-major.
 pub fn recall_nrmse(pred: &[f64], truth: &[f64], m: usize) -> f64 {

@@ -1,10 +1,10 @@
 //! Self-organizing maps (Barreto, Araújo & Ritter 2003, §2; implemented as
-//! `shared/spec/som.md` §0–§2.1 and §6): lattices, neighbourhood kernels, schedules, the online
+//! docs/model/som.md §0–§2.1 and §6): lattices, neighbourhood kernels, schedules, the online
 //! Kohonen map with MiniSom-exact conventions, VQTAM associative recall, neural gas and TRN,
 //! the ITM, local linear maps, the PSOM, error-driven (Arras) annealing, and the map-quality
 //! metrics.
 //!
-//! Conventions (som.md §0): node `i = a·cols + b` (MiniSom's C order); winner search by squared
+//! Conventions (docs/model/som.md §0): node `i = a·cols + b` (MiniSom's C order); winner search by squared
 //! Euclidean distance with ties to the lowest index; time is external (`update(x, t, t_max)`).
 
 pub mod arras;

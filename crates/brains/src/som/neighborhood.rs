@@ -1,4 +1,4 @@
-//! Neighbourhood kernels `h(i, c; σ)` (som.md §1), in MiniSom's forms: the Gaussian as the
+//! Neighbourhood kernels `h(i, c; σ)` (docs/model/som.md §1), in MiniSom's forms: the Gaussian as the
 //! product of two per-axis exponentials over lattice coordinates, bubble and triangle over grid
 //! indices.
 

@@ -1,4 +1,4 @@
-//! The parameterized SOM (Ritter 1993, Walter; review §4.1 eq. 12; som.md §2.7): a continuous
+//! The parameterized SOM (Ritter 1993, Walter; review §4.1 eq. 12; docs/model/som.md §2.7): a continuous
 //! manifold `w(s) = Σ_a H(a, s) w_a` through support vectors on a rectangular grid, with
 //! `H(a, s) = Π_ν l_{a_ν}(s_ν)` a product of 1-D Lagrange polynomials on nodes 0 … n_ν − 1.
 //! The continuous best match `s* = argmin_s ‖P(w(s) − x)‖²` is found by Levenberg–Marquardt
@@ -113,7 +113,7 @@ impl Psom {
         w
     }
 
-    /// Continuous best match of `x` under `mask` (Levenberg–Marquardt, som.md §2.7).
+    /// Continuous best match of `x` under `mask` (Levenberg–Marquardt, docs/model/som.md §2.7).
     pub fn best_match(&self, x: &[f64], mask: &[f64]) -> Match {
         let n = self.support.len() / self.dim;
         let m = self.shape.len();

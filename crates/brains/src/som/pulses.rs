@@ -1,4 +1,4 @@
-//! Ballistic torque pulses (Ritter et al. 1992, review §7.1 eqs. 21–22; som.md §2.9): nodes hold
+//! Ballistic torque pulses (Ritter et al. 1992, review §7.1 eqs. 21–22; docs/model/som.md §2.9): nodes hold
 //! a joint configuration `w_i` and a matrix `A_i` from a desired hand response `z` to the torque
 //! pulse `τ = A_s z`. After measuring the response `a`:
 //! `A* = A_s + (τ − A_s a) aᵀ / ‖a‖²`, then `w_i += ε h (θ − w_i)` and `A_i += ε' h (A* − A_i)`.

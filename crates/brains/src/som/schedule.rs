@@ -1,4 +1,4 @@
-//! Learning-rate and width schedules `value(v0, t, t_max)` (som.md §0.1), MiniSom's by name.
+//! Learning-rate and width schedules `value(v0, t, t_max)` (docs/model/som.md §0.1), MiniSom's by name.
 
 use somalab_core::Error;
 

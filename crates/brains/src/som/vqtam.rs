@@ -1,4 +1,4 @@
-//! VQTAM associative memory (review §4.1, eqs. 5–7; som.md §2.2): a SOM over `x = [x_in; x_out]`
+//! VQTAM associative memory (review §4.1, eqs. 5–7; docs/model/som.md §2.2): a SOM over `x = [x_in; x_out]`
 //! whose winner is chosen in a masked sub-space; recall reads the unknown components from the
 //! winner, and any mask may be used at query time (pattern completion).
 

@@ -1,5 +1,5 @@
-//! The scenario's `[[analysis]]` entries: from a recording to named metrics (dep.md §8,
-//! muscle-arm.md §3.7). Every metric carries its value, unit and the definition it implements.
+//! The scenario's `[[analysis]]` entries: from a recording to named metrics (docs/model/dep.md §8,
+//! docs/model/muscle-arm.md §3.7). Every metric carries its value, unit and the definition it implements.
 
 use somalab_analysis::{frequency, hilbert, lag, path, spectrum, stats};
 pub use somalab_core::metrics::get_metric;
@@ -427,7 +427,7 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
                     &format!("{name}.dominant_frequency_hz"),
                     f.unwrap_or(f64::NAN),
                     "Hz",
-                    &format!("peak of the summed Hann-windowed power spectra of the selected channels over the last {last} s (dep.md §8.6)"),
+                    &format!("peak of the summed Hann-windowed power spectra of the selected channels over the last {last} s (docs/model/dep.md §8.6)"),
                 );
             }
             "lag" => {
@@ -451,7 +451,7 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
                 );
                 let lags: Vec<f64> = series.iter().map(|s| s.1).collect();
                 let rhos: Vec<f64> = series.iter().map(|s| s.2).collect();
-                let def = "lag(t) = Δt·argmax_ℓ mean_i corr(f_i[window], −y_i[window − ℓ]) over 2 s windows, once per second (dep.md §8.5)";
+                let def = "lag(t) = Δt·argmax_ℓ mean_i corr(f_i[window], −y_i[window − ℓ]) over 2 s windows, once per second (docs/model/dep.md §8.5)";
                 m.add(
                     "lag.force_motor_std_s",
                     stats::std(&lags),
@@ -539,7 +539,7 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
                 let d = hilbert::phase_difference(&ch[0].1, &ch[1].1, trim);
                 let (mean, sd) = stats::circular(&d);
                 let def = format!(
-                    "Hilbert phase of {} minus that of {} (dep.md §8.4)",
+                    "Hilbert phase of {} minus that of {} (docs/model/dep.md §8.4)",
                     ch[0].0, ch[1].0
                 );
                 m.add(
@@ -564,7 +564,7 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
                     "delta_c.mean_per_s",
                     stats::mean(&d),
                     "1",
-                    "mean of ‖Ĉ(t) − Ĉ(t − 1 s)‖_F (dep.md §8.3)",
+                    "mean of ‖Ĉ(t) − Ĉ(t − 1 s)‖_F (docs/model/dep.md §8.3)",
                 );
                 m.add(
                     "delta_c.max_per_s",
@@ -580,7 +580,7 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
                     "slack.share",
                     stats::mean(&s) / n,
                     "1",
-                    "share of tendon-ticks with zero tension (muscle-arm.md §3.7)",
+                    "share of tendon-ticks with zero tension (docs/model/muscle-arm.md §3.7)",
                 );
                 let shoulder_risk =
                     s.iter().filter(|&&v| v >= 3.0).count() as f64 / s.len().max(1) as f64;
@@ -752,7 +752,7 @@ fn eigen(_sc: &Scenario, w: &Recording, sec: &Section, m: &mut Metrics) -> Resul
         "eigen.dominant_pair_share",
         stats::mean(&shares),
         "1",
-        &format!("S_2/S_n: share of Σ|Im λ| of R = Ĉ Mᵀ held by the largest complex pair, mean over the last {last} s (dep.md §8.1)"),
+        &format!("S_2/S_n: share of Σ|Im λ| of R = Ĉ Mᵀ held by the largest complex pair, mean over the last {last} s (docs/model/dep.md §8.1)"),
     );
     m.add(
         "eigen.leading_complex_share",
@@ -788,7 +788,7 @@ fn eigen(_sc: &Scenario, w: &Recording, sec: &Section, m: &mut Metrics) -> Resul
         "eigen.max_lyapunov",
         stats::mean(&lyap),
         "1/tick",
-        "mean of the largest local Lyapunov exponent ln|λ_1| (dep.md §8.2)",
+        "mean of the largest local Lyapunov exponent ln|λ_1| (docs/model/dep.md §8.2)",
     );
     Ok(())
 }

@@ -1,4 +1,4 @@
-//! `som-contact` (Cervera et al. 1996, review §7.2, row #19; som.md §2.11): a 2-D SOM on the
+//! `som-contact` (Cervera et al. 1996, review §7.2, row #19; docs/model/som.md §2.11): a 2-D SOM on the
 //! 6-D wrist wrench of peg-in-hole contacts. Nodes take the majority label of the training
 //! samples they win (empty nodes: the nearest labelled node on the lattice); a sample's state is
 //! its winner's label. A sample farther from its winner than the 99th percentile of the

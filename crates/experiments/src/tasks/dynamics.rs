@@ -1,4 +1,4 @@
-//! `som-dynamics` (Ritter et al. 1992, review §7.1, row #18; som.md §2.9): a horizontal 2R arm
+//! `som-dynamics` (Ritter et al. 1992, review §7.1, row #18; docs/model/som.md §2.9): a horizontal 2R arm
 //! with point masses, at rest in a random configuration, gets a 10 ms torque pulse `τ = A_s z`
 //! for a desired hand acceleration `z`; the map learns `A_i` from the measured response by
 //! eqs. 21–22. Metric: the relative response error `‖a − z‖/‖z‖` on held-out configurations,

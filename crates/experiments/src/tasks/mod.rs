@@ -429,7 +429,7 @@ fn params(kind: &str) -> SectionParams {
 }
 
 /// The square map the tasks train: Gaussian kernel, η 0.5 → 0.01 and σ side/2 → `sigma_end`,
-/// both exponential (som.md §2.1's recommended defaults for robot maps).
+/// both exponential (docs/model/som.md §2.1's recommended defaults for robot maps).
 fn square_map(side: usize, dim: usize, sigma_end: f64) -> Result<somalab_brains::som::Som, Error> {
     use somalab_brains::som::{Lattice, Neighborhood, Schedule, Som, SomConfig, Topology};
     Som::new(SomConfig {

@@ -1,4 +1,4 @@
-//! `som-path` (review §6; som.md §2.10): a SOM learns the workspace of the 2R arm (winner from
+//! `som-path` (review §6; docs/model/som.md §2.10): a SOM learns the workspace of the 2R arm (winner from
 //! the hand position, joints carried along, VQTAM-style); nodes inside a disc obstacle are
 //! removed, and the greedy and the diffusion planners go from a start to a goal on the far side
 //! of the obstacle. The joint commands along a path are the nodes' `w_out`. Metric: path length

@@ -1,4 +1,4 @@
-//! `som-ik-psom` (review §5.2, after Walter 1996; som.md §2.7): PSOM inverse kinematics of the
+//! `som-ik-psom` (review §5.2, after Walter 1996; docs/model/som.md §2.7): PSOM inverse kinematics of the
 //! PUMA 560's first three joints. Support vectors `[p(q); q]` sit on an n×n×n grid over the joint
 //! box; a target wrist position selects `s*` by Levenberg–Marquardt in the position subspace and
 //! the joints are read from the rest. Error = ‖FK(q̂) − p*‖ over random test positions.
@@ -70,7 +70,7 @@ pub(super) fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<
             errors.push(e2.sqrt());
             reached.push(target);
         }
-        // NRMS over Cartesian positions: √(Σ‖p̂ − p*‖² / Σ‖p* − p̄‖²) (som.md §6.3, Walter's style).
+        // NRMS over Cartesian positions: √(Σ‖p̂ − p*‖² / Σ‖p* − p̄‖²) (docs/model/som.md §6.3, Walter's style).
         let mean_p: Vec<f64> = (0..3)
             .map(|k| reached.iter().map(|p| p[k]).sum::<f64>() / n_tests as f64)
             .collect();

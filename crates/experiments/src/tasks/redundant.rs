@@ -39,7 +39,7 @@ pub(super) fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<
     let cfg = LlmConfig {
         dim_in: 2,
         dim_out: DOF,
-        // som.md §2.6b's starting values: ε 1 → 0.005, ε' 0.9 → 0.5, σ 3 → 0.5.
+        // docs/model/som.md §2.6b's starting values: ε 1 → 0.005, ε' 0.9 → 0.5, σ 3 → 0.5.
         epsilon: (1.0, Schedule::Exponential { end: 0.005 }),
         epsilon_out: (0.9, Schedule::Exponential { end: 0.5 }),
         sigma: (3.0, Schedule::Exponential { end: 0.5 }),

@@ -1,4 +1,4 @@
-//! Visuomotor servoing with local linear maps (review §5.3–§5.5; som.md §2.6b, §2.8): a 2R arm
+//! Visuomotor servoing with local linear maps (review §5.3–§5.5; docs/model/som.md §2.6b, §2.8): a 2R arm
 //! whose hand a camera reports (image = hand position plus pixel noise) learns θ(u) by the
 //! Ritter–Martinetz–Schulten rule.
 //!

@@ -1,5 +1,5 @@
 //! `som-servo-llm` (Ritter, Martinetz & Schulten 1989–1993; review §5.3, rows #9–#10;
-//! som.md §2.6b): the first three joints of a PUMA 560 and a stereo pair of pinhole cameras
+//! docs/model/som.md §2.6b): the first three joints of a PUMA 560 and a stereo pair of pinhole cameras
 //! (800 px focal length, 0.5 px noise, whole-pixel quantisation). A 3-D lattice of local linear
 //! maps learns θ(u) from the 4-D retinal vector `(u1, v1, u2, v2)` by the visuomotor rule: one
 //! coarse move, one corrective move and the learning step per trial. Evaluation: coarse move,
@@ -82,7 +82,7 @@ fn train_and_evaluate(
     let cfg = LlmConfig {
         dim_in: 4,
         dim_out: 3,
-        // som.md §2.6b's starting values; with rank cooperation σ is the NG width λ.
+        // docs/model/som.md §2.6b's starting values; with rank cooperation σ is the NG width λ.
         epsilon: (1.0, Schedule::Exponential { end: 0.005 }),
         epsilon_out: (0.9, Schedule::Exponential { end: 0.5 }),
         sigma: if ranks {

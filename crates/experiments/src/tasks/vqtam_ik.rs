@@ -1,4 +1,4 @@
-//! `som-ik-vqtam` (review §4.1, §5.1; som.md §2.2): zero-order SOM/VQTAM inverse kinematics of
+//! `som-ik-vqtam` (review §4.1, §5.1; docs/model/som.md §2.2): zero-order SOM/VQTAM inverse kinematics of
 //! the planar 2R arm. Maps of growing size are trained on `(θ1, θ2, x, y)` with the winner from
 //! `(x, y)`; recall reads `(θ1, θ2)` of the winner, and the error is ‖FK(θ̂) − (x, y)‖ on held-out
 //! targets, as a share of the reach l1 + l2 = 1.8. A lookup table's error falls like 1/√N.
@@ -68,7 +68,7 @@ pub(super) fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<
             &format!("vqtam.recall_nrmse.{key}"),
             metrics::recall_nrmse(&pred, &truth, 2),
             "1",
-            "joint-angle recall NRMSE (som.md §6.3)",
+            "joint-angle recall NRMSE (docs/model/som.md §6.3)",
         );
         curve.push(((side * side) as f64, 100.0 * mean / reach));
         if side == *sides.last().unwrap_or(&side) {
@@ -99,14 +99,14 @@ pub(super) fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<
             )?;
         }
     }
-    // som.md §7 measured MiniSom-trained maps of the same arm at 6.3 / 3.0 / 2.0 % of reach for
+    // docs/model/som.md §7 measured MiniSom-trained maps of the same arm at 6.3 / 3.0 / 2.0 % of reach for
     // 10×10 / 20×20 / 30×30 with good schedules (the review itself gives no single number).
     for (key, pct) in [("10x10", 6.3), ("20x20", 3.0), ("30x30", 2.0)] {
         m.add(
             &format!("reference.minisom.error_pct_reach.{key}"),
             pct,
             "%",
-            "som.md §7, MiniSom on the same arm",
+            "docs/model/som.md §7, MiniSom on the same arm",
         );
     }
     let file = "error_vs_nodes";

@@ -224,7 +224,7 @@ fn stages_metrics(m: &mut Metrics, rows: &[Row]) -> Vec<Vec<u8>> {
         "stages.sequence",
         &seq.iter().map(|&s| f64::from(s)).collect::<Vec<_>>(),
         "1",
-        "behaviour stages (1–6, developmental.md D4) in the order of their first appearance",
+        "behaviour stages (1–6, docs/model/developmental.md D4) in the order of their first appearance",
     );
     m.add(
         "stages.in_order",
@@ -356,7 +356,7 @@ fn dev_stages(
         "fields.boundary_possible",
         possible as f64,
         "1",
-        "lattice sites on the far edges of the joint box (developmental.md §2.1)",
+        "lattice sites on the far edges of the joint box (docs/model/developmental.md §2.1)",
     );
     let lift = rows
         .iter()
@@ -451,7 +451,7 @@ fn dev_stages(
         "actions.reflex_at_start",
         first_reflexes as f64,
         "1",
-        "reflex trials before the first other action (developmental.md D1: ≥ 3)",
+        "reflex trials before the first other action (docs/model/developmental.md D1: ≥ 3)",
     );
     let removed: usize = rows.iter().map(|r| r.ex.removed.len()).sum();
     m.add(
@@ -988,7 +988,7 @@ fn dev_spindle(
                 .collect();
             fig12.push((format!("{name} fit (R² {r2:.3})"), pts));
         }
-        m.add(&format!("body.{name}.r2"), r2, "1", "R² of a linear fit of the body–hand distance on the two signals (developmental.md §7, D11)");
+        m.add(&format!("body.{name}.r2"), r2, "1", "R² of a linear fit of the body–hand distance on the two signals (docs/model/developmental.md §7, D11)");
         m.add(
             &format!("body.{name}.max_error"),
             err,

@@ -1,4 +1,4 @@
-//! The developmental-learning experiments of Lee, Meng & Chao 2007 (developmental.md §6): the
+//! The developmental-learning experiments of Lee, Meng & Chao 2007 (docs/model/developmental.md §6): the
 //! agent of `somalab_brains::develop` on the arm and table of `somalab_bodies::dev_arm`.
 //! `dev-stages` (D1–D5), `dev-scales` (D9), `dev-encodings` (D7) and `dev-spindle` (D10–D11).
 

@@ -1,4 +1,4 @@
-//! One trial on the arm (developmental.md §1.3): the agent's action runs from rest until a
+//! One trial on the arm (docs/model/developmental.md §1.3): the agent's action runs from rest until a
 //! driven joint reaches its stop, the fingertip senses an object (contact sensing on), a replay
 //! reaches its extent, or 5 s pass; then the arm returns to rest (pushing tall objects on the
 //! way) and the integrators reset.
@@ -59,7 +59,7 @@ pub fn execute(arm: &mut DevArm, action: &Action, sensing: bool) -> Executed {
             if let Some(g) = goal {
                 let d = [arm.q[0] / speed, arm.q[1] / speed];
                 // Progress along the straight motor path; a per-axis tolerance would stop one
-                // step early, before a contact that should happen (developmental.md §1.3).
+                // step early, before a contact that should happen (docs/model/developmental.md §1.3).
                 if d[0] * dir[0] + d[1] * dir[1] >= g {
                     stop = StopReason::Target;
                     break;

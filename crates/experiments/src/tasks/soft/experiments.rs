@@ -1,4 +1,4 @@
-//! One function per experiment of reservoir.md §5 and §7.
+//! One function per experiment of docs/model/reservoir.md §5 and §7.
 
 use somalab_brains::reservoir::Readout;
 use somalab_core::{Cell, Error, Sink, Table};
@@ -323,7 +323,7 @@ fn axial(
         "axial.fails_by_decay",
         flag(decays),
         "1",
-        "amplitude ratio < 0.8 (the swing dies out; not among reservoir.md's three modes)",
+        "amplitude ratio < 0.8 (the swing dies out; not among docs/model/reservoir.md's three modes)",
     );
     m.add(
         "axial.closed_loop_fails",
@@ -475,7 +475,7 @@ fn spiral(
                     "spiral.criterion_met",
                     flag(reproduces),
                     "1",
-                    "reservoir.md E9: residual halves under the fit and |s − 1| > 0.1 or ‖c‖ > 0.1",
+                    "docs/model/reservoir.md E9: residual halves under the fit and |s − 1| > 0.1 or ‖c‖ > 0.1",
                 );
                 m.add(
                     "spiral.collapsed",

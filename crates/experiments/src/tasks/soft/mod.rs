@@ -1,4 +1,4 @@
-//! The soft-arm reservoir experiments of Eder, Hisch & Hauser 2018 (reservoir.md §5, E1–E13
+//! The soft-arm reservoir experiments of Eder, Hisch & Hauser 2018 (docs/model/reservoir.md §5, E1–E13
 //! and the online extension of §7): each `soft-*` task kind runs the protocol of
 //! [`protocol`] on the arm of `somalab_bodies::soft_arm` with a readout of
 //! `somalab_brains::reservoir`, and reports the scores of [`score`].
@@ -28,7 +28,7 @@ pub fn params(kind: &str) -> (Registry, &'static [&'static str]) {
                 _ => "circle",
             },
             &["circle", "axial", "oval", "spiral"],
-            "target of the teacher forcing (Table 1 of the paper; reservoir.md §2)",
+            "target of the teacher forcing (Table 1 of the paper; docs/model/reservoir.md §2)",
         ))
         .with(ParamSpec::num("oval_ratio", 0.1, 0.0, 1.0, "1", "minor/major axis ratio d of the oval"))
         .with(ParamSpec::choice(

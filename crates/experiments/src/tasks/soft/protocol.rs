@@ -1,4 +1,4 @@
-//! The learning protocol of reservoir.md §1 on the soft arm: a settling pre-roll, teacher
+//! The learning protocol of docs/model/reservoir.md §1 on the soft arm: a settling pre-roll, teacher
 //! forcing (phase A), the readout fit, and the closed loop (phase B), with the index alignment
 //! of §1.5 (the readout maps the sensors sampled before command t to the value commanded at t).
 
@@ -8,7 +8,7 @@ use somalab_bodies::soft_arm::{SoftArm, SoftArmConfig};
 use somalab_brains::reservoir::{CommandMap, Readout, ReadoutFit, Trajectory};
 use somalab_core::{Error, Rng};
 
-/// Which sensors the readout sees (reservoir.md §5, E11).
+/// Which sensors the readout sees (docs/model/reservoir.md §5, E11).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Features {
     /// All 48.

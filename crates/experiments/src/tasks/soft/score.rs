@@ -1,4 +1,4 @@
-//! Scores of a closed-loop trace against its reference (reservoir.md §6), and their names in
+//! Scores of a closed-loop trace against its reference (docs/model/reservoir.md §6), and their names in
 //! metrics.json.
 
 use somalab_analysis::orbit::{self, Cycle, P2};
