@@ -19,6 +19,26 @@ fn ensure_font() {
     });
 }
 
+/// Why a figure could not be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FigureError {
+    /// The plotting backend failed while drawing.
+    #[error("drawing failed: {0}")]
+    Draw(String),
+    /// The drawn bitmap could not be encoded as PNG.
+    #[error("PNG encoding failed: {0}")]
+    Encode(String),
+}
+
+impl From<FigureError> for somalab_core::Error {
+    fn from(e: FigureError) -> Self {
+        somalab_core::Error::Figure {
+            name: String::new(),
+            message: e.to_string(),
+        }
+    }
+}
+
 /// A named series of `(x, y)` points.
 pub type Series = (String, Vec<(f64, f64)>);
 
@@ -39,12 +59,12 @@ const PALETTE: [RGBColor; 10] = [
 ];
 
 /// Encodes an RGB buffer drawn by the bitmap backend as PNG.
-fn encode_png(rgb: &[u8], size: (u32, u32)) -> Result<Vec<u8>, String> {
+fn encode_png(rgb: &[u8], size: (u32, u32)) -> Result<Vec<u8>, FigureError> {
     use image::ImageEncoder;
     let mut png = Vec::new();
     image::codecs::png::PngEncoder::new(&mut png)
         .write_image(rgb, size.0, size.1, image::ColorType::Rgb8)
-        .map_err(err)?;
+        .map_err(|e| FigureError::Encode(e.to_string()))?;
     Ok(png)
 }
 
@@ -72,12 +92,12 @@ fn bounds(series: &[Series]) -> ((f64, f64), (f64, f64)) {
     (pad(x), pad(y))
 }
 
-fn err<E: std::fmt::Display>(e: E) -> String {
-    e.to_string()
+fn err<E: std::fmt::Display>(e: E) -> FigureError {
+    FigureError::Draw(e.to_string())
 }
 
 /// Vertically stacked panels sharing the x axis (time series).
-pub fn stacked(title: &str, xlabel: &str, panels: &[Panel]) -> Result<Vec<u8>, String> {
+pub fn stacked(title: &str, xlabel: &str, panels: &[Panel]) -> Result<Vec<u8>, FigureError> {
     ensure_font();
     let size = (1100, 60 + 260 * panels.len() as u32);
     let mut buf = vec![0u8; 3 * size.0 as usize * size.1 as usize];
@@ -131,7 +151,7 @@ pub fn lines(
     xlabel: &str,
     ylabel: &str,
     series: &[Series],
-) -> Result<Vec<u8>, String> {
+) -> Result<Vec<u8>, FigureError> {
     stacked(title, xlabel, &[(ylabel.to_string(), series.to_vec())])
 }
 
@@ -141,7 +161,7 @@ pub fn path2d(
     xlabel: &str,
     ylabel: &str,
     series: &[Series],
-) -> Result<Vec<u8>, String> {
+) -> Result<Vec<u8>, FigureError> {
     ensure_font();
     let size = (720, 720);
     let mut buf = vec![0u8; 3 * size.0 as usize * size.1 as usize];
@@ -199,7 +219,7 @@ pub fn points_and_segments(
     points: &[(f64, f64)],
     nodes: &[(f64, f64)],
     segments: &[Segment],
-) -> Result<Vec<u8>, String> {
+) -> Result<Vec<u8>, FigureError> {
     ensure_font();
     let size = (760, 720);
     let mut buf = vec![0u8; 3 * size.0 as usize * size.1 as usize];
@@ -277,7 +297,7 @@ fn diverging(v: f64, scale: f64) -> RGBColor {
 }
 
 /// Matrices side by side on one symmetric blue–white–red scale (paper Fig. 6C).
-pub fn heatmaps(title: &str, mats: &[Heat<'_>]) -> Result<Vec<u8>, String> {
+pub fn heatmaps(title: &str, mats: &[Heat<'_>]) -> Result<Vec<u8>, FigureError> {
     ensure_font();
     let n = mats.len().max(1) as u32;
     let size = (300 * n + 40, 420);
@@ -390,7 +410,7 @@ fn draw_traces<DB: DrawingBackend>(
     traces: &[Trace],
     labels: (&str, &str),
     equal: bool,
-) -> Result<(), String>
+) -> Result<(), FigureError>
 where
     DB::ErrorType: 'static,
 {
@@ -462,7 +482,7 @@ pub fn three_panel(
     outputs: &[Trace],
     pressures: &[Trace],
     plane: &[Trace],
-) -> Result<Vec<u8>, String> {
+) -> Result<Vec<u8>, FigureError> {
     ensure_font();
     let size = (1500, 700);
     let mut buf = vec![0u8; 3 * size.0 as usize * size.1 as usize];
@@ -488,7 +508,7 @@ pub fn segment_groups(
     labels: (&str, &str),
     groups: &[(String, Vec<Segment>)],
     equal: bool,
-) -> Result<Vec<u8>, String> {
+) -> Result<Vec<u8>, FigureError> {
     ensure_font();
     let size = (900, 760);
     let mut buf = vec![0u8; 3 * size.0 as usize * size.1 as usize];

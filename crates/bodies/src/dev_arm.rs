@@ -159,8 +159,12 @@ impl DevArm {
                 }
             }
             arm.table = Some(
-                RapierTable::new(&outline, arm.cfg.gap, arm.cfg.probe_radius, arm.cfg.dt)
-                    .map_err(Error::Other)?,
+                RapierTable::new(&outline, arm.cfg.gap, arm.cfg.probe_radius, arm.cfg.dt).map_err(
+                    |reason| Error::Numerical {
+                        what: "building the table in rapier".into(),
+                        reason,
+                    },
+                )?,
             );
         }
         Ok(arm)
@@ -214,10 +218,11 @@ impl DevArm {
         let (r, h) = match self.objects.get(id) {
             Some(o) => (o.radius, o.height),
             None => {
-                return Err(Error::Other(format!(
-                    "there is no object {id} to move ({} placed)",
-                    self.objects.len()
-                )))
+                return Err(Error::BadValue {
+                    key: "object".into(),
+                    value: id.to_string(),
+                    expected: format!("one of the {} placed objects", self.objects.len()),
+                })
             }
         };
         let c = self.checked_centre(q_deg, r, h)?;

@@ -27,14 +27,16 @@ pub trait Body: Inspect + Send {
     fn time(&self) -> f64;
     /// Applies an external force `force` (N, world frame) to the named part for `duration` s.
     fn push(&mut self, part: &str, _force: [f64; 3], _duration: f64) -> Result<(), Error> {
-        Err(Error::Other(format!(
-            "this body cannot be pushed (part `{part}`)"
-        )))
+        Err(Error::Unsupported {
+            what: format!("a push on `{part}`"),
+            reason: "this body cannot be pushed".into(),
+        })
     }
     /// Changes a parameter while running.
     fn set_param(&mut self, key: &str, _value: &Value) -> Result<(), Error> {
-        Err(Error::Other(format!(
-            "this body has no parameter `{key}` that can change during a run"
-        )))
+        Err(Error::Unsupported {
+            what: format!("a run-time change of body.{key}"),
+            reason: "this body has no parameter that can change during a run".into(),
+        })
     }
 }

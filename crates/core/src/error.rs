@@ -25,10 +25,13 @@ impl fmt::Display for SimFailure {
     }
 }
 
-/// Every error somalab reports.
-#[derive(Debug, Clone, PartialEq)]
+/// Every error somalab reports, one enum for every layer so that a front-end (the command
+/// line, Python, a viewer, the robot bridge) matches one type. Messages speak of scenario keys
+/// (`brain.kappa`), never of a particular front-end's commands.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum Error {
     /// A key no parameter registry knows.
+    #[error("unknown key `{key}` in [{section}]{}", suggestion.as_ref().map(|s| format!("; did you mean `{s}`?")).unwrap_or_default())]
     UnknownKey {
         /// Where the key was found (`brain`, `body`, `run` …).
         section: String,
@@ -38,6 +41,7 @@ pub enum Error {
         suggestion: Option<String>,
     },
     /// A value of the wrong type or outside its bounds.
+    #[error("bad value for `{key}`: {value}; expected {expected}")]
     BadValue {
         /// Fully qualified key, e.g. `brain.kappa`.
         key: String,
@@ -47,6 +51,7 @@ pub enum Error {
         expected: String,
     },
     /// A malformed or inconsistent file.
+    #[error("{file}: {reason}")]
     BadFile {
         /// Path or name of the file.
         file: String,
@@ -54,6 +59,7 @@ pub enum Error {
         reason: String,
     },
     /// Two sizes that must agree do not (a row against its header, a brain against a body).
+    #[error("{what}: expected {expected} values, found {found}")]
     Shape {
         /// What was measured.
         what: String,
@@ -62,7 +68,44 @@ pub enum Error {
         /// The size found.
         found: usize,
     },
+    /// What an analysis, figure or brain needs is not there (a channel, an inspectable, an
+    /// event, an object on the body).
+    #[error("{needed_by} needs {what}; {fix}")]
+    Missing {
+        /// Who needs it, e.g. `analysis \`eigen\``.
+        needed_by: String,
+        /// What is missing, e.g. `the recorded C_hat`.
+        what: String,
+        /// How to provide it, in scenario keys.
+        fix: String,
+    },
+    /// A body or brain cannot do what was asked (a push on a part it lacks, a parameter that
+    /// cannot change during a run).
+    #[error("{what}: {reason}")]
+    Unsupported {
+        /// What was asked.
+        what: String,
+        /// Why not, and what can be done instead.
+        reason: String,
+    },
+    /// A numerical procedure failed or diverged (a fit, a closed loop, a solver).
+    #[error("{what}: {reason}")]
+    Numerical {
+        /// The procedure.
+        what: String,
+        /// What went wrong, and the key that helps.
+        reason: String,
+    },
+    /// A figure could not be drawn.
+    #[error("figure {name}: {message}")]
+    Figure {
+        /// The figure's name.
+        name: String,
+        /// What failed.
+        message: String,
+    },
     /// Reading or writing a file failed.
+    #[error("{path}: {message}")]
     Io {
         /// The path.
         path: String,
@@ -70,44 +113,12 @@ pub enum Error {
         message: String,
     },
     /// The simulation went NaN or exploded.
+    #[error("{0}")]
     Sim(SimFailure),
-    /// Anything else, in words.
+    /// An internal invariant broke: a bug to report, not an input to fix.
+    #[error("{0}")]
     Other(String),
 }
-
-impl fmt::Display for Error {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Error::UnknownKey {
-                section,
-                key,
-                suggestion,
-            } => {
-                write!(f, "unknown key `{key}` in [{section}]")?;
-                match suggestion {
-                    Some(s) => write!(f, "; did you mean `{s}`?"),
-                    None => write!(f, "; run `somalab params` to list the valid keys"),
-                }
-            }
-            Error::BadValue {
-                key,
-                value,
-                expected,
-            } => write!(f, "bad value for `{key}`: {value}; expected {expected}"),
-            Error::BadFile { file, reason } => write!(f, "{file}: {reason}"),
-            Error::Shape {
-                what,
-                expected,
-                found,
-            } => write!(f, "{what}: expected {expected} values, found {found}"),
-            Error::Io { path, message } => write!(f, "{path}: {message}"),
-            Error::Sim(s) => write!(f, "{s}"),
-            Error::Other(s) => write!(f, "{s}"),
-        }
-    }
-}
-
-impl std::error::Error for Error {}
 
 impl Error {
     /// An I/O error at `path`.
@@ -118,8 +129,28 @@ impl Error {
         }
     }
 
+    /// `Missing` with its three parts.
+    pub fn missing(
+        needed_by: impl Into<String>,
+        what: impl Into<String>,
+        fix: impl Into<String>,
+    ) -> Self {
+        Error::Missing {
+            needed_by: needed_by.into(),
+            what: what.into(),
+            fix: fix.into(),
+        }
+    }
+
     /// True for errors caused by user input (exit code 2), false for failed runs (exit code 1).
     pub fn is_input_error(&self) -> bool {
-        !matches!(self, Error::Sim(_) | Error::Other(_) | Error::Io { .. })
+        !matches!(
+            self,
+            Error::Sim(_)
+                | Error::Other(_)
+                | Error::Io { .. }
+                | Error::Numerical { .. }
+                | Error::Figure { .. }
+        )
     }
 }

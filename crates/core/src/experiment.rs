@@ -88,19 +88,25 @@ impl Experiment {
         record: RecordSpec,
     ) -> Result<Self, Error> {
         if brain.n_inputs() != body.sensors().len() {
-            return Err(Error::Other(format!(
-                "the brain expects {} sensor values but the body has {} sensors",
-                brain.n_inputs(),
-                body.sensors().len()
-            )));
+            return Err(Error::Shape {
+                what: format!(
+                    "sensors of the body for a brain that reads {}",
+                    brain.n_inputs()
+                ),
+                expected: brain.n_inputs(),
+                found: body.sensors().len(),
+            });
         }
         if brain.n_outputs() != body.motors().len() {
-            return Err(Error::Other(format!(
-                "the brain writes {} motor values but the body has {} motors; set brain.motors = {}",
-                brain.n_outputs(),
-                body.motors().len(),
-                body.motors().len()
-            )));
+            return Err(Error::Shape {
+                what: format!(
+                    "motor values the brain writes for a body with {} motors (set brain.motors = {})",
+                    body.motors().len(),
+                    body.motors().len()
+                ),
+                expected: body.motors().len(),
+                found: brain.n_outputs(),
+            });
         }
         for name in record.matrices.iter().chain(&record.constants) {
             if brain.inspect(name).is_none() {
@@ -174,9 +180,11 @@ impl Experiment {
             }
             Action::Recall { name } => {
                 let s = snapshots.get(name).ok_or_else(|| {
-                    Error::Other(format!(
-                        "recall of `{name}` at t = {t} s, but no snapshot of that name was stored before"
-                    ))
+                    Error::missing(
+                        format!("the recall of `{name}` at t = {t} s"),
+                        format!("a snapshot `{name}` stored before it"),
+                        "add a `store` event with that name earlier in the run",
+                    )
                 })?;
                 self.brain.restore(s)?;
                 ("recall", name.clone())

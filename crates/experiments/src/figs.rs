@@ -206,9 +206,13 @@ pub fn draw(sc: &Scenario, rec: &Recording, sink: &mut dyn Sink) -> Result<(), E
                 figures::stacked(&title(sec, "sensors and motors", sc), "t [s]", &panels)
             }
             "c_row" => {
-                let c = rec
-                    .matrix("C_hat")
-                    .ok_or_else(|| Error::Other("figure c_row needs the recorded C_hat".into()))?;
+                let c = rec.matrix("C_hat").ok_or_else(|| {
+                    Error::missing(
+                        "figure `c_row`",
+                        "the recorded C_hat",
+                        "add \"C_hat\" to [record] matrices",
+                    )
+                })?;
                 let row = sec.params.int("row").max(0) as usize;
                 if row >= c.rows {
                     return Err(Error::BadValue {
@@ -244,7 +248,11 @@ pub fn draw(sc: &Scenario, rec: &Recording, sink: &mut dyn Sink) -> Result<(), E
             }
             "c_heatmap" => {
                 let c = rec.matrix("C_hat").ok_or_else(|| {
-                    Error::Other("figure c_heatmap needs the recorded C_hat".into())
+                    Error::missing(
+                        "figure `c_heatmap`",
+                        "the recorded C_hat",
+                        "add \"C_hat\" to [record] matrices",
+                    )
                 })?;
                 let times = sec
                     .numbers
@@ -275,12 +283,20 @@ pub fn draw(sc: &Scenario, rec: &Recording, sink: &mut dyn Sink) -> Result<(), E
                 )
             }
             "eigen_cumulative" | "lyapunov" => {
-                let c = w
-                    .matrix("C_hat")
-                    .ok_or_else(|| Error::Other("eigen figures need the recorded C_hat".into()))?;
-                let m = rec
-                    .constant("M")
-                    .ok_or_else(|| Error::Other("eigen figures need the recorded M".into()))?;
+                let c = w.matrix("C_hat").ok_or_else(|| {
+                    Error::missing(
+                        format!("figure `{}`", sec.kind),
+                        "the recorded C_hat",
+                        "add \"C_hat\" to [record] matrices",
+                    )
+                })?;
+                let m = rec.constant("M").ok_or_else(|| {
+                    Error::missing(
+                        format!("figure `{}`", sec.kind),
+                        "the recorded M",
+                        "add \"M\" to [record] constants",
+                    )
+                })?;
                 let spectra = spectrum::spectrum_over_time(c, m);
                 let cumulative = sec.kind == "eigen_cumulative";
                 let means = spectrum::window_means(&spectra, 1.0, |ev| {
@@ -319,7 +335,11 @@ pub fn draw(sc: &Scenario, rec: &Recording, sink: &mut dyn Sink) -> Result<(), E
             }
             "delta_c" => {
                 let c = w.matrix("C_hat").ok_or_else(|| {
-                    Error::Other("figure delta_c needs the recorded C_hat".into())
+                    Error::missing(
+                        "figure `delta_c`",
+                        "the recorded C_hat",
+                        "add \"C_hat\" to [record] matrices",
+                    )
                 })?;
                 let d = spectrum::delta_c(c, 1.0);
                 figures::lines(
@@ -354,8 +374,13 @@ pub fn draw(sc: &Scenario, rec: &Recording, sink: &mut dyn Sink) -> Result<(), E
             }
             "bob_path" => {
                 let need = |c: &str| {
-                    w.column(c)
-                        .ok_or_else(|| Error::Other(format!("figure bob_path needs channel `{c}`")))
+                    w.column(c).ok_or_else(|| {
+                        Error::missing(
+                            "figure `bob_path`",
+                            format!("the recorded channel `{c}`"),
+                            "use the muscle arm with a pendulum (body.object = \"pendulum\")",
+                        )
+                    })
                 };
                 let (bx, by, tx, ty) = (
                     need("bob_x")?,
@@ -383,7 +408,11 @@ pub fn draw(sc: &Scenario, rec: &Recording, sink: &mut dyn Sink) -> Result<(), E
             "parametric" => {
                 let ch = select(&w, sec, "y");
                 if ch.len() < 2 {
-                    return Err(Error::Other("figure parametric needs two channels".into()));
+                    return Err(Error::BadValue {
+                        key: "figure.parametric.channels".into(),
+                        value: format!("{} channel(s)", ch.len()),
+                        expected: "two channels, e.g. channels = [\"tip_x\", \"tip_y\"]".into(),
+                    });
                 }
                 let pts = ch[0]
                     .1
@@ -401,10 +430,11 @@ pub fn draw(sc: &Scenario, rec: &Recording, sink: &mut dyn Sink) -> Result<(), E
             "phase" => {
                 let ch = select(&w, sec, "x");
                 if ch.len() < 2 || ch.len() % 2 != 0 {
-                    return Err(Error::Other(format!(
-                        "figure phase needs channels in pairs, e.g. [\"x0\", \"x2\", \"x5\", \"x8\"]; got {}",
-                        ch.len()
-                    )));
+                    return Err(Error::BadValue {
+                        key: "figure.phase.channels".into(),
+                        value: format!("{} channel(s)", ch.len()),
+                        expected: "channels in pairs, e.g. [\"x0\", \"x2\", \"x5\", \"x8\"]".into(),
+                    });
                 }
                 let t0 = t.first().copied().unwrap_or(0.0);
                 let pairs: Vec<Series> = ch

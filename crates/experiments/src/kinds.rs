@@ -210,9 +210,13 @@ pub const BRAINS: &[BrainKind] = &[
         params: som::reach_brain::registry,
         make: |given, cx| {
             let p = som::reach_brain::registry().resolve(given)?;
-            let n_motors = cx.n_motors.ok_or_else(|| Error::Other(
-                "a reaching map needs a body: its motor count is the body's".into(),
-            ))?;
+            let n_motors = cx.n_motors.ok_or_else(|| {
+                Error::missing(
+                    "brain `llm_reach`",
+                    "a body",
+                    "run it in a closed loop: its motor count is the body's",
+                )
+            })?;
             Ok(Box::new(som::LlmReachBrain::new(&p, cx.n_sensors, n_motors, cx.dt, cx.seed)?))
         },
         record_matrices: &["error_coarse", "error_fine"],

@@ -13,6 +13,9 @@ pub(crate) fn figure<E: Display>(
 ) -> Result<(), Error> {
     let file = file.as_ref();
     let name = file.strip_suffix(".png").unwrap_or(file);
-    let png = png.map_err(|e| Error::Other(format!("figure {name}: {e}")))?;
+    let png = png.map_err(|e| Error::Figure {
+        name: name.into(),
+        message: e.to_string(),
+    })?;
     sink.figure(name, &png)
 }

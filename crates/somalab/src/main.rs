@@ -433,12 +433,37 @@ fn print_metrics(v: &serde_json::Value, prefix: &str) {
     }
 }
 
+/// What a command-line user can type next, for errors whose library message cannot know it.
+fn hint(e: &Error) -> Option<String> {
+    match e {
+        Error::UnknownKey {
+            section,
+            suggestion: None,
+            ..
+        } => {
+            let section = section.split('.').next().unwrap_or(section);
+            ["body", "brain", "task", "analysis", "figure"]
+                .contains(&section)
+                .then(|| {
+                    format!(
+                        "`somalab params {section} KIND` lists the keys of a kind, \
+                         `somalab kinds {section}` the kinds"
+                    )
+                })
+        }
+        _ => None,
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match main_inner(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
+            if let Some(hint) = hint(&e) {
+                eprintln!("hint: {hint}");
+            }
             ExitCode::from(if e.is_input_error() { 2 } else { 1 })
         }
     }

@@ -17,7 +17,7 @@ pub struct PendingDir {
 }
 
 fn io(path: &Path, e: std::io::Error) -> Error {
-    Error::Other(format!("{}: {e}", path.display()))
+    Error::io(path, e)
 }
 
 impl PendingDir {

@@ -284,11 +284,14 @@ fn draw(
     dir: &Path,
     header: &[String],
 ) -> Result<(), Error> {
-    std::fs::create_dir_all(dir).map_err(|e| Error::Other(format!("{}: {e}", dir.display())))?;
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let lat = som.config().lattice;
     let d = som.config().dim;
-    let fig = |name: &str, r: Result<Vec<u8>, String>| {
-        let png = r.map_err(|e| Error::Other(format!("figure {name}: {e}")))?;
+    let fig = |name: &str, r: Result<Vec<u8>, figures::FigureError>| {
+        let png = r.map_err(|e| Error::Figure {
+            name: name.into(),
+            message: e.to_string(),
+        })?;
         crate::rundir::write_atomic(&dir.join(name), &png)
     };
     // The lattice over the first two data columns.

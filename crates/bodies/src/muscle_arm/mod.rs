@@ -201,7 +201,10 @@ impl MuscleArm {
             dt: p.num("physics_dt"),
             gravity: p.num("gravity"),
         };
-        let physics = RapierChain::build(&spec).map_err(Error::Other)?;
+        let physics = RapierChain::build(&spec).map_err(|reason| Error::Numerical {
+            what: "building the arm in rapier".into(),
+            reason,
+        })?;
         let tendon = TendonParams {
             stiffness: p.num("stiffness"),
             damping: p.num("tendon_damping"),
@@ -238,10 +241,13 @@ impl MuscleArm {
         let df = nnls(&a, &rhs, 100);
         let residual = (&a * &df - &rhs).norm();
         if residual > 1e-6 {
-            return Err(Error::Other(format!(
-                "the muscles cannot hold the rest pose against gravity (torque residual {residual:.3e} N·m); \
-                 use fewer or lighter objects, or set body.connect_all = true"
-            )));
+            return Err(Error::Numerical {
+                what: "tensioning the muscles at the start".into(),
+                reason: format!(
+                    "they cannot hold the rest pose against gravity (torque residual \
+                     {residual:.3e} N·m); use fewer or lighter objects, or set body.connect_all = true"
+                ),
+            });
         }
         let forces: Vec<f64> = (0..n).map(|i| f_pre + df[i]).collect();
         let mut muscles_out = Vec::with_capacity(n);

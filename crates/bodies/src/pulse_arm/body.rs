@@ -127,7 +127,10 @@ impl PulseArmBody {
         let physics_dt = p.num("physics_dt");
         let chain = arm
             .chain_damped(&q, physics_dt, p.num("damping"))
-            .map_err(Error::Other)?;
+            .map_err(|reason| Error::Numerical {
+                what: "building the pulse arm in rapier".into(),
+                reason,
+            })?;
         let wide = (f64::NEG_INFINITY, f64::INFINITY);
         let mut body = Self {
             arm,

@@ -471,7 +471,10 @@ impl SoftArm {
         let m = self.mass_matrix();
         let dq = m
             .cholesky()
-            .ok_or_else(|| Error::Other("the mass matrix is not positive definite".into()))?
+            .ok_or_else(|| Error::Numerical {
+                what: "the soft arm's step".into(),
+                reason: "the mass matrix is not positive definite".into(),
+            })?
             .solve(&gen);
         self.qd += dq;
         Ok(())

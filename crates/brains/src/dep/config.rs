@@ -243,7 +243,11 @@ impl DepConfig {
             ));
         }
         if n_raw == 0 {
-            return Err(Error::Other("DEP needs at least one sensor channel".into()));
+            return Err(Error::Shape {
+                what: "sensor channels for DEP (at least one)".into(),
+                expected: 1,
+                found: 0,
+            });
         }
         let deprl = p.text("mode") == "deprl";
         let velocity_norm = match p.text("velocity_norm") {

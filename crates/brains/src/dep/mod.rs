@@ -110,10 +110,11 @@ impl Dep {
         let n_s = cfg.n_inputs();
         let n_m = cfg.n_motors;
         if n_m == 0 || n_m > cfg.n_raw {
-            return Err(Error::Other(format!(
-                "DEP needs 1 to {} motors, got {n_m}",
-                cfg.n_raw
-            )));
+            return Err(Error::BadValue {
+                key: "brain.motors".into(),
+                value: n_m.to_string(),
+                expected: format!("1 to {} motors (one per raw sensor at most)", cfg.n_raw),
+            });
         }
         let mut m = vec![0.0; n_m * n_s];
         for i in 0..n_m {

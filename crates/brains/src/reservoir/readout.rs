@@ -112,25 +112,32 @@ pub struct Readout {
 
 fn check_data(features: &[Vec<f64>], targets: &[[f64; 2]]) -> Result<usize, Error> {
     if features.is_empty() || features.len() != targets.len() {
-        return Err(Error::Other(format!(
-            "a readout needs as many target rows as feature rows, and at least one (got {} and {})",
-            features.len(),
-            targets.len()
-        )));
+        return Err(Error::Shape {
+            what: format!(
+                "target rows of a readout fit over {} feature rows (at least one)",
+                features.len()
+            ),
+            expected: features.len().max(1),
+            found: targets.len(),
+        });
     }
     let n = features[0].len();
     for (t, r) in features.iter().enumerate() {
         if r.len() != n {
-            return Err(Error::Other(format!(
-                "feature row {t} has {} values, the first has {n}",
-                r.len()
-            )));
+            return Err(Error::Shape {
+                what: format!("feature row {t} of a readout fit"),
+                expected: n,
+                found: r.len(),
+            });
         }
         if let Some(k) = r.iter().position(|v| !v.is_finite()) {
-            return Err(Error::Other(format!(
-                "feature {k} of row {t} is {}: the body's sensors went non-finite",
-                r[k]
-            )));
+            return Err(Error::Numerical {
+                what: "a readout fit".into(),
+                reason: format!(
+                    "feature {k} of row {t} is {}: the body's sensors went non-finite",
+                    r[k]
+                ),
+            });
         }
     }
     Ok(n)
@@ -179,7 +186,12 @@ impl Readout {
         let svd = s.svd(true, true);
         let (u, vt) = match (svd.u, svd.v_t) {
             (Some(u), Some(vt)) => (u, vt),
-            _ => return Err(Error::Other("the SVD of the design matrix failed".into())),
+            _ => {
+                return Err(Error::Numerical {
+                    what: "a readout fit".into(),
+                    reason: "the SVD of the design matrix failed".into(),
+                })
+            }
         };
         let sigma = svd.singular_values;
         let smax = sigma.max();

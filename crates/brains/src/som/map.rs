@@ -124,9 +124,11 @@ impl Som {
         let d = self.cfg.dim;
         let n = data.len() / d;
         if d < 2 || n < 2 {
-            return Err(Error::Other(
-                "PCA initialisation needs at least 2 columns and 2 rows of data".into(),
-            ));
+            return Err(Error::Shape {
+                what: "rows and columns of data for a PCA initialisation (at least 2 each)".into(),
+                expected: 2,
+                found: d.min(n),
+            });
         }
         let x = DMatrix::from_row_slice(n, d, data);
         let mean = x.row_mean();

@@ -10,9 +10,11 @@ use crate::config::Section;
 /// `b`, with 2 s trimmed at both ends against the transform's edge effects.
 fn phase_pair(w: &Recording, a: &str, b: &str, dt: f64) -> Result<(f64, f64), Error> {
     let (Some(x), Some(y)) = (w.column(a), w.column(b)) else {
-        return Err(Error::Other(format!(
-            "this analysis needs the recorded channels `{a}` and `{b}`"
-        )));
+        return Err(Error::missing(
+            "analysis `bottle`",
+            format!("the recorded channels `{a}` and `{b}`"),
+            "use the muscle arm with a bottle (body.object = \"bottle_…\")",
+        ));
     };
     let centre = |v: &[f64]| {
         let m = stats::mean(v);
@@ -43,8 +45,10 @@ pub fn bottle(
         .map(|c| w.column(c).unwrap_or_default())
         .collect();
     if tip.iter().any(|c| c.len() < 2) {
-        return Err(Error::Other(
-            "analysis `bottle` needs the recorded channels tip_x, tip_y and tip_z".into(),
+        return Err(Error::missing(
+            "analysis `bottle`",
+            "the recorded channels tip_x, tip_y and tip_z",
+            "use the muscle arm (body.kind = \"muscle_arm\")",
         ));
     }
     let (var, dirs) = path::principal_axes_3d([&tip[0], &tip[1], &tip[2]]);

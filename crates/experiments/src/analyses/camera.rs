@@ -18,8 +18,10 @@ pub fn camera(
     m: &mut Metrics,
 ) -> Result<(), Error> {
     let (Some(c), Some(mm)) = (rec.matrix("C_hat"), rec.constant("M")) else {
-        return Err(Error::Other(
-            "analysis `camera` needs record.matrices with C_hat and a DEP brain (its M)".into(),
+        return Err(Error::missing(
+            "analysis `camera`",
+            "the recorded C_hat and M",
+            "use a DEP brain and add \"C_hat\" to [record] matrices",
         ));
     };
     let (rows, cols) = (c.rows, c.cols);
@@ -27,8 +29,10 @@ pub fn camera(
         .filter(|&j| (0..rows).all(|i| mm.data[i * cols + j] == 0.0))
         .collect();
     if vision.is_empty() {
-        return Err(Error::Other(
-            "analysis `camera` found no vision columns (no zero column in M): set body.camera = true and brain.motors to the muscle count".into(),
+        return Err(Error::missing(
+            "analysis `camera`",
+            "vision columns (zero columns of M)",
+            "set body.camera = true and brain.motors to the muscle count",
         ));
     }
     let share_at = |k: usize| {
@@ -178,8 +182,10 @@ pub fn dummy(
         .filter(|(_, e)| matches!(&e.action, Action::Set { key, .. } if key == "dummy"))
         .collect();
     if phases.is_empty() {
-        return Err(Error::Other(
-            "analysis `dummy` needs `set body.dummy` events in the scenario".into(),
+        return Err(Error::missing(
+            "analysis `dummy`",
+            "`set body.dummy` events",
+            "add [[event]] entries with action = \"set\", key = \"dummy\"",
         ));
     }
     for (i, e) in phases {
@@ -198,8 +204,10 @@ pub fn dummy(
                 w.column(&format!("cam_true_{axis}")),
                 w.column(&format!("marker_{axis}")),
             ) else {
-                return Err(Error::Other(
-                    "analysis `dummy` needs a body with a camera (body.camera = true)".into(),
+                return Err(Error::missing(
+                    "analysis `dummy`",
+                    "a body with a camera",
+                    "set body.camera = true",
                 ));
             };
             arm.push(a);

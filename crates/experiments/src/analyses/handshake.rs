@@ -30,9 +30,11 @@ pub fn handshake(
     }
     let driven = rec.window(from, release);
     let (Some(x), Some(t)) = (driven.column(&ch), driven.column("t")) else {
-        return Err(Error::Other(format!(
-            "analysis `handshake` needs the recorded channel `{ch}`"
-        )));
+        return Err(Error::missing(
+            "analysis `handshake`",
+            format!("the recorded channel `{ch}`"),
+            "name a recorded channel in the analysis's `channel`",
+        ));
     };
     let mean = stats::mean(&x);
     let xd: Vec<f64> = x.iter().map(|v| v - mean).collect();

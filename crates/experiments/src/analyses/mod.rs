@@ -355,9 +355,11 @@ pub fn params(kind: &str) -> SectionParams {
 
 fn need(rec: &Recording, name: &str, analysis: &str) -> Result<Vec<f64>, Error> {
     rec.column(name).ok_or_else(|| {
-        Error::Other(format!(
-            "analysis `{analysis}` needs the recorded channel `{name}`; this body does not have it"
-        ))
+        Error::missing(
+            format!("analysis `{analysis}`"),
+            format!("the recorded channel `{name}`"),
+            "this body does not record it; choose another body kind or another analysis",
+        )
     })
 }
 
@@ -435,11 +437,14 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
                 let yp = sec.word("motor", "y");
                 let (fs, ys) = (w.indexed_values(&fp), w.indexed_values(&yp));
                 if fs.is_empty() || fs.len() != ys.len() {
-                    return Err(Error::Other(format!(
-                        "analysis `lag` needs as many `{fp}N` as `{yp}N` channels; found {} and {}",
-                        fs.len(),
-                        ys.len()
-                    )));
+                    return Err(Error::Shape {
+                        what: format!(
+                            "analysis `lag`: `{yp}N` channels against {} `{fp}N` channels",
+                            fs.len()
+                        ),
+                        expected: fs.len().max(1),
+                        found: ys.len(),
+                    });
                 }
                 let series = lag::force_motor_lag(
                     &fs,
@@ -530,10 +535,11 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
             "phase" => {
                 let ch = select(&w, sec, "x");
                 if ch.len() < 2 {
-                    return Err(Error::Other(
-                        "analysis `phase` needs two channels, e.g. channels = [\"x0\", \"x1\"]"
-                            .into(),
-                    ));
+                    return Err(Error::BadValue {
+                        key: "analysis.phase.channels".into(),
+                        value: format!("{} channel(s)", ch.len()),
+                        expected: "two channels, e.g. channels = [\"x0\", \"x1\"]".into(),
+                    });
                 }
                 let trim = (2.0 / dt) as usize;
                 let d = hilbert::phase_difference(&ch[0].1, &ch[1].1, trim);
@@ -557,7 +563,11 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
             }
             "delta_c" => {
                 let c = w.matrix("C_hat").ok_or_else(|| {
-                    Error::Other("analysis `delta_c` needs record.matrices to include C_hat".into())
+                    Error::missing(
+                        "analysis `delta_c`",
+                        "the recorded C_hat",
+                        "add \"C_hat\" to [record] matrices",
+                    )
                 })?;
                 let d: Vec<f64> = spectrum::delta_c(c, 1.0).into_iter().map(|x| x.1).collect();
                 m.add(
@@ -696,14 +706,24 @@ fn pendulum(
 
 fn eigen(_sc: &Scenario, w: &Recording, sec: &Section, m: &mut Metrics) -> Result<(), Error> {
     let c = w.matrix("C_hat").ok_or_else(|| {
-        Error::Other("analysis `eigen` needs record.matrices to include C_hat".into())
+        Error::missing(
+            "analysis `eigen`",
+            "the recorded C_hat",
+            "add \"C_hat\" to [record] matrices",
+        )
     })?;
     let mm = w.constant("M").ok_or_else(|| {
-        Error::Other("analysis `eigen` needs record.constants to include M".into())
+        Error::missing(
+            "analysis `eigen`",
+            "the recorded M",
+            "add \"M\" to [record] constants",
+        )
     })?;
     if c.is_empty() {
-        return Err(Error::Other(
-            "analysis `eigen`: no Ĉ snapshot in the analysed window".into(),
+        return Err(Error::missing(
+            "analysis `eigen`",
+            "a Ĉ snapshot in the analysed window",
+            "lower record.matrix_every or raise the analysis's `last`",
         ));
     }
     let spectra = spectrum::spectrum_over_time(c, mm);

@@ -13,8 +13,10 @@ pub fn wheel(sec: &Section, rec: &Recording, end: f64, m: &mut Metrics) -> Resul
     let hint_at = sec.params.num("hint_at");
     let hint_end = hint_at + sec.params.num("hint_duration");
     let (Some(angle), Some(t)) = (rec.column("wheel_angle"), rec.column("t")) else {
-        return Err(Error::Other(
-            "analysis `wheel` needs a body with a wheel (object = \"wheel_…\")".into(),
+        return Err(Error::missing(
+            "analysis `wheel`",
+            "a body with a wheel",
+            "set body.object = \"wheel_frontal\" or \"wheel_parallel\"",
         ));
     };
     // The angle once a second; a second counts as turning when it moves by more than 0.3 rad.

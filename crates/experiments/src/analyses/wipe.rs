@@ -14,8 +14,10 @@ pub fn wipe(w: &Recording, last: f64, m: &mut Metrics) -> Result<(), Error> {
         .map(|c| w.column(c).unwrap_or_default())
         .collect();
     if cols.iter().any(|c| c.len() < 2) {
-        return Err(Error::Other(
-            "analysis `wipe` needs a body with a brush (object = \"brush\")".into(),
+        return Err(Error::missing(
+            "analysis `wipe`",
+            "a body with a brush",
+            "set body.object = \"brush\"",
         ));
     }
     let var = |c: &[f64]| stats::std(c).powi(2);
@@ -120,8 +122,10 @@ pub fn recall(
         }
     }
     if recalls.is_empty() {
-        return Err(Error::Other(
-            "analysis `recall` needs `recall` events in the scenario".into(),
+        return Err(Error::missing(
+            "analysis `recall`",
+            "`recall` events",
+            "add [[event]] entries with action = \"recall\"",
         ));
     }
     let mut clusters: Vec<Vec<f64>> = Vec::new();

@@ -64,7 +64,10 @@ impl Plant {
             Plant::Rapier(arm) => arm
                 .pulse_response(&[q[0], q[1], q[2]], &[tau[0], tau[1], tau[2]], width)
                 .map(|a| vec![a[0], a[1], PHI_SCALE * a[2]])
-                .map_err(Error::Other),
+                .map_err(|reason| Error::Numerical {
+                    what: "the rapier 3R arm's pulse response".into(),
+                    reason,
+                }),
         }
     }
 }

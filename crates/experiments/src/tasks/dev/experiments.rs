@@ -167,7 +167,7 @@ fn kind_name(k: FieldKind) -> &'static str {
     }
 }
 
-fn motor_traces(title: &str, rows: &[&Row]) -> Result<Vec<u8>, String> {
+fn motor_traces(title: &str, rows: &[&Row]) -> Result<Vec<u8>, figures::FigureError> {
     let mut groups: Vec<(String, Vec<Segment>)> = ["reflex", "directed", "spontaneous"]
         .iter()
         .map(|n| (n.to_string(), Vec::new()))
@@ -187,7 +187,11 @@ fn motor_traces(title: &str, rows: &[&Row]) -> Result<Vec<u8>, String> {
     )
 }
 
-fn fields_cartesian(title: &str, rows: &[&Row], geometry: &ArmGeometry) -> Result<Vec<u8>, String> {
+fn fields_cartesian(
+    title: &str,
+    rows: &[&Row],
+    geometry: &ArmGeometry,
+) -> Result<Vec<u8>, figures::FigureError> {
     let mut groups: Vec<(String, Vec<Segment>)> = Vec::new();
     for kind in [FieldKind::Body, FieldKind::Boundary, FieldKind::Internal] {
         let pts: Vec<Segment> = rows
@@ -247,7 +251,7 @@ fn stages_metrics(m: &mut Metrics, rows: &[Row]) -> Vec<Vec<u8>> {
     st
 }
 
-fn stages_figure(title: &str, st: &[Vec<u8>]) -> Result<Vec<u8>, String> {
+fn stages_figure(title: &str, st: &[Vec<u8>]) -> Result<Vec<u8>, figures::FigureError> {
     let groups: Vec<(String, Vec<Segment>)> = (1..=6u8)
         .map(|k| {
             let segs = st

@@ -44,7 +44,10 @@ pub fn three_panel(title: &str, samples: &[Sample]) -> Result<Vec<u8>, Error> {
             true,
         ),
     ];
-    figures::three_panel(title, "step", &outputs, &pressures, &plane).map_err(Error::Other)
+    figures::three_panel(title, "step", &outputs, &pressures, &plane).map_err(|e| Error::Figure {
+        name: title.into(),
+        message: e.to_string(),
+    })
 }
 
 /// The tip's horizontal path (ground truth), mm.
@@ -61,5 +64,8 @@ pub fn tip_path(title: &str, samples: &[Sample]) -> Result<Vec<u8>, Error> {
                 .collect(),
         )],
     )
-    .map_err(Error::Other)
+    .map_err(|e| Error::Figure {
+        name: title.into(),
+        message: e.to_string(),
+    })
 }

@@ -280,12 +280,15 @@ pub fn closed_loop(
             .iter()
             .position(|v| !v.is_finite() || v.abs() > 1e6)
         {
-            return Err(Error::Other(format!(
-                "the closed loop diverged at τ = {tau}: output {} = {}; lower the ridge cut \
-                 (task.rcond) or add task.ridge",
-                ["x", "y"][k],
-                s.output[k]
-            )));
+            return Err(Error::Numerical {
+                what: "the soft arm's closed loop".into(),
+                reason: format!(
+                    "diverged at τ = {tau}: output {} = {}; lower the ridge cut (task.rcond) or \
+                     add task.ridge",
+                    ["x", "y"][k],
+                    s.output[k]
+                ),
+            });
         }
         out.push(s);
         perturb(tau, &mut lp.arm)?;
