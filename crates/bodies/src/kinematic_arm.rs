@@ -7,7 +7,7 @@
 //! recorded as probes too.
 
 use somalab_core::{
-    Body, Channel, Error, Inspect, Inspection, ParamSpec, Params, Registry, SimFailure, Value,
+    Body, Channel, Error, Inspect, Inspection, Params, Registry, SimFailure, Value,
 };
 
 use crate::kinematics::Chain;
@@ -15,13 +15,19 @@ use crate::kinematics::Chain;
 /// The chains a scenario can name.
 pub const CHAINS: &[&str] = &["planar_2r", "planar_3r", "scara", "puma560_wrist"];
 
-/// The body's parameters.
+somalab_core::typed_params! {
+    /// The body's parameters.
+    pub struct KinematicArmParams in "body" {
+        chain: String = choice("planar_2r", CHAINS), "the kinematic chain (docs/som.md): planar 2R or 3R, SCARA, or the PUMA 560's first three joints";
+        servo_tau: f64 = num(0.1, 1e-4, 100.0, "s"), "time constant τ_s of every joint's position servo";
+        start: f64 = num(0.0, -1.0, 1.0, "1"), "initial posture, in command units (0: the middle of every joint range)";
+        tool_sensors: bool = flag(false), "three more sensors after the joints: the tool point (x, y, z) in m, as a calibrated camera sees it";
+    }
+}
+
+/// The parameters' registry (see [`KinematicArmParams`]).
 pub fn registry() -> Registry {
-    Registry::new("body")
-        .with(ParamSpec::choice("chain", "planar_2r", CHAINS, "the kinematic chain (docs/som.md): planar 2R or 3R, SCARA, or the PUMA 560's first three joints"))
-        .with(ParamSpec::num("servo_tau", 0.1, 1e-4, 100.0, "s", "time constant τ_s of every joint's position servo"))
-        .with(ParamSpec::num("start", 0.0, -1.0, 1.0, "1", "initial posture, in command units (0: the middle of every joint range)"))
-        .with(ParamSpec::flag("tool_sensors", false, "three more sensors after the joints: the tool point (x, y, z) in m, as a calibrated camera sees it"))
+    KinematicArmParams::registry()
 }
 
 /// A kinematic chain with position-servoed joints behind the [`Body`] trait.
@@ -48,18 +54,19 @@ fn chain_named(name: &str) -> Chain {
 impl KinematicArmBody {
     /// Builds the chain from resolved [`registry`] parameters (no randomness: `seed` is unused).
     pub fn new(p: &Params, _seed: u64) -> Result<Self, Error> {
-        let chain = chain_named(p.text("chain"));
+        let p = &KinematicArmParams::from_params(p)?;
+        let chain = chain_named(p.chain.as_str());
         let n = chain.dof();
-        let start = p.num("start");
+        let start = p.start;
         let mut body = Self {
-            tau: p.num("servo_tau"),
+            tau: p.servo_tau,
             q: vec![0.0; n],
             command: vec![start; n],
             time: 0.0,
             sensors: (0..n)
                 .map(|k| Channel::unit_range(format!("x{k}")))
                 .chain(
-                    p.flag("tool_sensors")
+                    p.tool_sensors
                         .then(|| {
                             (n..n + 3).map(|k| Channel::new(format!("x{k}"), "m", (-10.0, 10.0)))
                         })

@@ -8,91 +8,27 @@
 //! `κ_c = √((γΩ/ω²)² + (1 − Ω²/ω²)²)` at the Ω solving `tan(Ω(θΔt − δ)) = γΩ/(ω² − Ω²)`
 //! ([`critical_gain`]).
 
-use somalab_core::{
-    Body, Channel, Error, Inspect, Inspection, ParamSpec, Params, Registry, Rng, SimFailure,
-};
+use somalab_core::{Body, Channel, Error, Inspect, Inspection, Params, Registry, Rng, SimFailure};
 
-/// Parameters of the oscillator bank.
+somalab_core::typed_params! {
+    /// Parameters of the oscillator bank.
+    pub struct OscillatorParams in "body" {
+        kind: String = choice("oscillators", &["oscillators"]), "body kind";
+        n: i64 = int(2, 1, 1000, "1"), "number of oscillators";
+        frequency: f64 = num(1.0, 1e-3, 100.0, "Hz"), "natural frequency ω/2π of each servo";
+        detune: f64 = num(0.0, 0.0, 0.5, "1"), "ω_i = ω(1 ± detune), signs drawn once from the seed";
+        gamma: f64 = num(2.0, 0.0, 1000.0, "1/s"), "velocity damping γ";
+        coupling: f64 = num(0.0, 0.0, 1e4, "1/s²"), "ring spring constant k of K = k(2I − P − Pᵀ)";
+        substeps: i64 = int(10, 1, 1000, "1"), "integration substeps per control tick";
+        kick: f64 = num(20.0, 0.0, 1e4, "1/s²"), "start kick: acceleration per channel, uniform in ±kick";
+        kick_duration: f64 = num(0.1, 0.0, 100.0, "s"), "how long the start kick lasts";
+        limit: f64 = num(1e3, 1.0, 1e9, "1"), "|q| beyond this is an explosion";
+    }
+}
+
+/// The parameters' registry (see [`OscillatorParams`]).
 pub fn registry() -> Registry {
-    Registry::new("body")
-        .with(ParamSpec::choice(
-            "kind",
-            "oscillators",
-            &["oscillators"],
-            "body kind",
-        ))
-        .with(ParamSpec::int(
-            "n",
-            2,
-            1,
-            1000,
-            "1",
-            "number of oscillators",
-        ))
-        .with(ParamSpec::num(
-            "frequency",
-            1.0,
-            1e-3,
-            100.0,
-            "Hz",
-            "natural frequency ω/2π of each servo",
-        ))
-        .with(ParamSpec::num(
-            "detune",
-            0.0,
-            0.0,
-            0.5,
-            "1",
-            "ω_i = ω(1 ± detune), signs drawn once from the seed",
-        ))
-        .with(ParamSpec::num(
-            "gamma",
-            2.0,
-            0.0,
-            1000.0,
-            "1/s",
-            "velocity damping γ",
-        ))
-        .with(ParamSpec::num(
-            "coupling",
-            0.0,
-            0.0,
-            1e4,
-            "1/s²",
-            "ring spring constant k of K = k(2I − P − Pᵀ)",
-        ))
-        .with(ParamSpec::int(
-            "substeps",
-            10,
-            1,
-            1000,
-            "1",
-            "integration substeps per control tick",
-        ))
-        .with(ParamSpec::num(
-            "kick",
-            20.0,
-            0.0,
-            1e4,
-            "1/s²",
-            "start kick: acceleration per channel, uniform in ±kick",
-        ))
-        .with(ParamSpec::num(
-            "kick_duration",
-            0.1,
-            0.0,
-            100.0,
-            "s",
-            "how long the start kick lasts",
-        ))
-        .with(ParamSpec::num(
-            "limit",
-            1e3,
-            1.0,
-            1e9,
-            "1",
-            "|q| beyond this is an explosion",
-        ))
+    OscillatorParams::registry()
 }
 
 /// A bank of damped servo-oscillators.
@@ -119,10 +55,11 @@ pub struct Oscillators {
 impl Oscillators {
     /// Builds the bank from resolved parameters and the run seed.
     pub fn new(p: &Params, seed: u64) -> Result<Self, Error> {
-        let n = p.int("n") as usize;
-        let omega = 2.0 * std::f64::consts::PI * p.num("frequency");
+        let p = &OscillatorParams::from_params(p)?;
+        let n = p.n as usize;
+        let omega = 2.0 * std::f64::consts::PI * p.frequency;
         let mut rng = Rng::derive(seed, 2);
-        let detune = p.num("detune");
+        let detune = p.detune;
         let omega2 = (0..n)
             .map(|_| {
                 let s = if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
@@ -130,20 +67,20 @@ impl Oscillators {
             })
             .collect();
         let kick = (0..n)
-            .map(|_| p.num("kick") * (2.0 * rng.uniform() - 1.0))
+            .map(|_| p.kick * (2.0 * rng.uniform() - 1.0))
             .collect();
         Ok(Self {
             omega2,
-            gamma: p.num("gamma"),
-            coupling: p.num("coupling"),
-            substeps: p.int("substeps") as usize,
-            limit: p.num("limit"),
+            gamma: p.gamma,
+            coupling: p.coupling,
+            substeps: p.substeps as usize,
+            limit: p.limit,
             q: vec![0.0; n],
             qd: vec![0.0; n],
             acc: vec![0.0; n],
             y: vec![0.0; n],
             kick,
-            kick_until: p.num("kick_duration"),
+            kick_until: p.kick_duration,
             push_acc: vec![0.0; n],
             push_until: 0.0,
             t: 0.0,

@@ -354,6 +354,122 @@ impl Params {
     }
 }
 
+/// A Rust value read from a resolved parameter; the registry has already checked its type and
+/// bounds, so a failure here is a mismatch between a declaration and its field type.
+pub trait FromValue: Sized {
+    /// The value of `key` in `p`.
+    fn from_param(p: &Params, key: &str) -> Result<Self, Error>;
+}
+
+fn undeclared(p: &Params, key: &str, want: &str) -> Error {
+    Error::Other(format!(
+        "parameter `{}.{key}` is not a declared {want} (a declaration and its field disagree)",
+        p.section
+    ))
+}
+
+impl FromValue for f64 {
+    fn from_param(p: &Params, key: &str) -> Result<Self, Error> {
+        match p.values.get(key) {
+            Some(Value::Num(x)) => Ok(*x),
+            _ => Err(undeclared(p, key, "number")),
+        }
+    }
+}
+
+impl FromValue for i64 {
+    fn from_param(p: &Params, key: &str) -> Result<Self, Error> {
+        match p.values.get(key) {
+            Some(Value::Num(x)) if x.fract() == 0.0 => Ok(*x as i64),
+            _ => Err(undeclared(p, key, "integer")),
+        }
+    }
+}
+
+impl FromValue for usize {
+    fn from_param(p: &Params, key: &str) -> Result<Self, Error> {
+        match p.values.get(key) {
+            Some(Value::Num(x)) if x.fract() == 0.0 && *x >= 0.0 => Ok(*x as usize),
+            _ => Err(undeclared(p, key, "count")),
+        }
+    }
+}
+
+impl FromValue for bool {
+    fn from_param(p: &Params, key: &str) -> Result<Self, Error> {
+        match p.values.get(key) {
+            Some(Value::Bool(b)) => Ok(*b),
+            _ => Err(undeclared(p, key, "flag")),
+        }
+    }
+}
+
+impl FromValue for String {
+    fn from_param(p: &Params, key: &str) -> Result<Self, Error> {
+        match p.values.get(key) {
+            Some(Value::Text(s)) => Ok(s.clone()),
+            _ => Err(undeclared(p, key, "word")),
+        }
+    }
+}
+
+/// Declares a kind's parameters once, as a typed struct: each field is a parameter whose key is
+/// the field's name, so code reads `p.kappa` and a mistyped key does not compile. It generates
+/// `registry()` (the [`Registry`] with every spec, in declaration order) and
+/// `from_params(&Params)` (the checked values, read once, in the style of linfa's
+/// `params → ValidParams`).
+///
+/// ```
+/// somalab_core::typed_params! {
+///     /// A damped spring.
+///     pub struct SpringParams in "body" {
+///         stiffness: f64 = num(100.0, 0.0, 1e6, "N/m"), "spring rate k";
+///         modes: i64 = int(1, 1, 8, "1"), "how many modes";
+///         damped: bool = flag(true), "viscous damping on";
+///         mount: String = choice("hanging", &["hanging", "upright"]), "base on top or bottom";
+///     }
+/// }
+/// let p = SpringParams::registry().resolve(&Default::default()).unwrap();
+/// let s = SpringParams::from_params(&p).unwrap();
+/// assert_eq!((s.stiffness, s.modes, s.damped, s.mount.as_str()), (100.0, 1, true, "hanging"));
+/// ```
+#[macro_export]
+macro_rules! typed_params {
+    (
+        $(#[$meta:meta])*
+        $vis:vis struct $name:ident in $section:literal {
+            $( $field:ident : $ty:ty = $ctor:ident ( $($arg:expr),* $(,)? ) , $help:literal ; )*
+        }
+    ) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone, PartialEq)]
+        $vis struct $name {
+            $( #[doc = $help] pub $field: $ty, )*
+        }
+
+        impl $name {
+            /// The parameters' registry: names, defaults, bounds, units and help.
+            pub fn registry() -> $crate::Registry {
+                let mut r = $crate::Registry::new($section);
+                r.specs = Self::specs();
+                r
+            }
+
+            /// The specs alone, in declaration order, to add to a larger registry.
+            pub fn specs() -> Vec<$crate::ParamSpec> {
+                vec![ $( $crate::ParamSpec::$ctor(stringify!($field), $($arg,)* $help), )* ]
+            }
+
+            /// The checked values of resolved parameters (from [`Self::registry`]).
+            pub fn from_params(p: &$crate::Params) -> Result<Self, $crate::Error> {
+                Ok(Self {
+                    $( $field: <$ty as $crate::param::FromValue>::from_param(p, stringify!($field))?, )*
+                })
+            }
+        }
+    };
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -7,23 +7,26 @@
 
 use std::f64::consts::FRAC_PI_2;
 
-use somalab_core::{
-    Body, Channel, Error, Inspect, Inspection, ParamSpec, Params, Registry, SimFailure,
-};
+use somalab_core::{Body, Channel, Error, Inspect, Inspection, Params, Registry, SimFailure};
 
 use super::{DevArm, DevArmConfig, TablePhysics};
 
-/// The body's parameters (defaults: [`DevArmConfig::default`], the paper's arm).
+somalab_core::typed_params! {
+    /// The body's parameters (defaults: [`DevArmConfig::default`], the paper's arm).
+    pub struct DevArmBodyParams in "body" {
+        l1: f64 = num(DevArmConfig::default().l1, 1.0, 1e3, "cm"), "upper-arm length";
+        l2: f64 = num(DevArmConfig::default().l2, 1.0, 1e3, "cm"), "forearm length";
+        limit_deg: f64 = num(DevArmConfig::default().limit.to_degrees(), 1.0, 180.0, "deg"), "upper joint limit of both joints (the lower one is 0)";
+        speed_deg: f64 = num(DevArmConfig::default().speed.to_degrees(), 1.0, 3600.0, "deg/s"), "joint speed at a drive of ±1";
+        physics: String = choice("rapier", &["rapier", "geometric"]), "table and objects: rapier rigid bodies, or geometry only";
+        object: String = choice("none", &["none", "low", "tall"]), "one cylinder in front of the arm (at q = 45°, 45°): low ones pass under the arm, tall ones are pushed";
+        touch_sensor: bool = flag(false), "a third sensor, the fingertip's touch: 1 while an object is under the probe, else 0";
+    }
+}
+
+/// The parameters' registry (see [`DevArmBodyParams`]).
 pub fn registry() -> Registry {
-    let d = DevArmConfig::default();
-    Registry::new("body")
-        .with(ParamSpec::num("l1", d.l1, 1.0, 1e3, "cm", "upper-arm length"))
-        .with(ParamSpec::num("l2", d.l2, 1.0, 1e3, "cm", "forearm length"))
-        .with(ParamSpec::num("limit_deg", d.limit.to_degrees(), 1.0, 180.0, "deg", "upper joint limit of both joints (the lower one is 0)"))
-        .with(ParamSpec::num("speed_deg", d.speed.to_degrees(), 1.0, 3600.0, "deg/s", "joint speed at a drive of ±1"))
-        .with(ParamSpec::choice("physics", "rapier", &["rapier", "geometric"], "table and objects: rapier rigid bodies, or geometry only"))
-        .with(ParamSpec::choice("object", "none", &["none", "low", "tall"], "one cylinder in front of the arm (at q = 45°, 45°): low ones pass under the arm, tall ones are pushed"))
-        .with(ParamSpec::flag("touch_sensor", false, "a third sensor, the fingertip's touch: 1 while an object is under the probe, else 0"))
+    DevArmBodyParams::registry()
 }
 
 /// The developmental arm behind the [`Body`] trait.
@@ -39,12 +42,13 @@ impl DevArmBody {
     /// Builds the arm from resolved [`registry`] parameters (the arm has no randomness: `seed`
     /// is unused).
     pub fn new(p: &Params, _seed: u64) -> Result<Self, Error> {
+        let p = &DevArmBodyParams::from_params(p)?;
         let cfg = DevArmConfig {
-            l1: p.num("l1"),
-            l2: p.num("l2"),
-            limit: p.num("limit_deg").to_radians(),
-            speed: p.num("speed_deg").to_radians(),
-            physics: if p.text("physics") == "geometric" {
+            l1: p.l1,
+            l2: p.l2,
+            limit: p.limit_deg.to_radians(),
+            speed: p.speed_deg.to_radians(),
+            physics: if p.physics.as_str() == "geometric" {
                 TablePhysics::Geometric
             } else {
                 TablePhysics::Rapier
@@ -52,7 +56,7 @@ impl DevArmBody {
             ..DevArmConfig::default()
         };
         let mut arm = DevArm::new(cfg)?;
-        match p.text("object") {
+        match p.object.as_str() {
             "low" => {
                 arm.place([45.0, 45.0], 2.0, 0.5 * arm.cfg.gap)?;
             }
@@ -63,7 +67,7 @@ impl DevArmBody {
         }
         let wide = (f64::NEG_INFINITY, f64::INFINITY);
         let mut sensors = vec![Channel::unit_range("x0"), Channel::unit_range("x1")];
-        if p.flag("touch_sensor") {
+        if p.touch_sensor {
             sensors.push(Channel::new("touch", "1", (0.0, 1.0)));
         }
         Ok(Self {

@@ -89,11 +89,12 @@ const TIP: V3 = [0.0, 0.0, -FORE_LEN];
 impl MuscleArm {
     /// Builds the arm in its rest pose and tensions every tendon (docs/model/muscle-arm.md §3.5).
     pub fn new(p: &Params, seed: u64) -> Result<Self, Error> {
-        let q_rest = [0.0, 0.0, 0.0, p.num("elbow_rest").to_radians()];
+        let p = &params::MuscleArmParams::from_params(p)?;
+        let q_rest = [0.0, 0.0, 0.0, p.elbow_rest.to_radians()];
         let poses = geometry::forward_kinematics(&q_rest);
-        let has_bob = p.text("object") == "pendulum";
-        let pend_len = p.num("pendulum_length");
-        let pend_mass = p.num("pendulum_mass");
+        let has_bob = p.object.as_str() == "pendulum";
+        let pend_len = p.pendulum_length;
+        let pend_mass = p.pendulum_mass;
         let hub = |parent, axis, limits| LinkSpec {
             parent,
             joint: JointSpec::Revolute {
@@ -105,7 +106,7 @@ impl MuscleArm {
             mass: 0.02,
             com: [0.0; 3],
             inertia: [1e-5; 3],
-            damping: p.num("joint_damping"),
+            damping: p.joint_damping,
             initial_angle: 0.0,
         };
         let mut links = vec![
@@ -137,9 +138,9 @@ impl MuscleArm {
             rf[2][2] * pend_len,
         ];
         let world_in_f = |k: usize| [rf[k][0], rf[k][1], rf[k][2]];
-        let bottle = match p.text("object") {
+        let bottle = match p.object.as_str() {
             "bottle_horizontal" | "bottle_vertical" => {
-                let mount = if p.text("object") == "bottle_vertical" {
+                let mount = if p.object.as_str() == "bottle_vertical" {
                     bottle::Mount::Vertical
                 } else {
                     bottle::Mount::Horizontal
@@ -147,7 +148,7 @@ impl MuscleArm {
                 let down = scale(world_in_f(2), -1.0);
                 let (mut b, slosh) = bottle::Bottle::build(
                     mount,
-                    p.num("gravity"),
+                    p.gravity,
                     link::FORE,
                     links.len() + 1,
                     TIP,
@@ -155,7 +156,7 @@ impl MuscleArm {
                     world_in_f(0),
                     world_in_f(1),
                 );
-                if p.flag("slosh") {
+                if p.slosh {
                     lump(&mut links[link::FORE - 1], b.fixed.0, b.fixed.1);
                     links.extend(slosh);
                 } else {
@@ -169,17 +170,12 @@ impl MuscleArm {
             }
             _ => None,
         };
-        let brush = (p.text("object") == "brush").then(|| {
+        let brush = (p.object.as_str() == "brush").then(|| {
             // A 0.1 kg head on a 5 cm stalk pointing down; the bristle tips 8 cm under the tip.
             let down = scale(world_in_f(2), -1.0);
             let at = |d: f64| [0, 1, 2].map(|k| TIP[k] + d * down[k]);
             lump(&mut links[link::FORE - 1], 0.1, at(0.065));
-            brush::Brush::new(
-                at(0.08),
-                p.num("table_height"),
-                p.num("table_rise"),
-                p.num("table_friction"),
-            )
+            brush::Brush::new(at(0.08), p.table_height, p.table_rise, p.table_friction)
         });
         if has_bob {
             let r = 0.02f64;
@@ -192,30 +188,30 @@ impl MuscleArm {
                 mass: pend_mass,
                 com: [0.0; 3],
                 inertia: [i; 3],
-                damping: p.num("pendulum_damping"),
+                damping: p.pendulum_damping,
                 initial_angle: 0.0,
             });
         }
         let spec = ChainSpec {
             links,
-            dt: p.num("physics_dt"),
-            gravity: p.num("gravity"),
+            dt: p.physics_dt,
+            gravity: p.gravity,
         };
         let physics = RapierChain::build(&spec).map_err(|reason| Error::Numerical {
             what: "building the arm in rapier".into(),
             reason,
         })?;
         let tendon = TendonParams {
-            stiffness: p.num("stiffness"),
-            damping: p.num("tendon_damping"),
-            travel: p.num("travel"),
-            stroke: p.num("stroke"),
-            rho: p.num("rho"),
-            servo_tau: p.num("servo_tau"),
-            servo_vmax: p.num("servo_vmax"),
-            stall: p.num("stall"),
+            stiffness: p.stiffness,
+            damping: p.tendon_damping,
+            travel: p.travel,
+            stroke: p.stroke,
+            rho: p.rho,
+            servo_tau: p.servo_tau,
+            servo_vmax: p.servo_vmax,
+            stall: p.stall,
         };
-        let connect_all = p.flag("connect_all");
+        let connect_all = p.connect_all;
         let specs: Vec<_> = muscles()
             .into_iter()
             .filter(|m| m.active || connect_all)
@@ -233,7 +229,7 @@ impl MuscleArm {
             let d = sub(b.head_f, TIP);
             loads.push((0.1, [0, 1, 2].map(|k| TIP[k] + d[k] * 0.065 / 0.08)));
         }
-        let tau_g = gravity_torque(&q_rest, p.num("gravity"), &loads);
+        let tau_g = gravity_torque(&q_rest, p.gravity, &loads);
         let n = specs.len();
         let a = DMatrix::from_fn(4, n, |j, i| arms[i][j]);
         let f_pre = tendon.stiffness * tendon.rho * tendon.travel;
@@ -267,24 +263,24 @@ impl MuscleArm {
         let mut sensors: Vec<Channel> = (0..n)
             .map(|i| Channel::new(format!("x{i}"), "1", (-1.5, 1.5)))
             .collect();
-        if p.text("dummy") != "none" {
+        if p.dummy.as_str() != "none" {
             return Err(Error::BadValue {
                 key: "body.dummy".into(),
-                value: format!("\"{}\"", p.text("dummy")),
+                value: format!("\"{}\"", p.dummy.as_str()),
                 expected: "\"none\" at the start: a dummy replays the path the marker has made, so switch it on with a `set` event during the run".into(),
             });
         }
-        let vision = p.flag("camera").then(|| {
+        let vision = p.camera.then(|| {
             let mut v = vision::Vision::new(
-                (p.num("dummy_memory") * 100.0).round() as usize,
-                p.num("camera_roll_rate").to_radians(),
+                (p.dummy_memory * 100.0).round() as usize,
+                p.camera_roll_rate.to_radians(),
                 seed,
             );
-            v.roll = p.num("camera_roll").to_radians();
+            v.roll = p.camera_roll.to_radians();
             v.roll_target = v.roll;
-            v.covered = p.flag("camera_covered");
-            v.noise_px = p.num("camera_noise");
-            v.noise_area = p.num("camera_area_noise");
+            v.covered = p.camera_covered;
+            v.noise_px = p.camera_noise;
+            v.noise_area = p.camera_area_noise;
             v
         });
         if vision.is_some() {
@@ -313,7 +309,7 @@ impl MuscleArm {
                 probes.push(Channel::new(c, "m", (-2.0, 2.0)));
             }
         }
-        let has_wheel = p.text("object").starts_with("wheel");
+        let has_wheel = p.object.as_str().starts_with("wheel");
         if has_wheel {
             probes.push(Channel::new("wheel_angle", "rad", (-1e4, 1e4)));
             probes.push(Channel::new("wheel_speed", "rad/s", (-100.0, 100.0)));
@@ -350,11 +346,11 @@ impl MuscleArm {
             probes.push(Channel::new("camera_roll", "deg", (-360.0, 360.0)));
         }
         probes.push(Channel::new("slack", "1", (0.0, n as f64)));
-        let physics_dt = p.num("physics_dt");
+        let physics_dt = p.physics_dt;
         let mut arm = MuscleArm {
             physics: Box::new(physics),
             tendon,
-            beta: p.num("beta"),
+            beta: p.beta,
             muscles: muscles_out,
             y: vec![0.0; n],
             substeps: 1,
@@ -364,20 +360,20 @@ impl MuscleArm {
             bob_local: [0.0; 3],
             pendulum_length: pend_len,
             push: None,
-            bob_hold: p.num("bob_hold"),
+            bob_hold: p.bob_hold,
             bottle,
             brush,
             vision,
-            wheel: match p.text("object") {
+            wheel: match p.object.as_str() {
                 "wheel_frontal" | "wheel_parallel" => Some(wheel::Wheel {
-                    parallel: p.text("object") == "wheel_parallel",
-                    inertia: p.num("wheel_inertia"),
-                    radius: p.num("crank_radius"),
-                    friction: p.num("wheel_friction"),
-                    coulomb: p.num("wheel_coulomb"),
-                    stiffness: p.num("crank_stiffness"),
-                    damping: p.num("crank_damping"),
-                    torque: p.num("wheel_torque"),
+                    parallel: p.object.as_str() == "wheel_parallel",
+                    inertia: p.wheel_inertia,
+                    radius: p.crank_radius,
+                    friction: p.wheel_friction,
+                    coulomb: p.wheel_coulomb,
+                    stiffness: p.crank_stiffness,
+                    damping: p.crank_damping,
+                    torque: p.wheel_torque,
                     angle: 0.0,
                     speed: 0.0,
                     axle: None,
@@ -385,11 +381,11 @@ impl MuscleArm {
                 _ => None,
             },
             hand: hand::Hand {
-                stiffness: p.num("hand_stiffness"),
-                damping: p.num("hand_damping"),
-                amplitude: p.num("hand_amplitude"),
-                frequency: p.num("hand_frequency"),
-                axis: match p.text("hand_axis") {
+                stiffness: p.hand_stiffness,
+                damping: p.hand_damping,
+                amplitude: p.hand_amplitude,
+                frequency: p.hand_frequency,
+                axis: match p.hand_axis.as_str() {
                     "x" => 0,
                     "z" => 2,
                     _ => 1,

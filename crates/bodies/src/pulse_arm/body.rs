@@ -6,92 +6,35 @@
 use std::f64::consts::PI;
 
 use somalab_core::{
-    Body, Channel, Error, Inspect, Inspection, ParamSpec, Params, Registry, SimFailure, Value,
+    Body, Channel, Error, Inspect, Inspection, Params, Registry, SimFailure, Value,
 };
 
 use super::PulseArm3;
 use crate::backend::rapier::RapierChain;
 use crate::backend::Physics;
 
-/// The body's parameters (geometry defaults: [`PulseArm3::default`]).
-pub fn registry() -> Registry {
-    let d = PulseArm3::default();
-    let mut r = Registry::new("body");
-    for j in 0..3 {
-        r = r
-            .with(ParamSpec::num(
-                ["l1", "l2", "l3"][j],
-                d.l[j],
-                0.01,
-                10.0,
-                "m",
-                "link length",
-            ))
-            .with(ParamSpec::num(
-                ["m1", "m2", "m3"][j],
-                d.m[j],
-                1e-3,
-                100.0,
-                "kg",
-                "point mass at the link's end",
-            ));
+somalab_core::typed_params! {
+    /// The body's parameters (geometry defaults: [`PulseArm3::default`]).
+    pub struct PulseArmParams in "body" {
+        l1: f64 = num(PulseArm3::default().l[0], 0.01, 10.0, "m"), "shoulder link length";
+        m1: f64 = num(PulseArm3::default().m[0], 1e-3, 100.0, "kg"), "point mass at the shoulder link's end";
+        l2: f64 = num(PulseArm3::default().l[1], 0.01, 10.0, "m"), "elbow link length";
+        m2: f64 = num(PulseArm3::default().m[1], 1e-3, 100.0, "kg"), "point mass at the elbow link's end";
+        l3: f64 = num(PulseArm3::default().l[2], 0.01, 10.0, "m"), "wrist link length";
+        m3: f64 = num(PulseArm3::default().m[2], 1e-3, 100.0, "kg"), "point mass at the wrist link's end (the tip)";
+        torque_max: f64 = num(0.5, 0.0, 1e3, "N·m"), "joint torque at a command of ±1";
+        damping: f64 = num(0.2, 0.0, 1e3, "N·m·s/rad"), "viscous damping of each joint";
+        velocity_scale: f64 = num(5.0, 1e-3, 1e3, "rad/s"), "joint rate that reads as a sensor value of 1";
+        physics_dt: f64 = num(1e-3, 1e-5, 0.01, "s"), "rapier step; a control period is a whole number of them";
+        q1_deg: f64 = num(0.0, -180.0, 180.0, "deg"), "initial shoulder angle";
+        q2_deg: f64 = num(60.0, -180.0, 180.0, "deg"), "initial elbow angle";
+        q3_deg: f64 = num(-30.0, -180.0, 180.0, "deg"), "initial wrist angle";
     }
-    r.with(ParamSpec::num(
-        "torque_max",
-        0.5,
-        0.0,
-        1e3,
-        "N·m",
-        "joint torque at a command of ±1",
-    ))
-    .with(ParamSpec::num(
-        "damping",
-        0.2,
-        0.0,
-        1e3,
-        "N·m·s/rad",
-        "viscous damping of each joint",
-    ))
-    .with(ParamSpec::num(
-        "velocity_scale",
-        5.0,
-        1e-3,
-        1e3,
-        "rad/s",
-        "joint rate that reads as a sensor value of 1",
-    ))
-    .with(ParamSpec::num(
-        "physics_dt",
-        1e-3,
-        1e-5,
-        0.01,
-        "s",
-        "rapier step; a control period is a whole number of them",
-    ))
-    .with(ParamSpec::num(
-        "q1_deg",
-        0.0,
-        -180.0,
-        180.0,
-        "deg",
-        "initial shoulder angle",
-    ))
-    .with(ParamSpec::num(
-        "q2_deg",
-        60.0,
-        -180.0,
-        180.0,
-        "deg",
-        "initial elbow angle",
-    ))
-    .with(ParamSpec::num(
-        "q3_deg",
-        -30.0,
-        -180.0,
-        180.0,
-        "deg",
-        "initial wrist angle",
-    ))
+}
+
+/// The parameters' registry (see [`PulseArmParams`]).
+pub fn registry() -> Registry {
+    PulseArmParams::registry()
 }
 
 /// The pulse arm behind the [`Body`] trait.
@@ -115,18 +58,19 @@ impl PulseArmBody {
     /// Builds the arm at rest from resolved [`registry`] parameters (no randomness: `seed` is
     /// unused).
     pub fn new(p: &Params, _seed: u64) -> Result<Self, Error> {
+        let p = &PulseArmParams::from_params(p)?;
         let arm = PulseArm3 {
-            l: [p.num("l1"), p.num("l2"), p.num("l3")],
-            m: [p.num("m1"), p.num("m2"), p.num("m3")],
+            l: [p.l1, p.l2, p.l3],
+            m: [p.m1, p.m2, p.m3],
         };
         let q = [
-            p.num("q1_deg").to_radians(),
-            p.num("q2_deg").to_radians(),
-            p.num("q3_deg").to_radians(),
+            p.q1_deg.to_radians(),
+            p.q2_deg.to_radians(),
+            p.q3_deg.to_radians(),
         ];
-        let physics_dt = p.num("physics_dt");
+        let physics_dt = p.physics_dt;
         let chain = arm
-            .chain_damped(&q, physics_dt, p.num("damping"))
+            .chain_damped(&q, physics_dt, p.damping)
             .map_err(|reason| Error::Numerical {
                 what: "building the pulse arm in rapier".into(),
                 reason,
@@ -136,8 +80,8 @@ impl PulseArmBody {
             arm,
             chain,
             physics_dt,
-            torque_max: p.num("torque_max"),
-            velocity_scale: p.num("velocity_scale"),
+            torque_max: p.torque_max,
+            velocity_scale: p.velocity_scale,
             torque: [0.0; 3],
             q,
             qd: [0.0; 3],

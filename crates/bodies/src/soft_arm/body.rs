@@ -7,101 +7,32 @@
 //! scenario's `run.control_hz` must be 1/Δ.
 
 use somalab_core::{
-    Body, Channel, Error, Inspect, Inspection, ParamSpec, Params, Registry, SimFailure, Value,
+    Body, Channel, Error, Inspect, Inspection, Params, Registry, SimFailure, Value,
 };
 
 use super::{Mount, SoftArm, SoftArmConfig};
 
-/// The body's parameters (defaults: [`SoftArmConfig::default`], the paper's arm).
+somalab_core::typed_params! {
+    /// The body's parameters (defaults: [`SoftArmConfig::default`], the paper's arm).
+    pub struct SoftArmBodyParams in "body" {
+        segments: i64 = int(SoftArmConfig::default().segments as i64, 1, 8, "1"), "number of segments";
+        payload: f64 = num(SoftArmConfig::default().payload, 0.0, 5.0, "kg"), "point mass at the tip plate (may change during a run)";
+        tau_p: f64 = num(SoftArmConfig::default().tau_p, 1e-3, 10.0, "s"), "pressure time constant τ_p";
+        p_min: f64 = num(SoftArmConfig::default().p_min, 0.0, 10.0, "bar"), "pressure at command −1";
+        p_max: f64 = num(SoftArmConfig::default().p_max, 0.0, 10.0, "bar"), "pressure at command +1";
+        heterogeneity: f64 = num(SoftArmConfig::default().heterogeneity, 0.0, 0.5, "1"), "relative spread of muscle gains, τ_p and spring stiffnesses";
+        damping_bend: f64 = num(SoftArmConfig::default().damping_bend, 0.0, 1e3, "N·m·s/rad"), "bending damping";
+        sensor_noise: f64 = num(SoftArmConfig::default().sensor_noise, 0.0, 10.0, "1"), "multiplier of the body sensors' noise and bias (0: noise-free)";
+        mount: String = choice("hanging", &["hanging", "upright"]), "base on top (tip down) or at the bottom";
+        control_dt: f64 = num(SoftArmConfig::default().control_dt, 1e-3, 1.0, "s"), "control period Δ the arm integrates per step; run.control_hz must be 1/Δ";
+        substeps: i64 = int(SoftArmConfig::default().substeps as i64, 1, 100_000, "1"), "integrator substeps per control period";
+        tare: bool = flag(false), "subtract the readings at rest (command 0) from every sensor reading";
+    }
+}
+
+/// The parameters' registry (see [`SoftArmBodyParams`]).
 pub fn registry() -> Registry {
-    let d = SoftArmConfig::default();
-    Registry::new("body")
-        .with(ParamSpec::int(
-            "segments",
-            d.segments as i64,
-            1,
-            8,
-            "1",
-            "number of segments",
-        ))
-        .with(ParamSpec::num(
-            "payload",
-            d.payload,
-            0.0,
-            5.0,
-            "kg",
-            "point mass at the tip plate (may change during a run)",
-        ))
-        .with(ParamSpec::num(
-            "tau_p",
-            d.tau_p,
-            1e-3,
-            10.0,
-            "s",
-            "pressure time constant τ_p",
-        ))
-        .with(ParamSpec::num(
-            "p_min",
-            d.p_min,
-            0.0,
-            10.0,
-            "bar",
-            "pressure at command −1",
-        ))
-        .with(ParamSpec::num(
-            "p_max",
-            d.p_max,
-            0.0,
-            10.0,
-            "bar",
-            "pressure at command +1",
-        ))
-        .with(ParamSpec::num(
-            "heterogeneity",
-            d.heterogeneity,
-            0.0,
-            0.5,
-            "1",
-            "relative spread of muscle gains, τ_p and spring stiffnesses",
-        ))
-        .with(ParamSpec::num(
-            "damping_bend",
-            d.damping_bend,
-            0.0,
-            1e3,
-            "N·m·s/rad",
-            "bending damping",
-        ))
-        .with(ParamSpec::num(
-            "sensor_noise",
-            d.sensor_noise,
-            0.0,
-            10.0,
-            "1",
-            "multiplier of the body sensors' noise and bias (0: noise-free)",
-        ))
-        .with(ParamSpec::choice(
-            "mount",
-            "hanging",
-            &["hanging", "upright"],
-            "base on top (tip down) or at the bottom",
-        ))
-        .with(ParamSpec::num(
-            "control_dt",
-            d.control_dt,
-            1e-3,
-            1.0,
-            "s",
-            "control period Δ the arm integrates per step; run.control_hz must be 1/Δ",
-        ))
-        .with(ParamSpec::int(
-            "substeps",
-            d.substeps as i64,
-            1,
-            100_000,
-            "1",
-            "integrator substeps per control period",
-        ))
+    SoftArmBodyParams::registry()
 }
 
 /// The soft arm behind the [`Body`] trait.
@@ -121,23 +52,24 @@ impl SoftArmBody {
     /// Builds the arm from resolved [`registry`] parameters; `seed` draws its heterogeneity and
     /// sensor noise.
     pub fn new(p: &Params, seed: u64) -> Result<Self, Error> {
+        let p = &SoftArmBodyParams::from_params(p)?;
         let d = SoftArmConfig::default();
         let cfg = SoftArmConfig {
-            segments: p.int("segments") as usize,
-            payload: p.num("payload"),
-            tau_p: p.num("tau_p"),
-            p_min: p.num("p_min"),
-            p_max: p.num("p_max"),
-            heterogeneity: p.num("heterogeneity"),
-            damping_bend: p.num("damping_bend"),
-            sensor_noise: p.num("sensor_noise"),
-            mount: if p.text("mount") == "upright" {
+            segments: p.segments as usize,
+            payload: p.payload,
+            tau_p: p.tau_p,
+            p_min: p.p_min,
+            p_max: p.p_max,
+            heterogeneity: p.heterogeneity,
+            damping_bend: p.damping_bend,
+            sensor_noise: p.sensor_noise,
+            mount: if p.mount.as_str() == "upright" {
                 Mount::Upright
             } else {
                 Mount::Hanging
             },
-            control_dt: p.num("control_dt"),
-            substeps: p.int("substeps") as usize,
+            control_dt: p.control_dt,
+            substeps: p.substeps as usize,
             seed,
             ..d
         };
@@ -168,7 +100,7 @@ impl SoftArmBody {
             .collect();
         let mut x = vec![0.0; arm.n_sensors()];
         arm.sense_into(&mut x);
-        let offset = if p.flag("tare") {
+        let offset = if p.tare {
             x.clone()
         } else {
             vec![0.0; x.len()]
@@ -322,6 +254,26 @@ mod tests {
         }
         // An inflated muscle direction bends the arm away from the base axis.
         assert!(probes[0].hypot(probes[1]) > 0.01, "tip {probes:?}");
+    }
+
+    #[test]
+    fn taring_subtracts_the_readings_at_rest() {
+        let mut g = BTreeMap::new();
+        g.insert("tare".to_string(), Value::Bool(true));
+        g.insert("sensor_noise".to_string(), Value::Num(0.0));
+        let p = registry().resolve(&g).unwrap();
+        let tared = SoftArmBody::new(&p, 1).unwrap();
+        let mut x = vec![0.0; 48];
+        tared.read_sensors(&mut x);
+        // Noise-free and untouched, the arm reads exactly its rest values: zero once tared.
+        assert!(x.iter().all(|v| *v == 0.0), "{x:?}");
+        g.insert("tare".to_string(), Value::Bool(false));
+        let raw = SoftArmBody::new(&registry().resolve(&g).unwrap(), 1).unwrap();
+        raw.read_sensors(&mut x);
+        assert!(
+            x.iter().any(|v| v.abs() > 0.1),
+            "untared, the pressures read about 2 bar"
+        );
     }
 
     #[test]

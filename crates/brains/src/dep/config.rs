@@ -18,6 +18,7 @@
 
 use std::collections::BTreeMap;
 
+use somalab_core::param::FromValue;
 use somalab_core::{Error, ParamSpec, Params, Registry, Value};
 
 /// How `C` is turned into the acting matrix `Ĉ` (docs/model/dep.md §4).
@@ -117,40 +118,86 @@ pub const MODES: &[&str] = &["paper", "deprl"];
 /// Normalisation names of the `normalization` key.
 pub const NORMALIZATIONS: &[&str] = &["per_neuron", "per_neuron_lpz", "global", "none"];
 
-/// The DEP parameter registry (canonical keys and same-meaning aliases).
+somalab_core::typed_params! {
+    /// DEP's canonical keys (docs/model/dep.md §7).
+    pub struct DepParams in "brain" {
+        kind: String = choice("dep", &["dep"]), "brain kind";
+        mode: String = choice("paper", MODES), "paper: EMA rule of docs/model/dep.md §2.2; deprl: DEP-RL compatibility (window sum, κ twice, l2 output norm)";
+        kappa: f64 = num(0.5, 0.0, 1e4, "1"), "feedback gain κ per motor neuron";
+        tau: f64 = num(1.0, 1e-3, 1e4, "s"), "memory of C (EMA time constant, or DEP-RL window)";
+        time_dist: f64 = num(0.08, 0.0, 100.0, "s"), "time distance θ between the two velocities";
+        delay: f64 = num(0.0, 0.0, 100.0, "s"), "lag of the delay copies [s_t; s_{t−d}]; 0 = none";
+        normalization: String = choice("per_neuron", NORMALIZATIONS), "how Ĉ is normalised (docs/model/dep.md §4)";
+        epsilon: f64 = num(1e-12, 0.0, 1.0, "1"), "gain regularizer ε in κ/(‖·‖+ε)";
+        velocity_norm: String = choice("none", &["none", "paper", "chi"]), "velocity normalisation (docs/model/dep.md §3)";
+        r: f64 = num(1e-5, 0.0, 1.0, "1"), "regularizer of the paper's v/(‖v‖²+r)";
+        chi_c: f64 = num(1e-3, 0.0, 1.0, "1"), "regularizer of LpzRobots' χ/(‖χ‖+c)";
+        bias_rate: f64 = num(0.0, 0.0, 10.0, "1"), "bias integrator rate ε_h (0 = no bias)";
+        s4avg: f64 = num(1.0, 1.0, 1000.0, "ticks"), "sensor smoothing length (1 = none)";
+        rule: String = choice("dep", &["dep", "dhl"]), "dep: μ = Mχ; dhl: μ = y_{t−1} − y_{t−2} (plain differential Hebbian)";
+        motors: i64 = int(0, 0, 100_000, "1"), "motor count; 0 = the body's (without a body, one per raw sensor)";
+        m_sign: f64 = num(1.0, -1.0, 1.0, "1"), "sign of M's direct block: +1 position targets, −1 muscle activation";
+        c0: f64 = num(0.0, -10.0, 10.0, "1"), "initial C = c0·I";
+        extra_gain: f64 = num(1.0, 0.0, 1e3, "1"), "weight on the C columns of sensors without a motor (raw index ≥ motors, e.g. vision, and their delay copies) before normalisation; the paper's camera used 3 (§3.8)";
+        learning: bool = flag(true), "learning on at start";
+        eigen_every: i64 = int(0, 0, 1_000_000, "ticks"), "refresh the inspectables eig_re, eig_im, ln_abs_eig of R = Ĉ Mᵀ every N ticks (0 = never)";
+    }
+}
+
+/// The DEP parameter registry: the canonical keys of [`DepParams`], same-meaning aliases, and
+/// LpzRobots' and DEP-RL's keys that translate into canonical ones.
 pub fn registry() -> Registry {
-    Registry::new("brain")
-        .with(ParamSpec::choice("kind", "dep", &["dep"], "brain kind"))
-        .with(ParamSpec::choice(
-            "mode",
-            "paper",
-            MODES,
-            "paper: EMA rule of docs/model/dep.md §2.2; deprl: DEP-RL compatibility (window sum, κ twice, l2 output norm)",
-        ))
-        .with(ParamSpec::num("kappa", 0.5, 0.0, 1e4, "1", "feedback gain κ per motor neuron"))
-        .with(ParamSpec::num("tau", 1.0, 1e-3, 1e4, "s", "memory of C (EMA time constant, or DEP-RL window)"))
-        .with(ParamSpec::num("time_dist", 0.08, 0.0, 100.0, "s", "time distance θ between the two velocities"))
-        .with(ParamSpec::num("delay", 0.0, 0.0, 100.0, "s", "lag of the delay copies [s_t; s_{t−d}]; 0 = none"))
-        .with(ParamSpec::choice("normalization", "per_neuron", NORMALIZATIONS, "how Ĉ is normalised (docs/model/dep.md §4)"))
-        .with(ParamSpec::num("epsilon", 1e-12, 0.0, 1.0, "1", "gain regularizer ε in κ/(‖·‖+ε)"))
-        .with(ParamSpec::choice("velocity_norm", "none", &["none", "paper", "chi"], "velocity normalisation (docs/model/dep.md §3)"))
-        .with(ParamSpec::num("r", 1e-5, 0.0, 1.0, "1", "regularizer of the paper's v/(‖v‖²+r)"))
-        .with(ParamSpec::num("chi_c", 1e-3, 0.0, 1.0, "1", "regularizer of LpzRobots' χ/(‖χ‖+c)"))
-        .with(ParamSpec::num("bias_rate", 0.0, 0.0, 10.0, "1", "bias integrator rate ε_h (0 = no bias)"))
-        .with(ParamSpec::num("s4avg", 1.0, 1.0, 1000.0, "ticks", "sensor smoothing length (1 = none)"))
-        .with(ParamSpec::choice("rule", "dep", &["dep", "dhl"], "dep: μ = Mχ; dhl: μ = y_{t−1} − y_{t−2} (plain differential Hebbian)"))
-        .with(ParamSpec::int("motors", 0, 0, 100_000, "1", "motor count; 0 = the body's (without a body, one per raw sensor)"))
-        .with(ParamSpec::num("m_sign", 1.0, -1.0, 1.0, "1", "sign of M's direct block: +1 position targets, −1 muscle activation"))
-        .with(ParamSpec::num("c0", 0.0, -10.0, 10.0, "1", "initial C = c0·I"))
-        .with(ParamSpec::num("extra_gain", 1.0, 0.0, 1e3, "1", "weight on the C columns of sensors without a motor (raw index ≥ motors, e.g. vision, and their delay copies) before normalisation; the paper's camera used 3 (§3.8)"))
-        .with(ParamSpec::flag("learning", true, "learning on at start"))
-        .with(ParamSpec::int("eigen_every", 0, 0, 1_000_000, "ticks", "refresh the inspectables eig_re, eig_im, ln_abs_eig of R = Ĉ Mᵀ every N ticks (0 = never)"))
-        .alias("timedist", "time_dist", "LpzRobots spelling; here in seconds")
+    DepParams::registry()
+        .alias(
+            "timedist",
+            "time_dist",
+            "LpzRobots spelling; here in seconds",
+        )
         .alias("epsh", "bias_rate", "LpzRobots name, same formula")
-        .with(ParamSpec::num("synboost", 0.0, 0.0, 1e4, "1", "LpzRobots gain: κ = 0.3·synboost (per neuron) or synboost (global)").translated())
-        .with(ParamSpec::num("urate", 0.0, 0.0, 1.0, "1/tick", "LpzRobots EMA rate per tick: τ = Δt/urate").translated())
-        .with(ParamSpec::int("indnorm", -1, -1, 2, "1", "LpzRobots: 1 per_neuron_lpz, 0 global, 2 none").translated())
-        .with(ParamSpec::num("regularization", 0.0, 0.0, 64.0, "1", "LpzRobots/DEP-RL: ε = 10^−regularization").translated())
+        .with(
+            ParamSpec::num(
+                "synboost",
+                0.0,
+                0.0,
+                1e4,
+                "1",
+                "LpzRobots gain: κ = 0.3·synboost (per neuron) or synboost (global)",
+            )
+            .translated(),
+        )
+        .with(
+            ParamSpec::num(
+                "urate",
+                0.0,
+                0.0,
+                1.0,
+                "1/tick",
+                "LpzRobots EMA rate per tick: τ = Δt/urate",
+            )
+            .translated(),
+        )
+        .with(
+            ParamSpec::int(
+                "indnorm",
+                -1,
+                -1,
+                2,
+                "1",
+                "LpzRobots: 1 per_neuron_lpz, 0 global, 2 none",
+            )
+            .translated(),
+        )
+        .with(
+            ParamSpec::num(
+                "regularization",
+                0.0,
+                0.0,
+                64.0,
+                "1",
+                "LpzRobots/DEP-RL: ε = 10^−regularization",
+            )
+            .translated(),
+        )
 }
 
 fn ticks(seconds: f64, dt: f64) -> usize {
@@ -175,13 +222,14 @@ impl DepConfig {
         n_raw: usize,
         dt: f64,
     ) -> Result<Self, Error> {
+        let v = DepParams::from_params(p)?;
         let has = |k: &str| given.contains_key(k);
         let conflict = |a: &str, b: &str| Error::BadValue {
             key: format!("brain.{b}"),
             value: p.values.get(b).map(|v| v.to_string()).unwrap_or_default(),
             expected: format!("either `{a}` or `{b}`, not both: they set the same thing"),
         };
-        let mut normalization = match p.text("normalization") {
+        let mut normalization = match v.normalization.as_str() {
             "per_neuron_lpz" => Normalization::PerNeuronLpz,
             "global" => Normalization::Global,
             "none" => Normalization::None,
@@ -191,18 +239,18 @@ impl DepConfig {
             if has("normalization") {
                 return Err(conflict("normalization", "indnorm"));
             }
-            normalization = match p.int("indnorm") {
+            normalization = match i64::from_param(p, "indnorm")? {
                 0 => Normalization::Global,
                 2 => Normalization::None,
                 _ => Normalization::PerNeuronLpz,
             };
         }
-        let mut kappa = p.num("kappa");
+        let mut kappa = v.kappa;
         if has("synboost") {
             if has("kappa") {
                 return Err(conflict("kappa", "synboost"));
             }
-            let s = p.num("synboost");
+            let s = f64::from_param(p, "synboost")?;
             kappa = if normalization == Normalization::PerNeuronLpz
                 || normalization == Normalization::PerNeuron
             {
@@ -211,28 +259,28 @@ impl DepConfig {
                 s
             };
         }
-        let mut tau_s = p.num("tau");
+        let mut tau_s = v.tau;
         if has("urate") {
             if has("tau") {
                 return Err(conflict("tau", "urate"));
             }
-            let u = p.num("urate");
+            let u = f64::from_param(p, "urate")?;
             if u <= 0.0 {
                 return Err(p.invalid("urate", "a rate in (0, 1]"));
             }
             tau_s = dt / u;
         }
-        let mut epsilon = p.num("epsilon");
+        let mut epsilon = v.epsilon;
         if has("regularization") {
             if has("epsilon") {
                 return Err(conflict("epsilon", "regularization"));
             }
-            epsilon = 10f64.powf(-p.num("regularization"));
+            epsilon = 10f64.powf(-f64::from_param(p, "regularization")?);
         }
         let tau = ticks(tau_s, dt).max(1);
-        let theta = ticks(p.num("time_dist"), dt);
-        let delay = ticks(p.num("delay"), dt);
-        let n_motors = match p.int("motors") {
+        let theta = ticks(v.time_dist, dt);
+        let delay = ticks(v.delay, dt);
+        let n_motors = match v.motors {
             0 => n_raw,
             m => m as usize,
         };
@@ -249,13 +297,13 @@ impl DepConfig {
                 found: 0,
             });
         }
-        let deprl = p.text("mode") == "deprl";
-        let velocity_norm = match p.text("velocity_norm") {
-            "paper" => VelocityNorm::Paper { r: p.num("r") },
-            "chi" => VelocityNorm::Chi { c: p.num("chi_c") },
+        let deprl = v.mode.as_str() == "deprl";
+        let velocity_norm = match v.velocity_norm.as_str() {
+            "paper" => VelocityNorm::Paper { r: v.r },
+            "chi" => VelocityNorm::Chi { c: v.chi_c },
             _ => VelocityNorm::None,
         };
-        let m_sign = p.num("m_sign");
+        let m_sign = v.m_sign;
         if m_sign == 0.0 {
             return Err(p.invalid("m_sign", "+1 or −1 (0 would switch DEP off)"));
         }
@@ -269,20 +317,20 @@ impl DepConfig {
             normalization,
             epsilon,
             velocity_norm,
-            bias_rate: p.num("bias_rate"),
-            s4avg: p.num("s4avg"),
+            bias_rate: v.bias_rate,
+            s4avg: v.s4avg,
             memory: if deprl { Memory::Window } else { Memory::Ema },
             output_l2: deprl,
-            rule: if p.text("rule") == "dhl" {
+            rule: if v.rule.as_str() == "dhl" {
                 Rule::Dhl
             } else {
                 Rule::Dep
             },
             m_sign,
-            c0: p.num("c0"),
-            extra_gain: p.num("extra_gain"),
-            learning: p.flag("learning"),
-            eigen_every: p.int("eigen_every").max(0) as usize,
+            c0: v.c0,
+            extra_gain: v.extra_gain,
+            learning: v.learning,
+            eigen_every: v.eigen_every.max(0) as usize,
         })
     }
 

@@ -18,50 +18,27 @@
 use std::collections::BTreeMap;
 
 use somalab_core::snapshot::Array;
-use somalab_core::{
-    Brain, Error, Inspect, Inspection, ParamSpec, Params, Registry, Snapshot, Value,
-};
+use somalab_core::{Brain, Error, Inspect, Inspection, Params, Registry, Snapshot, Value};
 
 use super::agent::{Action, DevAgent, Outcome, StopReason};
 use super::params::{agent_config, with_agent_params};
 
-/// The parameters of `[brain] kind = "dev_agent"`.
+somalab_core::typed_params! {
+    /// The brain's own keys, besides the agent's ([`super::params::AgentParams`]).
+    pub struct DevAgentBrainParams in "brain" {
+        limit_deg: f64 = num(90.0, 1.0, 180.0, "deg"), "upper joint limit of the body (sensor value 1); must match the body's";
+        speed_deg: f64 = num(45.0, 1.0, 3600.0, "deg/s"), "joint speed of a drive of 1; must match the body's";
+        timeout: f64 = num(5.0, 0.01, 1e4, "s"), "longest outward action, and longest return";
+        contact_at_start: bool = flag(false), "touch attended from the first trial (the paper starts without)";
+        coarse_to_fine: bool = flag(false), "drive from the coarsest map and switch finer on each plateau";
+    }
+}
+
+/// The parameters of `[brain] kind = "dev_agent"`: the agent's and the brain's own.
 pub fn registry() -> Registry {
-    with_agent_params(Registry::new("brain"))
-        .with(ParamSpec::num(
-            "limit_deg",
-            90.0,
-            1.0,
-            180.0,
-            "deg",
-            "upper joint limit of the body (sensor value 1); must match the body's",
-        ))
-        .with(ParamSpec::num(
-            "speed_deg",
-            45.0,
-            1.0,
-            3600.0,
-            "deg/s",
-            "joint speed of a drive of 1; must match the body's",
-        ))
-        .with(ParamSpec::num(
-            "timeout",
-            5.0,
-            0.01,
-            1e4,
-            "s",
-            "longest outward action, and longest return",
-        ))
-        .with(ParamSpec::flag(
-            "contact_at_start",
-            false,
-            "touch attended from the first trial (the paper starts without)",
-        ))
-        .with(ParamSpec::flag(
-            "coarse_to_fine",
-            false,
-            "drive from the coarsest map and switch finer on each plateau",
-        ))
+    let mut r = with_agent_params(Registry::new("brain"));
+    r.specs.extend(DevAgentBrainParams::specs());
+    r
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -98,17 +75,18 @@ impl DevAgentBrain {
             });
         }
         let mut cfg = agent_config(p, seed)?;
-        cfg.geometry.limit = p.num("limit_deg").to_radians();
-        cfg.contact_at_start = p.flag("contact_at_start");
-        cfg.coarse_to_fine = p.flag("coarse_to_fine");
-        let speed = p.num("speed_deg").to_radians();
+        let p = &DevAgentBrainParams::from_params(p)?;
+        cfg.geometry.limit = p.limit_deg.to_radians();
+        cfg.contact_at_start = p.contact_at_start;
+        cfg.coarse_to_fine = p.coarse_to_fine;
+        let speed = p.speed_deg.to_radians();
         cfg.motor_range = cfg.geometry.limit / speed;
         Ok(Self {
             limit: cfg.geometry.limit,
             agent: DevAgent::new(cfg)?,
             n_sensors,
             speed,
-            timeout: (p.num("timeout") / dt).round().max(1.0) as usize,
+            timeout: (p.timeout / dt).round().max(1.0) as usize,
             dt,
             phase: Phase::Select,
             drive: [0.0; 2],

@@ -24,9 +24,7 @@ use std::f64::consts::TAU;
 
 use nalgebra::DMatrix;
 use somalab_core::snapshot::Array;
-use somalab_core::{
-    Brain, Error, Inspect, Inspection, ParamSpec, Params, Registry, Snapshot, Value,
-};
+use somalab_core::{Brain, Error, Inspect, Inspection, Params, Registry, Snapshot, Value};
 
 /// How the readout learns (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -79,20 +77,26 @@ pub struct ReadoutBrainConfig {
     pub learning: bool,
 }
 
-/// The parameters of `[brain] kind = "readout"`.
+somalab_core::typed_params! {
+    /// The parameters of `[brain] kind = "readout"`.
+    pub struct ReadoutParams in "brain" {
+        mode: String = choice("frozen", &["frozen", "rls", "force"]), "frozen: teacher forcing, one ridge fit, then frozen; rls: teacher forcing with recursive least squares, then frozen; force: FORCE learning in closed loop, then frozen";
+        pattern: String = choice("wave", &["wave", "figure8"]), "the target: a travelling wave over the motors, or a figure-eight projected onto them";
+        period: f64 = num(4.0, 1e-3, 1e4, "s"), "period T of the target";
+        amplitude: f64 = num(0.6, 0.0, 1.0, "1"), "amplitude A of the target, in command units";
+        train: f64 = num(60.0, 0.0, 1e7, "s"), "training time; after it the readout drives alone, frozen";
+        washout: f64 = num(5.0, 0.0, 1e7, "s"), "time at the start of training not learned from, while the body settles";
+        ridge: f64 = num(1e-8, 0.0, 1e3, "1"), "ridge λ of the frozen fit, relative to the mean diagonal of Σ r rᵀ";
+        alpha: f64 = num(1e-4, 1e-12, 1e12, "1"), "RLS: P₀ = I/α; α acts as a ridge on the weights, so keep it well below Σ r rᵀ's weakest direction";
+        forgetting: f64 = num(1.0, 0.5, 1.0, "1"), "RLS forgetting factor λ_f (1: remember everything)";
+        motors: i64 = int(0, 0, 100_000, "1"), "motor count; 0 = the body's";
+        learning: bool = flag(true), "learning on at the start";
+    }
+}
+
+/// The parameters' registry (see [`ReadoutParams`]).
 pub fn registry() -> Registry {
-    Registry::new("brain")
-        .with(ParamSpec::choice("mode", "frozen", &["frozen", "rls", "force"], "frozen: teacher forcing, one ridge fit, then frozen; rls: teacher forcing with recursive least squares, then frozen; force: FORCE learning in closed loop, then frozen"))
-        .with(ParamSpec::choice("pattern", "wave", &["wave", "figure8"], "the target: a travelling wave over the motors, or a figure-eight projected onto them"))
-        .with(ParamSpec::num("period", 4.0, 1e-3, 1e4, "s", "period T of the target"))
-        .with(ParamSpec::num("amplitude", 0.6, 0.0, 1.0, "1", "amplitude A of the target, in command units"))
-        .with(ParamSpec::num("train", 60.0, 0.0, 1e7, "s", "training time; after it the readout drives alone, frozen"))
-        .with(ParamSpec::num("washout", 5.0, 0.0, 1e7, "s", "time at the start of training not learned from, while the body settles"))
-        .with(ParamSpec::num("ridge", 1e-8, 0.0, 1e3, "1", "ridge λ of the frozen fit, relative to the mean diagonal of Σ r rᵀ"))
-        .with(ParamSpec::num("alpha", 1e-4, 1e-12, 1e12, "1", "RLS: P₀ = I/α; α acts as a ridge on the weights, so keep it well below Σ r rᵀ's weakest direction"))
-        .with(ParamSpec::num("forgetting", 1.0, 0.5, 1.0, "1", "RLS forgetting factor λ_f (1: remember everything)"))
-        .with(ParamSpec::int("motors", 0, 0, 100_000, "1", "motor count; 0 = the body's"))
-        .with(ParamSpec::flag("learning", true, "learning on at the start"))
+    ReadoutParams::registry()
 }
 
 impl ReadoutBrainConfig {
@@ -104,11 +108,13 @@ impl ReadoutBrainConfig {
         body_motors: Option<usize>,
         dt: f64,
     ) -> Result<Self, Error> {
-        let n_motors = match (p.int("motors"), body_motors) {
+        let raw = p;
+        let p = &ReadoutParams::from_params(raw)?;
+        let n_motors = match (p.motors, body_motors) {
             (m, _) if m > 0 => m as usize,
             (_, Some(m)) if m > 0 => m,
             _ => {
-                return Err(p.invalid(
+                return Err(raw.invalid(
                     "motors",
                     "a motor count ≥ 1 (without a body, brain.motors must say how many)",
                 ))
@@ -129,14 +135,14 @@ impl ReadoutBrainConfig {
             });
         }
         let ticks = |s: f64| (s / dt).round() as usize;
-        let (train, washout) = (ticks(p.num("train")), ticks(p.num("washout")));
-        let mode = match p.text("mode") {
+        let (train, washout) = (ticks(p.train), ticks(p.washout));
+        let mode = match p.mode.as_str() {
             "rls" => ReadoutMode::Rls,
             "force" => ReadoutMode::Force,
             _ => ReadoutMode::Frozen,
         };
         if mode == ReadoutMode::Frozen && train <= washout + n_sensors {
-            return Err(p.invalid(
+            return Err(raw.invalid(
                 "train",
                 format!(
                     "more than washout + one tick per sensor ({} s) of training: the fit needs \
@@ -145,8 +151,8 @@ impl ReadoutBrainConfig {
                 ),
             ));
         }
-        if p.num("period") < 4.0 * dt {
-            return Err(p.invalid(
+        if p.period < 4.0 * dt {
+            return Err(raw.invalid(
                 "period",
                 format!("at least 4 control periods ({} s)", 4.0 * dt),
             ));
@@ -156,19 +162,19 @@ impl ReadoutBrainConfig {
             n_motors,
             dt,
             mode,
-            pattern: if p.text("pattern") == "figure8" {
+            pattern: if p.pattern.as_str() == "figure8" {
                 Pattern::Figure8
             } else {
                 Pattern::Wave
             },
-            period: p.num("period"),
-            amplitude: p.num("amplitude"),
+            period: p.period,
+            amplitude: p.amplitude,
             train,
             washout,
-            ridge: p.num("ridge"),
-            alpha: p.num("alpha"),
-            forgetting: p.num("forgetting"),
-            learning: p.flag("learning"),
+            ridge: p.ridge,
+            alpha: p.alpha,
+            forgetting: p.forgetting,
+            learning: p.learning,
         })
     }
 

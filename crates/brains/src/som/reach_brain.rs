@@ -16,26 +16,29 @@
 use std::collections::BTreeMap;
 
 use somalab_core::snapshot::Array;
-use somalab_core::{
-    Brain, Error, Inspect, Inspection, ParamSpec, Params, Registry, Rng, Snapshot, Value,
-};
+use somalab_core::{Brain, Error, Inspect, Inspection, Params, Registry, Rng, Snapshot, Value};
 
 use super::lattice::{Lattice, Topology};
 use super::llm::{Llm, LlmConfig, Reach};
 use super::schedule::Schedule;
 
-/// The parameters of `[brain] kind = "llm_reach"`.
-#[rustfmt::skip]
+somalab_core::typed_params! {
+    /// The parameters of `[brain] kind = "llm_reach"`.
+    pub struct LlmReachParams in "brain" {
+        retina: i64 = int(2, 1, 3, "1"), "the last this many sensors are where the hand is seen";
+        side: i64 = int(6, 1, 100, "1"), "the map is side × side nodes";
+        trials: i64 = int(600, 1, 10_000_000, "1"), "trials over which the rates anneal (learning goes on at the end rates after)";
+        settle: f64 = num(1.0, 1e-3, 100.0, "s"), "how long each move is held before the hand is seen";
+        babble: f64 = num(0.8, 0.0, 1.0, "1"), "random postures for the targets lie in [−babble, babble] per motor";
+        max_correction: f64 = num(0.5, 0.0, 2.0, "1"), "clip of each motor's fine correction";
+        min_dv: f64 = num(1e-4, 0.0, 1e3, "sensor units"), "the Jacobian learns only from hand moves at least this long (above the camera noise)";
+        learning: bool = flag(true), "learning on at the start";
+    }
+}
+
+/// The parameters' registry (see [`LlmReachParams`]).
 pub fn registry() -> Registry {
-    Registry::new("brain")
-        .with(ParamSpec::int("retina", 2, 1, 3, "1", "the last this many sensors are where the hand is seen"))
-        .with(ParamSpec::int("side", 6, 1, 100, "1", "the map is side × side nodes"))
-        .with(ParamSpec::int("trials", 600, 1, 10_000_000, "1", "trials over which the rates anneal (learning goes on at the end rates after)"))
-        .with(ParamSpec::num("settle", 1.0, 1e-3, 100.0, "s", "how long each move is held before the hand is seen"))
-        .with(ParamSpec::num("babble", 0.8, 0.0, 1.0, "1", "random postures for the targets lie in [−babble, babble] per motor"))
-        .with(ParamSpec::num("max_correction", 0.5, 0.0, 2.0, "1", "clip of each motor's fine correction"))
-        .with(ParamSpec::num("min_dv", 1e-4, 0.0, 1e3, "sensor units", "the Jacobian learns only from hand moves at least this long (above the camera noise)"))
-        .with(ParamSpec::flag("learning", true, "learning on at the start"))
+    LlmReachParams::registry()
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -77,7 +80,9 @@ impl LlmReachBrain {
         dt: f64,
         seed: u64,
     ) -> Result<Self, Error> {
-        let retina = p.int("retina") as usize;
+        let raw = p;
+        let p = &LlmReachParams::from_params(raw)?;
+        let retina = p.retina as usize;
         if n_sensors < retina || n_motors == 0 {
             return Err(Error::Shape {
                 what: format!(
@@ -87,7 +92,7 @@ impl LlmReachBrain {
                 found: n_sensors,
             });
         }
-        let side = p.int("side") as usize;
+        let side = p.side as usize;
         let nodes = side * side;
         let cfg = LlmConfig {
             dim_in: retina,
@@ -115,11 +120,11 @@ impl LlmReachBrain {
             n_sensors,
             n_motors,
             retina,
-            settle: (p.num("settle") / dt).round().max(1.0) as usize,
-            babble: p.num("babble"),
-            max_correction: p.num("max_correction"),
-            min_dv: p.num("min_dv"),
-            trials: p.int("trials") as usize,
+            settle: (p.settle / dt).round().max(1.0) as usize,
+            babble: p.babble,
+            max_correction: p.max_correction,
+            min_dv: p.min_dv,
+            trials: p.trials as usize,
             rng,
             step: Move::Babble,
             held: 0,
@@ -129,7 +134,7 @@ impl LlmReachBrain {
             trial: 0,
             seeded: 0,
             errors: [f64::NAN; 2],
-            learning: p.flag("learning"),
+            learning: p.learning,
         })
     }
 
