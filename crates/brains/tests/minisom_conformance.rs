@@ -5,13 +5,28 @@
 
 use somalab_brains::som::lattice::Adjacency;
 use somalab_brains::som::{metrics, Lattice, Neighborhood, Schedule, Som, SomConfig, Topology};
-use somalab_core::record::parse_csv;
 
 const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/minisom");
 
+/// A fixture: its header and its numbers, row after row.
 fn csv(name: &str) -> (Vec<String>, Vec<f64>) {
-    let text = std::fs::read_to_string(format!("{DIR}/{name}")).unwrap();
-    parse_csv(&text, name).unwrap()
+    let mut r = csv::Reader::from_path(format!("{DIR}/{name}")).unwrap();
+    let cols = r
+        .headers()
+        .unwrap()
+        .iter()
+        .map(|c| c.trim().to_string())
+        .collect();
+    let data = r
+        .records()
+        .flat_map(|row| {
+            row.unwrap()
+                .iter()
+                .map(|v| v.trim().parse::<f64>().unwrap())
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    (cols, data)
 }
 
 fn run_case(topology: &str, decay: &str) {

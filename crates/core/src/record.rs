@@ -2,8 +2,6 @@
 //! acting DEP matrix Ĉ) sampled every `matrix_every` ticks. Storage is reserved up front so that
 //! recording inside the tick loop does not allocate.
 
-use std::fmt::Write as _;
-
 /// A stream of matrix snapshots over time.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MatrixStream {
@@ -168,165 +166,11 @@ impl Recording {
             0.0
         }
     }
-
-    /// The scalar channels as CSV (shortest round-trip float text, so reruns compare bit for bit).
-    pub fn to_csv(&self) -> String {
-        let mut s = self.columns.join(",");
-        s.push('\n');
-        let n = self.columns.len();
-        for row in self.data.chunks(n) {
-            for (j, x) in row.iter().enumerate() {
-                if j > 0 {
-                    s.push(',');
-                }
-                let _ = write!(s, "{x}");
-            }
-            s.push('\n');
-        }
-        s
-    }
-
-    /// A matrix stream as CSV: `t,r0c0,r0c1,…` one snapshot per row.
-    pub fn matrix_csv(m: &MatrixStream) -> String {
-        let mut s = String::from("t");
-        for r in 0..m.rows {
-            for c in 0..m.cols {
-                let _ = write!(s, ",r{r}c{c}");
-            }
-        }
-        s.push('\n');
-        for k in 0..m.len() {
-            let _ = write!(s, "{}", m.times[k]);
-            for x in m.at(k) {
-                let _ = write!(s, ",{x}");
-            }
-            s.push('\n');
-        }
-        s
-    }
-
-    /// Parses CSV written by [`Recording::to_csv`].
-    pub fn from_csv(text: &str, file: &str) -> Result<Recording, crate::Error> {
-        let (columns, data) = parse_csv(text, file)?;
-        Ok(Recording {
-            columns,
-            data,
-            matrices: Vec::new(),
-            constants: Vec::new(),
-        })
-    }
-
-    /// Parses CSV written by [`Recording::matrix_csv`].
-    pub fn matrix_from_csv(
-        name: &str,
-        text: &str,
-        file: &str,
-    ) -> Result<MatrixStream, crate::Error> {
-        let (columns, data) = parse_csv(text, file)?;
-        let (mut rows, mut cols) = (0, 0);
-        if let Some(last) = columns.last() {
-            let rc = last.trim_start_matches('r');
-            if let Some((r, c)) = rc.split_once('c') {
-                rows = r.parse::<usize>().unwrap_or(0) + 1;
-                cols = c.parse::<usize>().unwrap_or(0) + 1;
-            }
-        }
-        let width = columns.len();
-        if rows * cols + 1 != width {
-            return Err(crate::Error::BadFile {
-                file: file.into(),
-                reason: "matrix columns must be t,r0c0,…,r{R-1}c{C-1}".into(),
-            });
-        }
-        let mut m = MatrixStream {
-            name: name.into(),
-            rows,
-            cols,
-            times: Vec::new(),
-            data: Vec::new(),
-        };
-        for row in data.chunks(width) {
-            m.times.push(row[0]);
-            m.data.extend_from_slice(&row[1..]);
-        }
-        Ok(m)
-    }
-}
-
-/// Parses a numeric CSV with a header line; every value must be a finite number.
-pub fn parse_csv(text: &str, file: &str) -> Result<(Vec<String>, Vec<f64>), crate::Error> {
-    let bad = |reason: String| crate::Error::BadFile {
-        file: file.to_string(),
-        reason,
-    };
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
-    let (_, header) = lines
-        .next()
-        .ok_or_else(|| bad("empty file; expected a header line of column names".into()))?;
-    let columns: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
-    let mut data = Vec::new();
-    for (i, line) in lines {
-        let fields: Vec<&str> = line.split(',').collect();
-        if fields.len() != columns.len() {
-            return Err(bad(format!(
-                "line {}: {} values, the header has {} columns",
-                i + 1,
-                fields.len(),
-                columns.len()
-            )));
-        }
-        for (j, f) in fields.iter().enumerate() {
-            let x: f64 = f.trim().parse().map_err(|_| {
-                bad(format!(
-                    "line {}, column `{}`: `{}` is not a number",
-                    i + 1,
-                    columns[j],
-                    f.trim()
-                ))
-            })?;
-            if !x.is_finite() {
-                return Err(bad(format!(
-                    "line {}, column `{}`: value {} is not finite; remove or repair that row",
-                    i + 1,
-                    columns[j],
-                    f.trim()
-                )));
-            }
-            data.push(x);
-        }
-    }
-    Ok((columns, data))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn csv_roundtrip_is_bit_exact() {
-        let mut r = Recording::new(["x0".to_string(), "y0".to_string()]);
-        r.push_row(&[0.0, 0.1, -1.0 / 3.0]);
-        r.push_row(&[0.01, 1e-300, 2.5]);
-        let back = Recording::from_csv(&r.to_csv(), "r.csv").unwrap();
-        assert_eq!(back.columns, r.columns);
-        for (a, b) in back.data.iter().zip(&r.data) {
-            assert_eq!(a.to_bits(), b.to_bits());
-        }
-    }
-
-    #[test]
-    fn nan_in_csv_names_line_and_column() {
-        let e = parse_csv("a,b\n1,2\n3,NaN\n", "in.csv")
-            .unwrap_err()
-            .to_string();
-        assert!(
-            e.contains("in.csv") && e.contains("line 3") && e.contains("`b`"),
-            "{e}"
-        );
-    }
 
     #[test]
     fn window_and_columns() {

@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use somalab_core::record::parse_csv;
+use crate::csvio::{read_numeric, NonFinite};
 use somalab_core::suggest::nearest;
 use somalab_core::{Error, Snapshot, Value};
 use somalab_experiments::kinds;
@@ -100,7 +100,11 @@ pub fn run(
         };
         given.insert(k.clone(), value);
     }
-    let (columns, data) = parse_csv(&read(sensors)?, &sensors.display().to_string())?;
+    let (columns, data) = read_numeric(
+        &read(sensors)?,
+        &sensors.display().to_string(),
+        NonFinite::Refuse,
+    )?;
     let n = columns.len();
     let context = kinds::BrainContext {
         n_sensors: n,

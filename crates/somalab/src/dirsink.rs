@@ -4,7 +4,7 @@
 //! pending directory, which is renamed into place only when the run is complete.
 
 use somalab_core::experiment::{LoggedEvent, RunOutcome};
-use somalab_core::{Error, Recording, Sink, Table};
+use somalab_core::{Error, Sink, Table};
 
 use crate::rundir::PendingDir;
 
@@ -32,7 +32,10 @@ impl<'a> DirSink<'a> {
 }
 
 fn csv_error(what: &str, e: impl std::fmt::Display) -> Error {
-    Error::Other(format!("{what}: cannot write CSV ({e})"))
+    Error::Io {
+        path: what.into(),
+        message: format!("cannot write CSV: {e}"),
+    }
 }
 
 /// A table as CSV text.
@@ -112,10 +115,11 @@ impl Sink for DirSink<'_> {
 
     fn recording(&mut self, outcome: &RunOutcome) -> Result<(), Error> {
         let rec = &outcome.recording;
-        self.dir.write("record.csv", rec.to_csv().as_bytes())?;
+        self.dir
+            .write("record.csv", &crate::csvio::record_csv(rec)?)?;
         for m in rec.matrices.iter().chain(&rec.constants) {
             let rel = format!("matrices/{}.csv", m.name);
-            self.dir.write(&rel, Recording::matrix_csv(m).as_bytes())?;
+            self.dir.write(&rel, &crate::csvio::matrix_csv(m)?)?;
             self.matrices.push(rel);
         }
         self.dir

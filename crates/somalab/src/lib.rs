@@ -4,7 +4,7 @@
 
 pub mod bench;
 pub mod brain_cmd;
-
+pub mod csvio;
 pub mod dirsink;
 pub mod run;
 pub mod rundir;

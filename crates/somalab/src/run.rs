@@ -6,10 +6,11 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use serde::Serialize;
-use somalab_core::{Error, Metrics, OnProgress, Recording, RNG_ALGORITHM};
+use somalab_core::{Error, Metrics, OnProgress, RNG_ALGORITHM};
 use somalab_experiments::scenario::Scenario;
 use somalab_experiments::{closed_loop, Report};
 
+use crate::csvio;
 use crate::dirsink::DirSink;
 use crate::rundir::{timestamps, write_atomic, PendingDir};
 
@@ -322,19 +323,17 @@ pub fn report(dir: &Path) -> Result<(Metrics, Vec<String>), Error> {
         let kind = somalab_experiments::kinds::task(&task.kind)?;
         (kind.run)(&sc, task, &mut sink)?
     } else {
-        let mut rec = Recording::from_csv(&read("record.csv")?, "record.csv")?;
+        let mut rec = csvio::read_record(&read("record.csv")?, "record.csv")?;
         for name in sc.record.matrices.iter() {
             let rel = format!("matrices/{name}.csv");
             if let Ok(text) = read(&rel) {
-                rec.matrices
-                    .push(Recording::matrix_from_csv(name, &text, &rel)?);
+                rec.matrices.push(csvio::read_matrix(name, &text, &rel)?);
             }
         }
         for name in sc.record.constants.iter() {
             let rel = format!("matrices/{name}.csv");
             if let Ok(text) = read(&rel) {
-                rec.constants
-                    .push(Recording::matrix_from_csv(name, &text, &rel)?);
+                rec.constants.push(csvio::read_matrix(name, &text, &rel)?);
             }
         }
         closed_loop::report(&sc, &rec, &mut sink)?

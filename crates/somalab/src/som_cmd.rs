@@ -9,9 +9,9 @@ use serde_json::json;
 use somalab_analysis::figures;
 use somalab_brains::som::lattice::Adjacency;
 use somalab_brains::som::{metrics, Lattice, Neighborhood, Schedule, Som, SomConfig, Topology};
-use somalab_core::record::parse_csv;
 use somalab_core::{Error, Rng};
 
+use crate::csvio::{read_numeric, NonFinite};
 use crate::rundir::write_atomic;
 
 /// Options of `somalab som train`.
@@ -63,7 +63,7 @@ fn read(path: &Path) -> Result<String, Error> {
 }
 
 fn read_matrix(path: &Path) -> Result<(Vec<String>, Vec<f64>), Error> {
-    let (cols, data) = parse_csv(&read(path)?, &path.display().to_string())?;
+    let (cols, data) = read_numeric(&read(path)?, &path.display().to_string(), NonFinite::Refuse)?;
     if data.is_empty() {
         return Err(Error::BadFile {
             file: path.display().to_string(),

@@ -364,3 +364,18 @@ fn camera_events_on_an_arm_without_a_camera_are_named_errors() {
         "{err}"
     );
 }
+
+#[test]
+fn report_reads_back_a_recording_with_absent_probes() {
+    // Without an object, the developmental arm's object probes read NaN; `report` must still
+    // redraw the run from its record and give the metrics the run gave.
+    let d = tmp("nan-probes");
+    let m = scenario("dep-dev-arm", &d, &["body.object=none", "run.duration=20"]);
+    let record = std::fs::read_to_string(d.join("record.csv")).unwrap();
+    assert!(record.contains("NaN"), "the absent object's probes are NaN");
+    let (code, _, err) = run(&["report", d.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let again: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("metrics.json")).unwrap()).unwrap();
+    assert_eq!(metric(&again, "activity.rms"), metric(&m, "activity.rms"));
+}

@@ -169,7 +169,7 @@ fn store_and_frozen_recall_restore_the_mode() {
         "test",
     )
     .unwrap();
-    let rec = somalab_core::Recording::from_csv(
+    let rec = somalab::csvio::read_record(
         &std::fs::read_to_string(out.join("record.csv")).unwrap(),
         "record.csv",
     )
