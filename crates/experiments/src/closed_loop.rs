@@ -35,8 +35,8 @@ pub fn build(sc: &Scenario) -> Result<Experiment, Error> {
     Experiment::new(
         body,
         brain,
-        sc.run.num("control_hz"),
-        sc.run.num("sensor_noise"),
+        sc.run_params.control_hz,
+        sc.run_params.sensor_noise,
         sc.seed(),
         Schedule::new(sc.events.clone()),
         sc.record.clone(),

@@ -7,6 +7,24 @@ use std::collections::BTreeMap;
 use somalab_core::experiment::RecordSpec;
 use somalab_core::{Event, Params, Value};
 
+somalab_core::typed_params! {
+    /// `[run]`: how long, how fast, which seed, how noisy.
+    pub struct RunParams in "run" {
+        duration: f64 = num(60.0, 1e-3, 1e6, "s"), "simulated time";
+        control_hz: f64 = num(100.0, 1.0, 1e4, "Hz"), "control rate";
+        seed: i64 = int(1, 0, i64::MAX, "1"), "seed of the ChaCha8 generator";
+        sensor_noise: f64 = num(1e-4, 0.0, 1.0, "1"), "Gaussian sensor noise σ added by the wiring";
+    }
+}
+
+somalab_core::typed_params! {
+    /// `[record]`: how often the channels and the matrices are recorded.
+    pub struct RecordParams in "record" {
+        decimate: i64 = int(1, 1, 1_000_000, "ticks"), "record channels every N ticks";
+        matrix_every: i64 = int(10, 1, 1_000_000, "ticks"), "record matrices every N ticks";
+    }
+}
+
 /// A parsed, checked scenario.
 #[derive(Debug, Clone)]
 pub struct Scenario {
@@ -14,8 +32,10 @@ pub struct Scenario {
     pub name: String,
     /// One line for `somalab list`.
     pub description: String,
-    /// `[run]` values.
+    /// `[run]` values, as resolved (for manifests).
     pub run: Params,
+    /// `[run]`, typed.
+    pub run_params: RunParams,
     /// Body kind.
     pub body_kind: String,
     /// `[body]` as written (kind removed).
@@ -69,16 +89,16 @@ impl Section {
 impl Scenario {
     /// Simulated duration, s.
     pub fn duration(&self) -> f64 {
-        self.run.num("duration")
+        self.run_params.duration
     }
 
     /// Control period, s.
     pub fn dt(&self) -> f64 {
-        1.0 / self.run.num("control_hz")
+        1.0 / self.run_params.control_hz
     }
 
     /// Seed.
     pub fn seed(&self) -> u64 {
-        self.run.int("seed").max(0) as u64
+        self.run_params.seed.max(0) as u64
     }
 }

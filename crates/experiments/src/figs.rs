@@ -62,106 +62,73 @@ pub const KINDS: &[SectionKind] = &[
     },
 ];
 
-/// The parameters and list keys of `[[figure]] kind = KIND`.
-pub fn params(kind: &str) -> SectionParams {
-    let base = |r: Registry| {
-        r.with(ParamSpec::num(
-            "from",
-            0.0,
-            0.0,
-            1e6,
-            "s",
-            "start of the plotted time span",
-        ))
-        .with(ParamSpec::num(
-            "to",
-            0.0,
-            0.0,
-            1e6,
-            "s",
-            "end of the plotted span (0 = end of run)",
-        ))
-        .with(ParamSpec::num(
-            "last",
-            0.0,
-            0.0,
-            1e6,
-            "s",
-            "plot only the last N seconds (0 = use from/to)",
-        ))
-    };
-    let r = Registry::new(format!("figure.{kind}"));
-    match kind {
-        "timeseries" => (base(r), &["file", "channels", "title"]),
-        "c_heatmap" => (base(r), &["file", "times", "title"]),
-        "eigen_cumulative" | "lyapunov" | "delta_c" | "bob_path" => (base(r), &["file", "title"]),
-        "lag" => (
-            base(r)
-                .with(ParamSpec::num(
-                    "window",
-                    2.0,
-                    0.1,
-                    100.0,
-                    "s",
-                    "correlation window W",
-                ))
-                .with(ParamSpec::num(
-                    "max_lag",
-                    1.0,
-                    0.01,
-                    50.0,
-                    "s",
-                    "lags searched",
-                )),
-            &["file", "force", "motor", "title"],
-        ),
-        "parametric" => (base(r), &["file", "channels", "title"]),
-        "c_row" => (
-            base(r).with(ParamSpec::int(
-                "row",
-                0,
-                0,
-                10_000,
-                "1",
-                "motor row of Ĉ to draw (0-based)",
-            )),
-            &["file", "title"],
-        ),
-        "phase" => (
-            base(r)
-                .with(ParamSpec::num(
-                    "window",
-                    10.0,
-                    0.1,
-                    1e4,
-                    "s",
-                    "sliding-median window",
-                ))
-                .with(ParamSpec::num(
-                    "step",
-                    1.0,
-                    0.01,
-                    1e4,
-                    "s",
-                    "time between medians",
-                )),
-            &["file", "channels", "title"],
-        ),
-        _ => (base(r), &[]),
+somalab_core::typed_params! {
+    /// The time span every figure reads.
+    pub struct SpanParams in "figure" {
+        from: f64 = num(0.0, 0.0, 1e6, "s"), "start of the plotted time span";
+        to: f64 = num(0.0, 0.0, 1e6, "s"), "end of the plotted span (0 = end of run)";
+        last: f64 = num(0.0, 0.0, 1e6, "s"), "plot only the last N seconds (0 = use from/to)";
     }
 }
 
-fn span(sec: &Section, rec: &Recording) -> (f64, f64) {
-    let end = rec.end_time();
-    let last = sec.params.num("last");
-    if last > 0.0 {
-        return ((end - last).max(0.0), end);
+somalab_core::typed_params! {
+    /// The own keys of `[[figure]] kind = "lag"`.
+    pub struct LagFigure in "figure" {
+        window: f64 = num(2.0, 0.1, 100.0, "s"), "correlation window W";
+        max_lag: f64 = num(1.0, 0.01, 50.0, "s"), "lags searched";
     }
-    let to = sec.params.num("to");
-    (
-        sec.params.num("from"),
-        if to > 0.0 { to.min(end) } else { end },
-    )
+}
+
+somalab_core::typed_params! {
+    /// The own keys of `[[figure]] kind = "c_row"`.
+    pub struct CRowFigure in "figure" {
+        row: i64 = int(0, 0, 10_000, "1"), "motor row of Ĉ to draw (0-based)";
+    }
+}
+
+somalab_core::typed_params! {
+    /// The own keys of `[[figure]] kind = "phase"`.
+    pub struct PhaseFigure in "figure" {
+        window: f64 = num(10.0, 0.1, 1e4, "s"), "sliding-median window";
+        step: f64 = num(1.0, 0.01, 1e4, "s"), "time between medians";
+    }
+}
+
+/// The parameters and list keys of `[[figure]] kind = KIND`: the span, then the kind's own.
+pub fn params(kind: &str) -> SectionParams {
+    let registry = |own: Vec<ParamSpec>| {
+        let mut r = Registry::new(format!("figure.{kind}"));
+        r.specs = SpanParams::specs();
+        r.specs.extend(own);
+        r
+    };
+    match kind {
+        "timeseries" => (registry(Vec::new()), &["file", "channels", "title"]),
+        "c_heatmap" => (registry(Vec::new()), &["file", "times", "title"]),
+        "eigen_cumulative" | "lyapunov" | "delta_c" | "bob_path" => {
+            (registry(Vec::new()), &["file", "title"])
+        }
+        "lag" => (
+            registry(LagFigure::specs()),
+            &["file", "force", "motor", "title"],
+        ),
+        "parametric" => (registry(Vec::new()), &["file", "channels", "title"]),
+        "c_row" => (registry(CRowFigure::specs()), &["file", "title"]),
+        "phase" => (
+            registry(PhaseFigure::specs()),
+            &["file", "channels", "title"],
+        ),
+        _ => (registry(Vec::new()), &[]),
+    }
+}
+
+fn span(sec: &Section, rec: &Recording) -> Result<(f64, f64), Error> {
+    let end = rec.end_time();
+    let p = SpanParams::from_params(&sec.params)?;
+    if p.last > 0.0 {
+        return Ok(((end - p.last).max(0.0), end));
+    }
+    Ok((p.from, if p.to > 0.0 { p.to.min(end) } else { end }))
 }
 
 fn series(rec: &Recording, name: &str, t: &[f64]) -> Option<Series> {
@@ -179,7 +146,7 @@ pub fn draw(sc: &Scenario, rec: &Recording, sink: &mut dyn Sink) -> Result<(), E
     let dt = sc.dt() * sc.record.decimate as f64;
     for (i, sec) in sc.figures.iter().enumerate() {
         let file = sec.word("file", &format!("{:02}_{}", i, sec.kind));
-        let (t0, t1) = span(sec, rec);
+        let (t0, t1) = span(sec, rec)?;
         let w = rec.window(t0, t1);
         let t = w.column("t").unwrap_or_default();
         let res = match sec.kind.as_str() {
@@ -213,7 +180,7 @@ pub fn draw(sc: &Scenario, rec: &Recording, sink: &mut dyn Sink) -> Result<(), E
                         "add \"C_hat\" to [record] matrices",
                     )
                 })?;
-                let row = sec.params.int("row").max(0) as usize;
+                let row = CRowFigure::from_params(&sec.params)?.row.max(0) as usize;
                 if row >= c.rows {
                     return Err(Error::BadValue {
                         key: "figure.c_row.row".into(),
@@ -359,8 +326,8 @@ pub fn draw(sc: &Scenario, rec: &Recording, sink: &mut dyn Sink) -> Result<(), E
                     &fs,
                     &ys,
                     dt,
-                    sec.params.num("window"),
-                    sec.params.num("max_lag"),
+                    LagFigure::from_params(&sec.params)?.window,
+                    LagFigure::from_params(&sec.params)?.max_lag,
                     step,
                 );
                 let t_off = t.first().copied().unwrap_or(0.0);
@@ -437,16 +404,12 @@ pub fn draw(sc: &Scenario, rec: &Recording, sink: &mut dyn Sink) -> Result<(), E
                     });
                 }
                 let t0 = t.first().copied().unwrap_or(0.0);
+                let own = PhaseFigure::from_params(&sec.params)?;
                 let pairs: Vec<Series> = ch
                     .chunks(2)
                     .map(|p| {
                         let s = hilbert::sliding_phase_difference(
-                            &p[0].1,
-                            &p[1].1,
-                            t0,
-                            dt,
-                            sec.params.num("window"),
-                            sec.params.num("step"),
+                            &p[0].1, &p[1].1, t0, dt, own.window, own.step,
                         );
                         // Phases near ±180° are drawn on [0°, 360°) so that they do not
                         // jump across the plot.

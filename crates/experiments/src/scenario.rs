@@ -7,65 +7,17 @@ use std::collections::BTreeMap;
 
 use somalab_core::experiment::RecordSpec;
 use somalab_core::suggest::nearest;
-use somalab_core::{Action, Error, Event, ParamSpec, Params, Registry, Target, Value};
+use somalab_core::{Action, Error, Event, Params, Registry, Target, Value};
 
-pub use crate::config::{Scenario, Section};
+pub use crate::config::{RecordParams, RunParams, Scenario, Section};
 use crate::kinds::{self, SectionParams};
 
 fn run_registry() -> Registry {
-    Registry::new("run")
-        .with(ParamSpec::num(
-            "duration",
-            60.0,
-            1e-3,
-            1e6,
-            "s",
-            "simulated time",
-        ))
-        .with(ParamSpec::num(
-            "control_hz",
-            100.0,
-            1.0,
-            1e4,
-            "Hz",
-            "control rate",
-        ))
-        .with(ParamSpec::int(
-            "seed",
-            1,
-            0,
-            i64::MAX,
-            "1",
-            "seed of the ChaCha8 generator",
-        ))
-        .with(ParamSpec::num(
-            "sensor_noise",
-            1e-4,
-            0.0,
-            1.0,
-            "1",
-            "Gaussian sensor noise σ added by the wiring",
-        ))
+    RunParams::registry()
 }
 
 fn record_registry() -> Registry {
-    Registry::new("record")
-        .with(ParamSpec::int(
-            "decimate",
-            1,
-            1,
-            1_000_000,
-            "ticks",
-            "record channels every N ticks",
-        ))
-        .with(ParamSpec::int(
-            "matrix_every",
-            10,
-            1,
-            1_000_000,
-            "ticks",
-            "record matrices every N ticks",
-        ))
+    RecordParams::registry()
 }
 
 const SECTIONS: &[&str] = &[
@@ -570,11 +522,11 @@ impl Scenario {
                 }
             }
         }
-        let rec = record_registry().resolve(&rec_given)?;
+        let rec = RecordParams::from_params(&record_registry().resolve(&rec_given)?)?;
         let record = RecordSpec {
-            decimate: rec.int("decimate") as usize,
+            decimate: rec.decimate as usize,
             matrices,
-            matrix_every: rec.int("matrix_every") as usize,
+            matrix_every: rec.matrix_every as usize,
             constants,
         };
         let analyses = array_of_tables(&doc, "analysis")?
@@ -621,6 +573,7 @@ impl Scenario {
         Ok(Scenario {
             name,
             description: meta_text("description"),
+            run_params: RunParams::from_params(&run)?,
             run,
             body_kind,
             body,

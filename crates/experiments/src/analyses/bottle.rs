@@ -36,7 +36,10 @@ pub fn bottle(
     last: f64,
     m: &mut Metrics,
 ) -> Result<(), Error> {
-    let axis = match sec.params.text("bottle_axis") {
+    let axis = match super::BottleAnalysis::from_params(&sec.params)?
+        .bottle_axis
+        .as_str()
+    {
         "vertical" => [0.0, 0.0, 1.0],
         _ => [1.0, 0.0, 0.0],
     };

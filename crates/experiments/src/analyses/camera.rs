@@ -49,7 +49,7 @@ pub fn camera(
         .filter(|e| matches!(&e.action, Action::Set { key, .. } if key == "camera_roll"))
         .map(|e| e.at)
         .collect();
-    let from = sec.params.num("from");
+    let from = super::CameraAnalysis::from_params(&sec.params)?.from;
     let mean_share = |a: f64, b: f64| {
         let v: Vec<f64> = (0..c.len())
             .filter(|&k| c.times[k] >= a && c.times[k] < b)
@@ -79,7 +79,7 @@ pub fn camera(
     let dc = somalab_analysis::spectrum::delta_c(c, 1.0);
     let roll_deg = rec.column("camera_roll").unwrap_or_default();
     let t = rec.column("t").unwrap_or_default();
-    let settle = sec.params.num("settle");
+    let settle = super::CameraAnalysis::from_params(&sec.params)?.settle;
     let mut times = Vec::new();
     for (i, &at) in rolls.iter().enumerate() {
         let next = rolls.get(i + 1).copied().unwrap_or(end);
@@ -174,8 +174,8 @@ pub fn dummy(
     end: f64,
     m: &mut Metrics,
 ) -> Result<(), Error> {
-    let settle = sec.params.num("settle");
-    let max_lag = (sec.params.num("max_lag") / dt).round() as usize;
+    let settle = super::DummyAnalysis::from_params(&sec.params)?.settle;
+    let max_lag = (super::DummyAnalysis::from_params(&sec.params)?.max_lag / dt).round() as usize;
     let phases: Vec<(usize, &Event)> = events
         .iter()
         .enumerate()
@@ -218,7 +218,7 @@ pub fn dummy(
             &format!("dummy.follow_{mode}_path"),
             r,
             "1",
-            &format!("correlation of the real tip's image position with the {mode} dummy's, {:.0}–{next:.0} s, mean of x and y at the best common lag within ±{} s, clipped at 0 (1: the arm follows)", e.at + settle, sec.params.num("max_lag")),
+            &format!("correlation of the real tip's image position with the {mode} dummy's, {:.0}–{next:.0} s, mean of x and y at the best common lag within ±{} s, clipped at 0 (1: the arm follows)", e.at + settle, super::DummyAnalysis::from_params(&sec.params)?.max_lag),
         );
     }
     Ok(())

@@ -16,9 +16,9 @@ pub fn handshake(
     m: &mut Metrics,
 ) -> Result<(), Error> {
     let (from, release, f) = (
-        sec.params.num("from"),
-        sec.params.num("release"),
-        sec.params.num("frequency"),
+        super::HandshakeAnalysis::from_params(&sec.params)?.from,
+        super::HandshakeAnalysis::from_params(&sec.params)?.release,
+        super::HandshakeAnalysis::from_params(&sec.params)?.frequency,
     );
     let ch = sec.word("channels", "tip_y");
     if !(from < release && release < end) {

@@ -114,242 +114,117 @@ pub const KINDS: &[SectionKind] = &[
     },
 ];
 
-/// The parameters and list keys of `[[analysis]] kind = KIND`.
+somalab_core::typed_params! {
+    /// The window every analysis reads.
+    pub struct LastParams in "analysis" {
+        last: f64 = num(30.0, 0.1, 1e6, "s"), "analyse the last N seconds";
+    }
+}
+
+somalab_core::typed_params! {
+    /// The own keys of `[[analysis]] kind = "frequency"`.
+    pub struct FrequencyAnalysis in "analysis" {
+        f_min: f64 = num(0.1, 0.0, 1e3, "Hz"), "lowest frequency searched";
+        f_max: f64 = num(10.0, 0.0, 1e3, "Hz"), "highest frequency searched";
+    }
+}
+
+somalab_core::typed_params! {
+    /// The own keys of `[[analysis]] kind = "lag"`.
+    pub struct LagAnalysis in "analysis" {
+        window: f64 = num(2.0, 0.1, 100.0, "s"), "correlation window W";
+        max_lag: f64 = num(1.0, 0.01, 50.0, "s"), "lags searched: ±max_lag";
+    }
+}
+
+somalab_core::typed_params! {
+    /// The own keys of `[[analysis]] kind = "wheel"`.
+    pub struct WheelAnalysis in "analysis" {
+        from: f64 = num(20.0, 0.0, 1e9, "s"), "start of the rotation window";
+        hint_at: f64 = num(-1.0, -1.0, 1e9, "s"), "start of the torque hint (−1: none)";
+        hint_duration: f64 = num(0.0, 0.0, 1e9, "s"), "length of the torque hint";
+    }
+}
+
+somalab_core::typed_params! {
+    /// The own keys of `[[analysis]] kind = "handshake"`.
+    pub struct HandshakeAnalysis in "analysis" {
+        from: f64 = num(10.0, 0.0, 1e9, "s"), "start of the driven window";
+        release: f64 = num(60.0, 0.0, 1e9, "s"), "time the hand lets go";
+        frequency: f64 = num(0.8, 0.01, 100.0, "Hz"), "the hand's frequency";
+    }
+}
+
+somalab_core::typed_params! {
+    /// The own keys of `[[analysis]] kind = "dummy"`.
+    pub struct DummyAnalysis in "analysis" {
+        settle: f64 = num(5.0, 0.0, 1e4, "s"), "time left out after each dummy starts";
+        max_lag: f64 = num(0.25, 0.0, 10.0, "s"), "largest lag searched between arm and dummy";
+    }
+}
+
+somalab_core::typed_params! {
+    /// The own keys of `[[analysis]] kind = "camera"`.
+    pub struct CameraAnalysis in "analysis" {
+        from: f64 = num(30.0, 0.0, 1e9, "s"), "start of the window for the vision weight share";
+        settle: f64 = num(10.0, 1.0, 1e4, "s"), "how long ‖ΔC‖ must stay low for a mode to count as consistent";
+    }
+}
+
+somalab_core::typed_params! {
+    /// The own keys of `[[analysis]] kind = "recall"`.
+    pub struct RecallAnalysis in "analysis" {
+        window: f64 = num(10.0, 1.0, 1e4, "s"), "length of the window a pattern's signature is taken over";
+        tolerance_deg: f64 = num(20.0, 0.1, 180.0, "deg"), "largest phase difference within one pattern";
+    }
+}
+
+somalab_core::typed_params! {
+    /// The own keys of `[[analysis]] kind = "bottle"`.
+    pub struct BottleAnalysis in "analysis" {
+        bottle_axis: String = choice("forearm", &["forearm", "vertical"]), "the bottle's axis at rest: along the forearm (world x) or upright";
+    }
+}
+
+somalab_core::typed_params! {
+    /// The own keys of `[[analysis]] kind = "window"`.
+    pub struct WindowAnalysis in "analysis" {
+        from: f64 = num(0.0, 0.0, 1e9, "s"), "start of the window";
+        to: f64 = num(1e9, 0.0, 1e9, "s"), "end of the window (clipped to the run)";
+        f_min: f64 = num(0.1, 0.0, 1e3, "Hz"), "lowest frequency searched";
+        f_max: f64 = num(10.0, 0.0, 1e3, "Hz"), "highest frequency searched";
+    }
+}
+
+/// The parameters and list keys of `[[analysis]] kind = KIND`: `last`, then the kind's own.
 pub fn params(kind: &str) -> SectionParams {
-    let base = |r: Registry| {
-        r.with(ParamSpec::num(
-            "last",
-            30.0,
-            0.1,
-            1e6,
-            "s",
-            "analyse the last N seconds",
-        ))
+    let registry = |own: Vec<ParamSpec>| {
+        let mut r = Registry::new(format!("analysis.{kind}"));
+        r.specs = LastParams::specs();
+        r.specs.extend(own);
+        r
     };
-    let r = Registry::new(format!("analysis.{kind}"));
     match kind {
-        "pendulum" => (base(r), &[]),
-        "path_shape" => (base(r), &["name", "channels"]),
-        "stream" => (base(r), &["name", "stream"]),
-        "tracking" => (base(r), &["name", "stream", "channels"]),
-        "frequency" => (
-            base(r)
-                .with(ParamSpec::num(
-                    "f_min",
-                    0.1,
-                    0.0,
-                    1e3,
-                    "Hz",
-                    "lowest frequency searched",
-                ))
-                .with(ParamSpec::num(
-                    "f_max",
-                    10.0,
-                    0.0,
-                    1e3,
-                    "Hz",
-                    "highest frequency searched",
-                )),
-            &["name", "channels"],
-        ),
-        "lag" => (
-            base(r)
-                .with(ParamSpec::num(
-                    "window",
-                    2.0,
-                    0.1,
-                    100.0,
-                    "s",
-                    "correlation window W",
-                ))
-                .with(ParamSpec::num(
-                    "max_lag",
-                    1.0,
-                    0.01,
-                    50.0,
-                    "s",
-                    "lags searched: ±max_lag",
-                )),
-            &["force", "motor"],
-        ),
-        "eigen" => (
-            base(r).with(ParamSpec::num(
-                "window",
-                1.0,
-                0.01,
-                100.0,
-                "s",
-                "averaging window of spectra",
-            )),
-            &[],
-        ),
-        "activity" => (base(r), &["channels"]),
-        "phase" => (base(r), &["channels"]),
-        "delta_c" => (base(r), &[]),
-        "slack" => (base(r), &[]),
-        "wheel" => (
-            base(r)
-                .with(ParamSpec::num(
-                    "from",
-                    20.0,
-                    0.0,
-                    1e9,
-                    "s",
-                    "start of the rotation window",
-                ))
-                .with(ParamSpec::num(
-                    "hint_at",
-                    -1.0,
-                    -1.0,
-                    1e9,
-                    "s",
-                    "start of the torque hint (−1: none)",
-                ))
-                .with(ParamSpec::num(
-                    "hint_duration",
-                    0.0,
-                    0.0,
-                    1e9,
-                    "s",
-                    "length of the torque hint",
-                )),
-            &[],
-        ),
-        "handshake" => (
-            base(r)
-                .with(ParamSpec::num(
-                    "from",
-                    10.0,
-                    0.0,
-                    1e9,
-                    "s",
-                    "start of the driven window",
-                ))
-                .with(ParamSpec::num(
-                    "release",
-                    60.0,
-                    0.0,
-                    1e9,
-                    "s",
-                    "time the hand lets go",
-                ))
-                .with(ParamSpec::num(
-                    "frequency",
-                    0.8,
-                    0.01,
-                    100.0,
-                    "Hz",
-                    "the hand's frequency",
-                )),
-            &["channels"],
-        ),
-        "wipe" => (base(r), &[]),
-        "dummy" => (
-            base(r)
-                .with(ParamSpec::num(
-                    "settle",
-                    5.0,
-                    0.0,
-                    1e4,
-                    "s",
-                    "time left out after each dummy starts",
-                ))
-                .with(ParamSpec::num(
-                    "max_lag",
-                    0.25,
-                    0.0,
-                    10.0,
-                    "s",
-                    "largest lag searched between arm and dummy",
-                )),
-            &[],
-        ),
-        "camera" => (
-            base(r)
-                .with(ParamSpec::num(
-                    "from",
-                    30.0,
-                    0.0,
-                    1e9,
-                    "s",
-                    "start of the window for the vision weight share",
-                ))
-                .with(ParamSpec::num(
-                    "settle",
-                    10.0,
-                    1.0,
-                    1e4,
-                    "s",
-                    "how long ‖ΔC‖ must stay low for a mode to count as consistent",
-                )),
-            &[],
-        ),
-        "recall" => (
-            base(r)
-                .with(ParamSpec::num(
-                    "window",
-                    10.0,
-                    1.0,
-                    1e4,
-                    "s",
-                    "length of the window a pattern's signature is taken over",
-                ))
-                .with(ParamSpec::num(
-                    "tolerance_deg",
-                    20.0,
-                    0.1,
-                    180.0,
-                    "deg",
-                    "largest phase difference within one pattern",
-                )),
-            &["channels"],
-        ),
-        "bottle" => (
-            base(r).with(ParamSpec::choice(
-                "bottle_axis",
-                "forearm",
-                &["forearm", "vertical"],
-                "the bottle's axis at rest: along the forearm (world x) or upright",
-            )),
-            &[],
-        ),
-        "window" => (
-            base(r)
-                .with(ParamSpec::num(
-                    "from",
-                    0.0,
-                    0.0,
-                    1e9,
-                    "s",
-                    "start of the window",
-                ))
-                .with(ParamSpec::num(
-                    "to",
-                    1e9,
-                    0.0,
-                    1e9,
-                    "s",
-                    "end of the window (clipped to the run)",
-                ))
-                .with(ParamSpec::num(
-                    "f_min",
-                    0.1,
-                    0.0,
-                    1e3,
-                    "Hz",
-                    "lowest frequency searched",
-                ))
-                .with(ParamSpec::num(
-                    "f_max",
-                    10.0,
-                    0.0,
-                    1e3,
-                    "Hz",
-                    "highest frequency searched",
-                )),
-            &["name", "channels"],
-        ),
-        _ => (base(r), &[]),
+        "pendulum" => (registry(Vec::new()), &[]),
+        "path_shape" => (registry(Vec::new()), &["name", "channels"]),
+        "stream" => (registry(Vec::new()), &["name", "stream"]),
+        "tracking" => (registry(Vec::new()), &["name", "stream", "channels"]),
+        "frequency" => (registry(FrequencyAnalysis::specs()), &["name", "channels"]),
+        "lag" => (registry(LagAnalysis::specs()), &["force", "motor"]),
+        "eigen" => (registry(Vec::new()), &[]),
+        "activity" => (registry(Vec::new()), &["channels"]),
+        "phase" => (registry(Vec::new()), &["channels"]),
+        "delta_c" => (registry(Vec::new()), &[]),
+        "slack" => (registry(Vec::new()), &[]),
+        "wheel" => (registry(WheelAnalysis::specs()), &[]),
+        "handshake" => (registry(HandshakeAnalysis::specs()), &["channels"]),
+        "wipe" => (registry(Vec::new()), &[]),
+        "dummy" => (registry(DummyAnalysis::specs()), &[]),
+        "camera" => (registry(CameraAnalysis::specs()), &[]),
+        "recall" => (registry(RecallAnalysis::specs()), &["channels"]),
+        "bottle" => (registry(BottleAnalysis::specs()), &[]),
+        "window" => (registry(WindowAnalysis::specs()), &["name", "channels"]),
+        _ => (registry(Vec::new()), &[]),
     }
 }
 
@@ -409,7 +284,7 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
         "simulated time covered by the recording",
     );
     for sec in &sc.analyses {
-        let last = sec.params.num("last");
+        let last = LastParams::from_params(&sec.params)?.last;
         let w = rec.window(end - last + 1e-9, end);
         match sec.kind.as_str() {
             "pendulum" => pendulum(sc, &w, dt, last, &mut m)?,
@@ -422,8 +297,8 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
                 let f = frequency::dominant_frequency(
                     &chans,
                     dt,
-                    sec.params.num("f_min"),
-                    sec.params.num("f_max"),
+                    FrequencyAnalysis::from_params(&sec.params)?.f_min,
+                    FrequencyAnalysis::from_params(&sec.params)?.f_max,
                 );
                 m.add(
                     &format!("{name}.dominant_frequency_hz"),
@@ -450,8 +325,8 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
                     &fs,
                     &ys,
                     dt,
-                    sec.params.num("window"),
-                    sec.params.num("max_lag"),
+                    LagAnalysis::from_params(&sec.params)?.window,
+                    LagAnalysis::from_params(&sec.params)?.max_lag,
                     (1.0 / dt) as usize,
                 );
                 let lags: Vec<f64> = series.iter().map(|s| s.1).collect();
@@ -481,7 +356,10 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
             "dummy" => camera::dummy(sec, &sc.events, rec, dt, end, &mut m)?,
             "window" => {
                 let name = sec.word("name", "window");
-                let (from, to) = (sec.params.num("from"), sec.params.num("to").min(end));
+                let (from, to) = (
+                    WindowAnalysis::from_params(&sec.params)?.from,
+                    WindowAnalysis::from_params(&sec.params)?.to.min(end),
+                );
                 if to <= from {
                     return Err(Error::BadValue {
                         key: "analysis.window.from".into(),
@@ -502,8 +380,8 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
                 let f = frequency::dominant_frequency(
                     &chans,
                     dt,
-                    sec.params.num("f_min"),
-                    sec.params.num("f_max"),
+                    WindowAnalysis::from_params(&sec.params)?.f_min,
+                    WindowAnalysis::from_params(&sec.params)?.f_max,
                 );
                 m.add(
                     &format!("{name}.dominant_frequency_hz"),
@@ -767,7 +645,7 @@ fn eigen(_sc: &Scenario, w: &Recording, sec: &Section, m: &mut Metrics) -> Resul
         .iter()
         .map(|(_, ev)| spectrum::lyapunov(ev)[0])
         .collect();
-    let last = sec.params.num("last");
+    let last = LastParams::from_params(&sec.params)?.last;
     m.add(
         "eigen.dominant_pair_share",
         stats::mean(&shares),

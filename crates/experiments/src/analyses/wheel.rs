@@ -9,9 +9,9 @@ use crate::config::Section;
 /// The crank wheel (Der & Martius 2017 §3.6, Fig. 8): how long it turns one way, the local
 /// Lyapunov exponents of R = Ĉ Mᵀ while it turns, and whether a torque hint reversed it.
 pub fn wheel(sec: &Section, rec: &Recording, end: f64, m: &mut Metrics) -> Result<(), Error> {
-    let from = sec.params.num("from");
-    let hint_at = sec.params.num("hint_at");
-    let hint_end = hint_at + sec.params.num("hint_duration");
+    let from = super::WheelAnalysis::from_params(&sec.params)?.from;
+    let hint_at = super::WheelAnalysis::from_params(&sec.params)?.hint_at;
+    let hint_end = hint_at + super::WheelAnalysis::from_params(&sec.params)?.hint_duration;
     let (Some(angle), Some(t)) = (rec.column("wheel_angle"), rec.column("t")) else {
         return Err(Error::missing(
             "analysis `wheel`",

@@ -104,8 +104,8 @@ pub fn recall(
         .chunks(2)
         .map(|p| (p[0].clone(), p[1].clone()))
         .collect();
-    let window = sec.params.num("window");
-    let tol = sec.params.num("tolerance_deg");
+    let window = super::RecallAnalysis::from_params(&sec.params)?.window;
+    let tol = super::RecallAnalysis::from_params(&sec.params)?.tolerance_deg;
     let mut stored = std::collections::BTreeMap::new();
     let mut recalls = Vec::new();
     for (i, e) in events.iter().enumerate() {
