@@ -309,35 +309,10 @@ pub struct Params {
 }
 
 impl Params {
-    /// A number; `NaN` if the key is not a number (a programming error the tests catch).
-    pub fn num(&self, key: &str) -> f64 {
-        match self.values.get(key) {
-            Some(Value::Num(x)) => *x,
-            _ => f64::NAN,
-        }
-    }
-
-    /// An integer, truncated towards zero; 0 if absent.
-    pub fn int(&self, key: &str) -> i64 {
-        let x = self.num(key);
-        if x.is_finite() {
-            x as i64
-        } else {
-            0
-        }
-    }
-
-    /// A flag; false if absent.
-    pub fn flag(&self, key: &str) -> bool {
-        matches!(self.values.get(key), Some(Value::Bool(true)))
-    }
-
-    /// A word; empty if absent.
-    pub fn text(&self, key: &str) -> &str {
-        match self.values.get(key) {
-            Some(Value::Text(s)) => s,
-            _ => "",
-        }
+    /// The value of `key` as a `T`: an error, never a default, when the key is not declared
+    /// with that type. Kinds read their parameters through [`typed_params!`] structs instead.
+    pub fn get<T: FromValue>(&self, key: &str) -> Result<T, Error> {
+        T::from_param(self, key)
     }
 
     /// A derived check failure for this section (e.g. two values that conflict).
@@ -499,9 +474,12 @@ mod tests {
         let mut g = BTreeMap::new();
         g.insert("kappa".to_string(), Value::Num(0.3));
         let p = reg().resolve(&g).unwrap();
-        assert_eq!(p.num("kappa"), 0.3);
-        assert_eq!(p.int("tau_ticks"), 100);
-        assert_eq!(p.text("normalization"), "per_neuron");
+        assert_eq!(p.get::<f64>("kappa").unwrap(), 0.3);
+        assert_eq!(p.get::<i64>("tau_ticks").unwrap(), 100);
+        assert_eq!(p.get::<String>("normalization").unwrap(), "per_neuron");
+        // A key that is not declared is an error, not a NaN, 0 or "".
+        assert!(p.get::<f64>("kapa").is_err());
+        assert!(p.get::<String>("kappa").is_err());
     }
 
     #[test]
@@ -526,7 +504,7 @@ mod tests {
     fn alias_resolves_and_conflicts() {
         let mut g = BTreeMap::new();
         g.insert("synboost".to_string(), Value::Num(2.0));
-        assert_eq!(reg().resolve(&g).unwrap().num("kappa"), 2.0);
+        assert_eq!(reg().resolve(&g).unwrap().get::<f64>("kappa").unwrap(), 2.0);
         g.insert("kappa".to_string(), Value::Num(1.0));
         assert!(reg().resolve(&g).is_err());
     }

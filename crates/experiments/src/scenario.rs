@@ -613,8 +613,8 @@ action = "freeze"
     #[test]
     fn parses_and_fills_defaults() {
         let s = Scenario::parse(MINI, "mini.toml", &[]).unwrap();
-        assert_eq!(s.brain_resolved.num("kappa"), 0.5);
-        assert_eq!(s.body_resolved.num("gamma"), 2.0);
+        assert_eq!(s.brain_resolved.get::<f64>("kappa").unwrap(), 0.5);
+        assert_eq!(s.body_resolved.get::<f64>("gamma").unwrap(), 2.0);
         assert_eq!(s.events.len(), 1);
         assert!(s.resolved_toml.contains("time_dist"));
     }
@@ -644,7 +644,7 @@ action = "freeze"
             &["brain.kappa=1.25".into(), "run.duration=2".into()],
         )
         .unwrap();
-        assert_eq!(s.brain_resolved.num("kappa"), 1.25);
+        assert_eq!(s.brain_resolved.get::<f64>("kappa").unwrap(), 1.25);
         assert_eq!(s.duration(), 2.0);
         let e = Scenario::parse(MINI, "mini.toml", &["brian.kappa=1".into()])
             .unwrap_err()

@@ -9,7 +9,7 @@ pub mod bottle;
 pub mod brush;
 pub mod geometry;
 pub mod hand;
-mod params;
+pub mod params;
 pub mod vision;
 pub mod wheel;
 

@@ -554,8 +554,15 @@ fn pendulum(
         "1",
         "minor/major semi-axis of the bob's path relative to the tip, seen from above (1 = circle, 0 = line)",
     );
-    let l = sc.body_resolved.num("pendulum_length");
-    let g = sc.body_resolved.num("gravity");
+    let arm = somalab_bodies::muscle_arm::params::MuscleArmParams::from_params(&sc.body_resolved)
+        .map_err(|_| {
+        Error::missing(
+            "analysis `pendulum`",
+            "a muscle arm",
+            "set body.kind = \"muscle_arm\" and body.object = \"pendulum\"",
+        )
+    })?;
+    let (l, g) = (arm.pendulum_length, arm.gravity);
     m.add(
         "pendulum.natural_frequency_hz",
         (g / l).sqrt() / std::f64::consts::TAU,

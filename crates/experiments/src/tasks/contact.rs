@@ -26,9 +26,10 @@ fn distance(som: &Som, x: &[f64]) -> (usize, f64) {
 }
 
 pub(super) fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<Metrics, Error> {
+    let tp = super::SomContactTask::from_params(&task.params)?;
     let model = ContactModel::default();
     let mut rng = Rng::new(sc.seed());
-    let per_state = task.params.int("samples_per_state") as usize;
+    let per_state = tp.samples_per_state as usize;
     let k = STATES.len();
     let draw = |n: usize, rng: &mut Rng| -> (Vec<f64>, Vec<usize>) {
         let mut x = Vec::new();
@@ -64,11 +65,11 @@ pub(super) fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<
             .collect()
     };
     let (train, test, unknown) = (scale(&train), scale(&test), scale(&unknown));
-    let side = task.params.int("side") as usize;
+    let side = tp.side as usize;
     let lattice = Lattice::new(side, side, Topology::Rectangular, false)?;
     let mut som = super::square_map(side, 6, 0.5)?;
     som.init_random_samples(&train, &mut rng);
-    let steps = task.params.int("steps") as usize;
+    let steps = tp.steps as usize;
     let n = train_y.len();
     let order: Vec<usize> = (0..steps)
         .map(|_| ((rng.uniform() * n as f64) as usize).min(n - 1))

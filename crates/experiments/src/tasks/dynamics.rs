@@ -94,14 +94,15 @@ fn response_error(
 }
 
 pub(super) fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<Metrics, Error> {
-    let plant = match task.params.text("arm") {
+    let tp = super::SomDynamicsTask::from_params(&task.params)?;
+    let plant = match tp.arm.as_str() {
         "rapier3r" => Plant::Rapier(PulseArm3::default()),
         _ => Plant::Analytic(TwoLink::default()),
     };
     let d = plant.dim();
-    let width = task.params.num("pulse_width");
-    let side = task.params.int("side") as usize;
-    let trials = task.params.int("trials") as usize;
+    let width = tp.pulse_width;
+    let side = tp.side as usize;
+    let trials = tp.trials as usize;
     let mut rng = Rng::new(sc.seed());
     let lattice = Lattice::new(side, side, Topology::Rectangular, false)?;
     let w: Vec<f64> = (0..lattice.len())

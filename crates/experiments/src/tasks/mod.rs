@@ -180,251 +180,105 @@ pub const KINDS: &[TaskKind] = &[
     },
 ];
 
-/// The parameters and list keys of the `som-*` task kinds.
+somalab_core::typed_params! {
+    /// The keys of `[task] kind = som-ik-psom`.
+    pub struct SomIkPsomTask in "task" {
+        tests: i64 = int(200, 1, 1_000_000, "1"), "random test positions";
+        box_deg: f64 = num(90.0, 1.0, 180.0, "deg"), "width of the joint box per joint";
+    }
+}
+
+somalab_core::typed_params! {
+    /// The keys of `[task] kind = som-ik-vqtam`.
+    pub struct SomIkVqtamTask in "task" {
+        samples: i64 = int(5000, 10, 10_000_000, "1"), "training samples of the 2R arm";
+        tests: i64 = int(1000, 1, 1_000_000, "1"), "held-out test targets";
+        updates_per_node: i64 = int(60, 1, 100_000, "1"), "training updates per map node";
+        sigma_end: f64 = num(0.5, 0.01, 100.0, "1"), "final neighbourhood width (exponential schedule)";
+    }
+}
+
+somalab_core::typed_params! {
+    /// The keys of `[task] kind = som-servo-repeat | som-adapt`.
+    pub struct SomServoRepeatTask in "task" {
+        side: i64 = int(8, 2, 100, "1"), "LLM lattice side";
+        trials: i64 = int(6000, 10, 10_000_000, "1"), "learning trials";
+        camera_noise: f64 = num(0.001, 0.0, 0.1, "1"), "image noise σ in workspace units";
+        corrections: i64 = int(5, 1, 100, "1"), "corrective moves (som-servo-repeat)";
+        after_trials: i64 = int(4000, 1, 10_000_000, "1"), "trials after the elongation (som-adapt)";
+    }
+}
+
+somalab_core::typed_params! {
+    /// The keys of `[task] kind = som-redundant`.
+    pub struct SomRedundantTask in "task" {
+        nodes: i64 = int(20, 3, 10_000, "1"), "nodes of the chain along the line";
+        trials: i64 = int(6000, 10, 10_000_000, "1"), "learning trials";
+        corrections: i64 = int(3, 0, 100, "1"), "corrective moves in the evaluation";
+        delta: f64 = num(1e-4, 0.0, 1.0, "length²"), "regulariser δ of the Jacobian step";
+    }
+}
+
+somalab_core::typed_params! {
+    /// The keys of `[task] kind = som-dynamics`.
+    pub struct SomDynamicsTask in "task" {
+        arm: String = choice("analytic2r", &["analytic2r", "rapier3r"]), "analytic 2R point-mass arm (task x, y), or the rapier 3R arm (task x, y, 0.15 m·φ; wants side ≈ 20, see docs/som-robots.md)";
+        side: i64 = int(10, 2, 100, "1"), "map side";
+        trials: i64 = int(20_000, 10, 10_000_000, "1"), "learning pulses";
+        pulse_width: f64 = num(0.01, 1e-4, 0.1, "s"), "torque pulse width Δt";
+    }
+}
+
+somalab_core::typed_params! {
+    /// The keys of `[task] kind = som-contact`.
+    pub struct SomContactTask in "task" {
+        side: i64 = int(10, 2, 100, "1"), "map side";
+        steps: i64 = int(15_000, 10, 10_000_000, "1"), "training updates";
+        samples_per_state: i64 = int(200, 2, 1_000_000, "1"), "training samples per contact state";
+    }
+}
+
+somalab_core::typed_params! {
+    /// The keys of `[task] kind = som-servo-llm`.
+    pub struct SomServoLlmTask in "task" {
+        side: i64 = int(7, 2, 50, "1"), "lattice side (rows and columns)";
+        layers: i64 = int(4, 1, 50, "1"), "lattice layers";
+        trials: i64 = int(30_000, 10, 10_000_000, "1"), "learning trials";
+        pixel_noise: f64 = num(0.5, 0.0, 10.0, "px"), "camera noise σ";
+    }
+}
+
+somalab_core::typed_params! {
+    /// The keys of `[task] kind = som-path`.
+    pub struct SomPathTask in "task" {
+        side: i64 = int(20, 3, 200, "1"), "map side (nodes)";
+        obstacle_x: f64 = num(1.0, -2.0, 2.0, "1"), "obstacle centre x";
+        obstacle_y: f64 = num(0.0, -2.0, 2.0, "1"), "obstacle centre y";
+        obstacle_r: f64 = num(0.3, 0.0, 2.0, "1"), "obstacle radius";
+        start_x: f64 = num(0.6, -2.0, 2.0, "1"), "start x";
+        start_y: f64 = num(-0.6, -2.0, 2.0, "1"), "start y";
+        goal_x: f64 = num(1.3, -2.0, 2.0, "1"), "goal x";
+        goal_y: f64 = num(0.5, -2.0, 2.0, "1"), "goal y";
+    }
+}
+
+/// The parameters and list keys of a `som-*` task kind.
 fn params(kind: &str) -> SectionParams {
-    let base = |r: Registry| r;
-    let r = Registry::new("task");
+    let registry = |own: Vec<ParamSpec>| {
+        let mut r = Registry::new("task");
+        r.specs = own;
+        r
+    };
     match kind {
-        "som-ik-psom" => (
-            base(r)
-                .with(ParamSpec::int(
-                    "tests",
-                    200,
-                    1,
-                    1_000_000,
-                    "1",
-                    "random test positions",
-                ))
-                .with(ParamSpec::num(
-                    "box_deg",
-                    90.0,
-                    1.0,
-                    180.0,
-                    "deg",
-                    "width of the joint box per joint",
-                )),
-            &["grids"],
-        ),
-        "som-ik-vqtam" => (
-            base(r)
-                .with(ParamSpec::int(
-                    "samples",
-                    5000,
-                    10,
-                    10_000_000,
-                    "1",
-                    "training samples of the 2R arm",
-                ))
-                .with(ParamSpec::int(
-                    "tests",
-                    1000,
-                    1,
-                    1_000_000,
-                    "1",
-                    "held-out test targets",
-                ))
-                .with(ParamSpec::int(
-                    "updates_per_node",
-                    60,
-                    1,
-                    100_000,
-                    "1",
-                    "training updates per map node",
-                ))
-                .with(ParamSpec::num(
-                    "sigma_end",
-                    0.5,
-                    0.01,
-                    100.0,
-                    "1",
-                    "final neighbourhood width (exponential schedule)",
-                )),
-            &["sides"],
-        ),
-        "som-servo-repeat" | "som-adapt" => (
-            base(r)
-                .with(ParamSpec::int("side", 8, 2, 100, "1", "LLM lattice side"))
-                .with(ParamSpec::int(
-                    "trials",
-                    6000,
-                    10,
-                    10_000_000,
-                    "1",
-                    "learning trials",
-                ))
-                .with(ParamSpec::num(
-                    "camera_noise",
-                    0.001,
-                    0.0,
-                    0.1,
-                    "1",
-                    "image noise σ in workspace units",
-                ))
-                .with(ParamSpec::int(
-                    "corrections",
-                    5,
-                    1,
-                    100,
-                    "1",
-                    "corrective moves (som-servo-repeat)",
-                ))
-                .with(ParamSpec::int(
-                    "after_trials",
-                    4000,
-                    1,
-                    10_000_000,
-                    "1",
-                    "trials after the elongation (som-adapt)",
-                )),
-            &[],
-        ),
-        "som-redundant" => (
-            base(r)
-                .with(ParamSpec::int(
-                    "nodes",
-                    20,
-                    3,
-                    10_000,
-                    "1",
-                    "nodes of the chain along the line",
-                ))
-                .with(ParamSpec::int(
-                    "trials",
-                    6000,
-                    10,
-                    10_000_000,
-                    "1",
-                    "learning trials",
-                ))
-                .with(ParamSpec::int(
-                    "corrections",
-                    3,
-                    0,
-                    100,
-                    "1",
-                    "corrective moves in the evaluation",
-                ))
-                .with(ParamSpec::num(
-                    "delta",
-                    1e-4,
-                    0.0,
-                    1.0,
-                    "length²",
-                    "regulariser δ of the Jacobian step",
-                )),
-            &[],
-        ),
-        "som-dynamics" => (
-            base(r)
-                .with(ParamSpec::choice(
-                    "arm",
-                    "analytic2r",
-                    &["analytic2r", "rapier3r"],
-                    "analytic 2R point-mass arm (task x, y), or the rapier 3R arm (task x, y, 0.15 m·φ; wants side ≈ 20, see docs/som-robots.md)",
-                ))
-                .with(ParamSpec::int("side", 10, 2, 100, "1", "map side"))
-                .with(ParamSpec::int(
-                    "trials",
-                    20_000,
-                    10,
-                    10_000_000,
-                    "1",
-                    "learning pulses",
-                ))
-                .with(ParamSpec::num(
-                    "pulse_width",
-                    0.01,
-                    1e-4,
-                    0.1,
-                    "s",
-                    "torque pulse width Δt",
-                )),
-            &[],
-        ),
-        "som-contact" => (
-            base(r)
-                .with(ParamSpec::int("side", 10, 2, 100, "1", "map side"))
-                .with(ParamSpec::int(
-                    "steps",
-                    15_000,
-                    10,
-                    10_000_000,
-                    "1",
-                    "training updates",
-                ))
-                .with(ParamSpec::int(
-                    "samples_per_state",
-                    200,
-                    2,
-                    1_000_000,
-                    "1",
-                    "training samples per contact state",
-                )),
-            &[],
-        ),
-        "som-servo-llm" => (
-            base(r)
-                .with(ParamSpec::int(
-                    "side",
-                    7,
-                    2,
-                    50,
-                    "1",
-                    "lattice side (rows and columns)",
-                ))
-                .with(ParamSpec::int("layers", 4, 1, 50, "1", "lattice layers"))
-                .with(ParamSpec::int(
-                    "trials",
-                    30_000,
-                    10,
-                    10_000_000,
-                    "1",
-                    "learning trials",
-                ))
-                .with(ParamSpec::num(
-                    "pixel_noise",
-                    0.5,
-                    0.0,
-                    10.0,
-                    "px",
-                    "camera noise σ",
-                )),
-            &[],
-        ),
-        "som-path" => (
-            base(r)
-                .with(ParamSpec::int("side", 20, 3, 200, "1", "map side (nodes)"))
-                .with(ParamSpec::num(
-                    "obstacle_x",
-                    1.0,
-                    -2.0,
-                    2.0,
-                    "1",
-                    "obstacle centre x",
-                ))
-                .with(ParamSpec::num(
-                    "obstacle_y",
-                    0.0,
-                    -2.0,
-                    2.0,
-                    "1",
-                    "obstacle centre y",
-                ))
-                .with(ParamSpec::num(
-                    "obstacle_r",
-                    0.3,
-                    0.0,
-                    2.0,
-                    "1",
-                    "obstacle radius",
-                ))
-                .with(ParamSpec::num("start_x", 0.6, -2.0, 2.0, "1", "start x"))
-                .with(ParamSpec::num("start_y", -0.6, -2.0, 2.0, "1", "start y"))
-                .with(ParamSpec::num("goal_x", 1.3, -2.0, 2.0, "1", "goal x"))
-                .with(ParamSpec::num("goal_y", 0.5, -2.0, 2.0, "1", "goal y")),
-            &[],
-        ),
-        _ => (base(r), &[]),
+        "som-ik-psom" => (registry(SomIkPsomTask::specs()), &["grids"]),
+        "som-ik-vqtam" => (registry(SomIkVqtamTask::specs()), &["sides"]),
+        "som-servo-repeat" | "som-adapt" => (registry(SomServoRepeatTask::specs()), &[]),
+        "som-redundant" => (registry(SomRedundantTask::specs()), &[]),
+        "som-dynamics" => (registry(SomDynamicsTask::specs()), &[]),
+        "som-contact" => (registry(SomContactTask::specs()), &[]),
+        "som-servo-llm" => (registry(SomServoLlmTask::specs()), &[]),
+        "som-path" => (registry(SomPathTask::specs()), &[]),
+        _ => (registry(Vec::new()), &[]),
     }
 }
 

@@ -18,6 +18,7 @@ use crate::config::{Scenario, Section};
 use somalab_core::Metrics;
 
 pub(super) fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<Metrics, Error> {
+    let tp = super::SomPathTask::from_params(&task.params)?;
     let chain = Chain::planar_2r();
     let mut rng = Rng::new(sc.seed());
     let n = 5000;
@@ -30,7 +31,7 @@ pub(super) fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<
             [p[0], p[1], q[0], q[1]]
         })
         .collect();
-    let side = task.params.int("side") as usize;
+    let side = tp.side as usize;
     let lattice = Lattice::new(side, side, Topology::Rectangular, false)?;
     let mut som = super::square_map(side, 4, 0.5)?;
     som.init_random_samples(&data, &mut rng);
@@ -52,12 +53,12 @@ pub(super) fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<
         }
     }
     let mut graph = MapGraph::new(positions, 2, &edges);
-    let centre = [task.params.num("obstacle_x"), task.params.num("obstacle_y")];
-    let radius = task.params.num("obstacle_r");
+    let centre = [tp.obstacle_x, tp.obstacle_y];
+    let radius = tp.obstacle_r;
     graph.block(|p| (p[0] - centre[0]).hypot(p[1] - centre[1]) < radius);
     let nearest = |x: f64, y: f64| map.som.winner_masked(&[x, y, 0.0, 0.0], &mask(4, &[0, 1]));
-    let start = nearest(task.params.num("start_x"), task.params.num("start_y"));
-    let goal = nearest(task.params.num("goal_x"), task.params.num("goal_y"));
+    let start = nearest(tp.start_x, tp.start_y);
+    let goal = nearest(tp.goal_x, tp.goal_y);
     let straight = {
         let (a, b) = (graph.position(start), graph.position(goal));
         (a[0] - b[0]).hypot(a[1] - b[1])

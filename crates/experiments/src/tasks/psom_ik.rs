@@ -15,8 +15,9 @@ use somalab_core::Metrics;
 const PAPER: [(usize, f64, f64); 3] = [(3, 17.0, 0.041), (4, 2.4, 0.0061), (5, 0.11, 0.00027)];
 
 pub(super) fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<Metrics, Error> {
+    let tp = super::SomIkPsomTask::from_params(&task.params)?;
     let mut chain = Chain::puma560_wrist();
-    let half = task.params.num("box_deg").to_radians() / 2.0;
+    let half = tp.box_deg.to_radians() / 2.0;
     let centre = [0.0, -std::f64::consts::FRAC_PI_4, 0.0];
     for (j, l) in chain.limits.iter_mut().enumerate() {
         *l = [centre[j] - half, centre[j] + half];
@@ -33,7 +34,7 @@ pub(super) fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<
             expected: "grid sizes of at least 2 nodes per axis".into(),
         });
     }
-    let n_tests = task.params.int("tests") as usize;
+    let n_tests = tp.tests as usize;
     let mut rng = Rng::new(sc.seed());
     let lim = chain.limits.clone();
     let tests: Vec<[f64; 3]> = (0..n_tests)

@@ -29,9 +29,10 @@ fn arm(dof: usize) -> Chain {
 }
 
 pub(super) fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<Metrics, Error> {
+    let tp = super::SomRedundantTask::from_params(&task.params)?;
     let chain = arm(DOF);
-    let nodes = task.params.int("nodes") as usize;
-    let trials = task.params.int("trials") as usize;
+    let nodes = tp.nodes as usize;
+    let trials = tp.trials as usize;
     let mut rng = Rng::new(sc.seed());
     let w_in: Vec<f64> = (0..nodes)
         .flat_map(|i| line_point(i as f64 / (nodes - 1) as f64))
@@ -44,7 +45,7 @@ pub(super) fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<
         epsilon_out: (0.9, Schedule::Exponential { end: 0.5 }),
         sigma: (3.0, Schedule::Exponential { end: 0.5 }),
         // Regularises the Jacobian step when the hand barely moves (null-space motion).
-        delta: task.params.num("delta"),
+        delta: tp.delta,
     };
     let mut llm = Llm::new(
         cfg,
@@ -83,7 +84,7 @@ pub(super) fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<
         }
     }
     // Evaluation along the line: coarse move plus corrective moves, and joint smoothness.
-    let corrections = task.params.int("corrections") as usize;
+    let corrections = tp.corrections as usize;
     let samples = 200;
     let (mut err, mut max_step) = (0.0, 0.0f64);
     let mut prev: Option<Vec<f64>> = None;

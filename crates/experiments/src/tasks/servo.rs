@@ -92,13 +92,14 @@ fn evaluate(llm: &Llm, rig: &mut Rig, tests: &[Vec<f64>], k: usize, reach: f64) 
 }
 
 pub(super) fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<Metrics, Error> {
+    let tp = super::SomServoRepeatTask::from_params(&task.params)?;
     let mut rng = Rng::new(sc.seed());
-    let side = task.params.int("side") as usize;
-    let trials = task.params.int("trials") as usize;
+    let side = tp.side as usize;
+    let trials = tp.trials as usize;
     let reach = 1.8;
     let mut rig = Rig {
         chain: Chain::planar_2r(),
-        noise: task.params.num("camera_noise"),
+        noise: tp.camera_noise,
         rng: Rng::derive(sc.seed(), 3),
     };
     let mut llm = fresh_map(side, &mut rng);
@@ -129,7 +130,7 @@ pub(super) fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<
     let mut m = Metrics::default();
     match task.kind.as_str() {
         "som-servo-repeat" => {
-            let k = task.params.int("corrections") as usize;
+            let k = tp.corrections as usize;
             let e = evaluate(&llm, &mut rig, &tests, k, reach);
             m.add(
                 "servo.error_pct_one_shot",
@@ -175,7 +176,7 @@ pub(super) fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<
         _ => {
             let before = evaluate(&llm, &mut rig, &tests, 0, reach)[0];
             let trained = llm.clone();
-            let after_trials = task.params.int("after_trials") as usize;
+            let after_trials = tp.after_trials as usize;
             let mut curves = Vec::new();
             for variant in ["constant", "arras"] {
                 let mut map = trained.clone();

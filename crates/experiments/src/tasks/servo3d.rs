@@ -65,10 +65,8 @@ fn train_and_evaluate(
     task: &Section,
     ranks: bool,
 ) -> Result<Outcome, Error> {
-    let (side, layers) = (
-        task.params.int("side") as usize,
-        task.params.int("layers") as usize,
-    );
+    let tp = super::SomServoLlmTask::from_params(&task.params)?;
+    let (side, layers) = (tp.side as usize, tp.layers as usize);
     let lattice = Lattice::new_3d(side, side, layers)?;
     let n = lattice.len();
     let w_in: Vec<f64> = (0..n)
@@ -78,7 +76,7 @@ fn train_and_evaluate(
             rig.retina(p)
         })
         .collect();
-    let trials = task.params.int("trials") as usize;
+    let trials = tp.trials as usize;
     let cfg = LlmConfig {
         dim_in: 4,
         dim_out: 3,
@@ -102,7 +100,7 @@ fn train_and_evaluate(
     let mut window = 0.0;
     let every = (trials / 60).max(1);
     // Skip the Jacobian update for moves within two pixels of noise.
-    let min_dv = 2.0 * task.params.num("pixel_noise").max(0.5) / FOCAL;
+    let min_dv = 2.0 * tp.pixel_noise.max(0.5) / FOCAL;
     for t in 0..trials {
         let q_target = rig.random_joints(rng);
         let p_target = rig.arm.position(&q_target);
@@ -173,15 +171,10 @@ fn train_and_evaluate(
 }
 
 pub(super) fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<Metrics, Error> {
+    let tp = super::SomServoLlmTask::from_params(&task.params)?;
     let arm = Chain::puma560_wrist();
     let centre = arm.position(&[0.0, -std::f64::consts::FRAC_PI_4, 0.0]);
-    let cams = stereo_rig(
-        centre,
-        1.5,
-        12f64.to_radians(),
-        FOCAL,
-        task.params.num("pixel_noise"),
-    );
+    let cams = stereo_rig(centre, 1.5, 12f64.to_radians(), FOCAL, tp.pixel_noise);
     let mut rig = Rig {
         arm,
         cams,

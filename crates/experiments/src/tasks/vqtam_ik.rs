@@ -20,14 +20,13 @@ fn sample(chain: &Chain, rng: &mut Rng) -> [f64; 4] {
 }
 
 pub(super) fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<Metrics, Error> {
+    let tp = super::SomIkVqtamTask::from_params(&task.params)?;
     let chain = Chain::planar_2r();
     let reach = 1.8;
     let mut rng = Rng::new(sc.seed());
-    let n = task.params.int("samples") as usize;
+    let n = tp.samples as usize;
     let data: Vec<f64> = (0..n).flat_map(|_| sample(&chain, &mut rng)).collect();
-    let tests: Vec<[f64; 4]> = (0..task.params.int("tests"))
-        .map(|_| sample(&chain, &mut rng))
-        .collect();
+    let tests: Vec<[f64; 4]> = (0..tp.tests).map(|_| sample(&chain, &mut rng)).collect();
     let sides: Vec<usize> = task
         .numbers
         .get("sides")
@@ -38,10 +37,10 @@ pub(super) fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<
     let train_mask = mask(4, &[2, 3]);
     for &side in &sides {
         let lattice = Lattice::new(side, side, Topology::Rectangular, false)?;
-        let mut som = super::square_map(side, 4, task.params.num("sigma_end"))?;
+        let mut som = super::square_map(side, 4, tp.sigma_end)?;
         som.init_random_samples(&data, &mut rng);
         let mut v = Vqtam::new(som, train_mask.clone());
-        let steps = task.params.int("updates_per_node") as usize * lattice.len();
+        let steps = tp.updates_per_node as usize * lattice.len();
         for t in 0..steps {
             let k = ((rng.uniform() * n as f64) as usize).min(n - 1);
             v.train_step(&data[4 * k..4 * k + 4], t as f64, steps as f64);

@@ -34,11 +34,11 @@ fn agent_config(
 }
 
 fn arm(task: &Section) -> Result<DevArm, Error> {
-    let p = &task.params;
+    let p = &super::DevWorld::from_params(&task.params)?;
     DevArm::new(DevArmConfig {
-        gap: p.num("gap"),
-        table_margin: p.num("table_margin"),
-        physics: if p.text("table") == "geometric" {
+        gap: p.gap,
+        table_margin: p.table_margin,
+        physics: if p.table.as_str() == "geometric" {
             TablePhysics::Geometric
         } else {
             TablePhysics::Rapier
@@ -71,35 +71,35 @@ fn run_trials(
     cfg: AgentConfig,
     objects: bool,
 ) -> Result<(Vec<Row>, DevAgent, DevArm), Error> {
-    let p = &task.params;
-    let trials = p.int("trials") as u32;
+    let p = &super::DevWorld::from_params(&task.params)?;
+    let trials = super::DevTrials::from_params(&task.params)?.trials as u32;
     let mut agent = DevAgent::new(cfg)?;
     let mut body = arm(task)?;
     let pos = object_positions(task)?;
-    let (r, h) = (p.num("object_radius"), p.num("object_height"));
-    if h > p.num("gap") && objects {
+    let (r, h) = (p.object_radius, p.object_height);
+    if h > p.gap && objects {
         return Err(Error::BadValue {
             key: "task.object_height".into(),
             value: h.to_string(),
             expected: format!(
                 "a height below the gap of {} so that the low objects pass under the arm",
-                p.num("gap")
+                p.gap
             ),
         });
     }
-    let tall_at = p.int("tall_object_trial") as u32;
+    let tall_at = p.tall_object_trial as u32;
     // Validate every position now, so a bad one fails before the run.
     for q in &pos {
         let mut probe = arm(task)?;
         probe.place(*q, r, h)?;
     }
-    let paper = p.text("schedule") == "paper";
+    let paper = p.schedule.as_str() == "paper";
     let mut lift: Option<u32> = None;
     let mut ids: Vec<usize> = Vec::new();
     let mut rows = Vec::with_capacity(trials as usize);
     for n in 1..=trials {
-        if objects && p.flag("tall_object") && n == tall_at {
-            body.place([75.0, 20.0], r, 2.0 * p.num("gap"))?;
+        if objects && p.tall_object && n == tall_at {
+            body.place([75.0, 20.0], r, 2.0 * p.gap)?;
         }
         if objects {
             let at = |k: u32| match (paper, lift) {
@@ -335,7 +335,7 @@ fn dev_stages(
     sink: &mut dyn Sink,
     m: &mut Metrics,
 ) -> Result<(), Error> {
-    let enc = Encoding::from_name(task.params.text("encoding"))?;
+    let enc = Encoding::from_name(&params::AgentParams::from_params(&task.params)?.encoding)?;
     let cfg = agent_config(task, sc.seed(), enc, false)?;
     let (rows, agent, body) = run_trials(task, cfg, true)?;
     let d = agent.driving;
@@ -619,7 +619,7 @@ fn dev_scales(
     sink: &mut dyn Sink,
     m: &mut Metrics,
 ) -> Result<(), Error> {
-    let enc = Encoding::from_name(task.params.text("encoding"))?;
+    let enc = Encoding::from_name(&params::AgentParams::from_params(&task.params)?.encoding)?;
     let cfg = agent_config(task, sc.seed(), enc, true)?;
     let (rows, agent, _) = run_trials(task, cfg, false)?;
     let switches: Vec<u32> = rows
@@ -886,8 +886,8 @@ fn dev_spindle(
     sink: &mut dyn Sink,
     m: &mut Metrics,
 ) -> Result<(), Error> {
-    let seg = task.params.num("segment");
-    let ins = task.params.num("insertion");
+    let own = super::DevSpindleTask::from_params(&task.params)?;
+    let (seg, ins) = (own.segment, own.insertion);
     // D10: θ from straight (0) to folded (180°).
     let theta: Vec<f64> = (0..=1800).map(|k| (k as f64 * 0.1).to_radians()).collect();
     let spindle = |t: f64| (ins * ins + seg * seg + 2.0 * ins * seg * t.cos()).sqrt();

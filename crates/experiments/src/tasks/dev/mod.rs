@@ -6,65 +6,56 @@ mod experiments;
 mod trial;
 
 use somalab_brains::develop::params::with_agent_params;
-use somalab_core::{ParamSpec, Registry, Sink};
+use somalab_core::{Registry, Sink, Value};
 
 use crate::config::{Scenario, Section};
 use somalab_core::Metrics;
 
-/// The keys of a developmental task kind and its list keys.
-pub fn params(kind: &str) -> (Registry, &'static [&'static str]) {
-    let r = Registry::new("task");
-    if kind == "dev-spindle" {
-        return (
-            r.with(ParamSpec::num(
-                "segment",
-                20.0,
-                1.0,
-                1000.0,
-                "unit",
-                "limb segment length",
-            ))
-            .with(ParamSpec::num(
-                "insertion",
-                1.0,
-                0.01,
-                100.0,
-                "unit",
-                "spindle insertion distance from the joint",
-            )),
-            &[],
-        );
+somalab_core::typed_params! {
+    /// The keys of `dev-spindle`.
+    pub struct DevSpindleTask in "task" {
+        segment: f64 = num(20.0, 1.0, 1000.0, "unit"), "limb segment length";
+        insertion: f64 = num(1.0, 0.01, 100.0, "unit"), "spindle insertion distance from the joint";
     }
-    let r = with_agent_params(r.with(ParamSpec::int(
-            "trials",
-            match kind {
-                "dev-scales" => 150,
-                "dev-encodings" => 150,
-                _ => 500,
-            },
-            1,
-            1_000_000,
-            "1",
-            "trials (one outward action and the return to rest)",
-        )))
-        .with(ParamSpec::flag("tall_object", true, "a tall object (pushed when met blind) placed on the table during the blind phase"))
-        .with(ParamSpec::int("tall_object_trial", 30, 1, 1_000_000, "trial", "trial at which the tall object is placed"))
-        .with(ParamSpec::num("object_radius", 1.5, 0.1, 20.0, "unit", "radius of the objects"))
-        .with(ParamSpec::num("object_height", 0.5, 0.01, 100.0, "unit", "height of the low objects (below the gap)"))
-        .with(ParamSpec::num("gap", 1.0, 0.01, 100.0, "unit", "arm–table gap"))
-        .with(ParamSpec::choice(
-            "table",
-            "rapier",
-            &["rapier", "geometric"],
-            "table physics: rapier (slab, friction, gravity, a fingertip rod) or geometric (a pushed object stays touching the probe)",
-        ))
-        .with(ParamSpec::num("table_margin", 1.0, 0.0, 100.0, "unit", "how far the table reaches beyond the reachable hand area"))
-        .with(ParamSpec::choice(
-            "schedule",
-            "paper",
-            &["paper", "plateau"],
-            "objects at trials 106, 180 and 400 (paper), or 6, 80 and 300 trials after contact is lifted (plateau)",
-        ));
+}
+
+somalab_core::typed_params! {
+    /// The trial count of the trial experiments (its default is the kind's).
+    pub struct DevTrials in "task" {
+        trials: i64 = int(500, 1, 1_000_000, "1"), "trials (one outward action and the return to rest)";
+    }
+}
+
+somalab_core::typed_params! {
+    /// The world of the trial experiments: objects, table and their schedule.
+    pub struct DevWorld in "task" {
+        tall_object: bool = flag(true), "a tall object (pushed when met blind) placed on the table during the blind phase";
+        tall_object_trial: i64 = int(30, 1, 1_000_000, "trial"), "trial at which the tall object is placed";
+        object_radius: f64 = num(1.5, 0.1, 20.0, "unit"), "radius of the objects";
+        object_height: f64 = num(0.5, 0.01, 100.0, "unit"), "height of the low objects (below the gap)";
+        gap: f64 = num(1.0, 0.01, 100.0, "unit"), "arm–table gap";
+        table: String = choice("rapier", &["rapier", "geometric"]), "table physics: rapier (slab, friction, gravity, a fingertip rod) or geometric (a pushed object stays touching the probe)";
+        table_margin: f64 = num(1.0, 0.0, 100.0, "unit"), "how far the table reaches beyond the reachable hand area";
+        schedule: String = choice("paper", &["paper", "plateau"]), "objects at trials 106, 180 and 400 (paper), or 6, 80 and 300 trials after contact is lifted (plateau)";
+    }
+}
+
+/// The keys of a developmental task kind and its list keys: for the trial experiments the
+/// trial count, the agent's keys and the world's.
+pub fn params(kind: &str) -> (Registry, &'static [&'static str]) {
+    let mut r = Registry::new("task");
+    if kind == "dev-spindle" {
+        r.specs = DevSpindleTask::specs();
+        return (r, &[]);
+    }
+    r.specs = DevTrials::specs();
+    let trials = match kind {
+        "dev-scales" | "dev-encodings" => 150.0,
+        _ => 500.0,
+    };
+    r.specs[0].default = Value::Num(trials);
+    let mut r = with_agent_params(r);
+    r.specs.extend(DevWorld::specs());
     (r, &["objects"])
 }
 

@@ -197,7 +197,7 @@ fn headline(
     m: &mut Metrics,
 ) -> Result<(Vec<Sample>, Readout, Vec<Sample>, score::Score), Error> {
     let (train, readout, eval) = protocol::standard(s, sc.seed(), &mut no_perturbation)?;
-    let from = task.params.int("window_from") as usize;
+    let from = super::SoftTask::from_params(&task.params)?.window_from as usize;
     let sc_ = score::score(&eval, &s.trajectory, from, s.collect);
     offline(m, s, &train);
     score::add(m, "closed_loop", &sc_);
@@ -244,7 +244,7 @@ fn weight(
     out: &mut Out,
     m: &mut Metrics,
 ) -> Result<(), Error> {
-    let payload = task.params.num("payload");
+    let payload = super::SoftTask::from_params(&task.params)?.payload;
     match task.kind.as_str() {
         "soft-weight-after" => s.payload_eval = payload,
         "soft-weight-both" => {
@@ -342,7 +342,7 @@ fn oval(
     m: &mut Metrics,
 ) -> Result<(), Error> {
     headline(sc, task, s, out, m)?;
-    let from = task.params.int("window_from") as usize;
+    let from = super::SoftTask::from_params(&task.params)?.window_from as usize;
     let ratios = list(task, "ratios", &[1.0, 0.5, 0.3, 0.2, 0.1, 0.05, 0.02, 0.0]);
     let mut orbit = Vec::new();
     let mut amp = Vec::new();
@@ -574,7 +574,7 @@ fn tip_path(
     m: &mut Metrics,
 ) -> Result<(), Error> {
     let (_, _, eval, _) = headline(sc, task, s, out, m)?;
-    let from = task.params.int("window_from") as usize;
+    let from = super::SoftTask::from_params(&task.params)?.window_from as usize;
     let tip: Vec<[f64; 2]> = eval[from..].iter().map(|x| x.tip).collect();
     let e = somalab_analysis::orbit::ellipse_fit(&tip);
     m.add(
@@ -630,9 +630,10 @@ fn clamp(
     m: &mut Metrics,
 ) -> Result<(), Error> {
     use somalab_bodies::soft_arm::Clamp;
-    let p = &task.params;
-    let hold = p.int("clamp_steps") as usize;
-    let at = p.int("impulse_at") as usize;
+    let p = &super::SoftClampTask::from_params(&task.params)?;
+    let common = &super::SoftTask::from_params(&task.params)?;
+    let hold = p.clamp_steps as usize;
+    let at = p.impulse_at as usize;
     if hold >= s.eval || at >= s.eval {
         return Err(Error::BadValue {
             key: "task.clamp_steps / task.impulse_at".into(),
@@ -640,7 +641,7 @@ fn clamp(
             expected: format!("steps inside the closed loop of task.eval = {}", s.eval),
         });
     }
-    let from = p.int("window_from") as usize;
+    let from = common.window_from as usize;
     let mut lp = protocol::Loop::start(s, sc.seed())?;
     let mut train = protocol::teacher_force(s, &mut lp)?;
     let readout = protocol::fit(s, &mut train)?;
@@ -759,7 +760,7 @@ fn clamp(
         "N·s",
         "smallest push after which the E2 criterion holds (NaN: none did)",
     );
-    let e = run(p.num("impulse"))?;
+    let e = run(p.impulse)?;
     let r = score::score(
         &e,
         &s.trajectory,
@@ -780,8 +781,8 @@ fn clamp(
 
 /// E2, E4 and E7 of one set-up: (circle, weight after, axial) scores.
 fn trio(sc: &Scenario, task: &Section, s: &Setup) -> Result<[score::Score; 3], Error> {
-    let from = task.params.int("window_from") as usize;
-    let payload = task.params.num("payload");
+    let from = super::SoftTask::from_params(&task.params)?.window_from as usize;
+    let payload = super::SoftTask::from_params(&task.params)?.payload;
     let mut c = s.clone();
     c.trajectory = somalab_brains::reservoir::Trajectory::Circle;
     let mut w = c.clone();
@@ -989,7 +990,7 @@ fn return_map(
         let r = score::score(
             &e,
             &s.trajectory,
-            task.params.int("window_from") as usize,
+            super::SoftTask::from_params(&task.params)?.window_from as usize,
             x.collect,
         );
         score::add(m, &format!("return_map.a_{}", tag(a)), &r);
@@ -1068,9 +1069,10 @@ fn online(
     m: &mut Metrics,
 ) -> Result<(), Error> {
     use somalab_brains::reservoir::{Rls, Scaler};
-    let p = &task.params;
-    let from = p.int("window_from") as usize;
-    let alpha = p.num("rls_alpha");
+    let p = &super::SoftOnlineTask::from_params(&task.params)?;
+    let common = &super::SoftTask::from_params(&task.params)?;
+    let from = common.window_from as usize;
+    let alpha = p.rls_alpha;
     // O1: one streaming pass of RLS over the teacher-forced rows, against the batch fit.
     let mut lp = protocol::Loop::start(s, sc.seed())?;
     let mut train = protocol::teacher_force(s, &mut lp)?;
@@ -1111,7 +1113,7 @@ fn online(
     );
     // O2: FORCE. Input scaling from the washout steps of teacher forcing; weights from zero;
     // the command is the readout's own output from the first step while RLS trains it.
-    let force_steps = p.int("force_steps") as usize;
+    let force_steps = p.force_steps as usize;
     let mut lp = protocol::Loop::start(s, sc.seed())?;
     let mut warm = Vec::new();
     let washout = s.washout.max(10);
@@ -1170,9 +1172,9 @@ fn online(
         &e,
     )?;
     // O3: the payload arrives after learning; RLS keeps adapting towards a phase-locked target.
-    let payload = p.num("payload");
-    let forgetting = p.num("forgetting");
-    let steps = p.int("adapt_steps") as usize;
+    let payload = common.payload;
+    let forgetting = p.forgetting;
+    let steps = p.adapt_steps as usize;
     let w = std::f64::consts::TAU / somalab_brains::reservoir::Trajectory::PERIOD;
     let mut adapt_setup = s.clone();
     adapt_setup.payload_eval = payload;
@@ -1228,7 +1230,7 @@ fn seeds(sc: &Scenario, task: &Section, s: &Setup, m: &mut Metrics) -> Result<()
         });
     }
     let _ = sc;
-    let from = task.params.int("window_from") as usize;
+    let from = super::SoftTask::from_params(&task.params)?.window_from as usize;
     let mut orbit = Vec::new();
     let mut wins = 0;
     for &seed in list {
@@ -1287,7 +1289,7 @@ pub fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<Metrics
         "soft-oval" => oval(sc, task, &mut s, &mut out, &mut m)?,
         "soft-spiral" => spiral(
             sc,
-            task.params.int("window_from") as usize,
+            super::SoftTask::from_params(&task.params)?.window_from as usize,
             &s,
             &mut out,
             &mut m,
