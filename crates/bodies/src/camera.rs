@@ -4,7 +4,10 @@
 
 use somalab_core::Rng;
 
-use crate::vec3::{apply, dot, mul, rot, sub, V3};
+use nalgebra::{Matrix3, Vector3};
+
+use crate::backend::V3;
+use crate::kinematics::axis_rotation;
 
 /// One pinhole camera looking along its optical axis.
 #[derive(Debug, Clone, PartialEq)]
@@ -12,7 +15,7 @@ pub struct Camera {
     /// Optical centre, world frame, m.
     pub centre: V3,
     /// World → camera rotation (rows: camera x (image right), y (image down), z (optical axis)).
-    pub rotation: [[f64; 3]; 3],
+    pub rotation: Matrix3<f64>,
     /// Focal length, pixels.
     pub focal: f64,
     /// Image size `(width, height)`, pixels.
@@ -24,30 +27,13 @@ pub struct Camera {
 impl Camera {
     /// A camera at `centre` looking at `target`, with world +Z pointing up in the image.
     pub fn looking_at(centre: V3, target: V3, focal: f64, noise: f64) -> Self {
-        let z = {
-            let d = sub(target, centre);
-            let n = dot(d, d).sqrt();
-            [d[0] / n, d[1] / n, d[2] / n]
-        };
+        let z = (Vector3::from(target) - Vector3::from(centre)).normalize();
         // Image x = z × up, image y = z × x (pointing down).
-        let up = [0.0, 0.0, 1.0];
-        let x = {
-            let c = [
-                z[1] * up[2] - z[2] * up[1],
-                z[2] * up[0] - z[0] * up[2],
-                z[0] * up[1] - z[1] * up[0],
-            ];
-            let n = dot(c, c).sqrt();
-            [c[0] / n, c[1] / n, c[2] / n]
-        };
-        let y = [
-            z[1] * x[2] - z[2] * x[1],
-            z[2] * x[0] - z[0] * x[2],
-            z[0] * x[1] - z[1] * x[0],
-        ];
+        let x = z.cross(&Vector3::z()).normalize();
+        let y = z.cross(&x);
         Self {
             centre,
-            rotation: [x, y, z],
+            rotation: Matrix3::from_rows(&[x.transpose(), y.transpose(), z.transpose()]),
             focal,
             size: (640.0, 480.0),
             noise,
@@ -57,7 +43,7 @@ impl Camera {
     /// Noise-free image coordinates `(u, v)` in pixels (principal point at the image centre),
     /// or `None` behind the camera.
     pub fn project_exact(&self, p: V3) -> Option<(f64, f64)> {
-        let c = apply(&self.rotation, sub(p, self.centre));
+        let c = self.rotation * (Vector3::from(p) - Vector3::from(self.centre));
         (c[2] > 1e-6).then(|| {
             (
                 self.focal * c[0] / c[2] + self.size.0 / 2.0,
@@ -80,8 +66,8 @@ impl Camera {
 /// (rad) between each optical axis and the x axis, looking at `target` from +x.
 pub fn stereo_rig(target: V3, distance: f64, angle: f64, focal: f64, noise: f64) -> [Camera; 2] {
     let place = |s: f64| {
-        let r = rot([0.0, 0.0, 1.0], s * angle);
-        let off = apply(&mul(&r, &crate::vec3::IDENTITY), [distance, 0.0, 0.0]);
+        let r = axis_rotation([0.0, 0.0, 1.0], s * angle);
+        let off = r * Vector3::new(distance, 0.0, 0.0);
         Camera::looking_at(
             [target[0] + off[0], target[1] + off[1], target[2] + off[2]],
             target,

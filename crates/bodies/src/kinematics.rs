@@ -2,7 +2,27 @@
 //! 2R/3R/5R arms, SCARA and the first three joints of a PUMA 560 used by the self-organizing-map
 //! experiments. Link `j` contributes `Rot_z(θ_j) · Trans_z(d_j) · Trans_x(a_j) · Rot_x(α_j)`.
 
-use crate::vec3::{apply, mul, rot, IDENTITY, V3};
+use nalgebra::{Matrix3, Vector3};
+
+use crate::backend::V3;
+
+/// Rotation by `angle` (right hand) about the unit `axis` (Rodrigues' formula).
+pub fn axis_rotation(axis: V3, angle: f64) -> Matrix3<f64> {
+    let (s, c) = angle.sin_cos();
+    let [x, y, z] = axis;
+    let t = 1.0 - c;
+    Matrix3::new(
+        t * x * x + c,
+        t * x * y - s * z,
+        t * x * z + s * y,
+        t * x * y + s * z,
+        t * y * y + c,
+        t * y * z - s * x,
+        t * x * z - s * y,
+        t * y * z + s * x,
+        t * z * z + c,
+    )
+}
 
 /// One joint's DH row; revolute joints add the joint variable to `theta`, prismatic ones to `d`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -51,8 +71,8 @@ impl Chain {
 
     /// Position of the tool point for joint values `q`.
     pub fn position(&self, q: &[f64]) -> V3 {
-        let mut r = IDENTITY;
-        let mut p = [0.0; 3];
+        let mut r = Matrix3::identity();
+        let mut p = Vector3::zeros();
         for (l, &qj) in self.links.iter().zip(q) {
             let (theta, d) = if l.prismatic {
                 (l.theta, l.d + qj)
@@ -60,14 +80,12 @@ impl Chain {
                 (l.theta + qj, l.d)
             };
             // p ← p + R (Rz(θ) (0, 0, d) + Rz(θ) (a, 0, 0)); R ← R Rz(θ) Rx(α).
-            let rz = rot([0.0, 0.0, 1.0], theta);
-            let offset = apply(&rz, [l.a, 0.0, d]);
-            let step = apply(&r, offset);
-            p = [p[0] + step[0], p[1] + step[1], p[2] + step[2]];
-            r = mul(&mul(&r, &rz), &rot([1.0, 0.0, 0.0], l.alpha));
+            let rz = axis_rotation([0.0, 0.0, 1.0], theta);
+            let offset = rz * Vector3::new(l.a, 0.0, d);
+            p += r * offset;
+            r = r * rz * axis_rotation([1.0, 0.0, 0.0], l.alpha);
         }
-        let t = apply(&r, self.tool);
-        [p[0] + t[0], p[1] + t[1], p[2] + t[2]]
+        (p + r * Vector3::from(self.tool)).into()
     }
 
     /// Scales the length `a` of link `j` (run-time elongation, docs/model/som.md §2.8 and review §5.5).

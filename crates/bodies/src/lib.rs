@@ -16,4 +16,3 @@ pub mod planar_dynamics;
 pub mod pulse_arm;
 pub mod soft_arm;
 pub mod tendon;
-pub mod vec3;

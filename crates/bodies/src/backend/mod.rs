@@ -5,7 +5,9 @@
 pub(crate) mod rapier;
 pub(crate) mod table;
 
-use crate::vec3::V3;
+/// A point or vector in metres (or m/s, N …), world or link frame as the caller states: the
+/// plain array the engine-neutral interface passes; arithmetic on it uses nalgebra.
+pub type V3 = [f64; 3];
 
 /// Index of a link in a [`ChainSpec`]; link 0 is the fixed base.
 pub type LinkId = usize;

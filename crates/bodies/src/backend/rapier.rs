@@ -4,8 +4,8 @@
 
 use rapier3d_f64::prelude::*;
 
+use super::V3;
 use super::{ChainSpec, JointSpec, LinkId, Physics};
-use crate::vec3::V3;
 
 fn v(a: V3) -> Vector {
     Vector::new(a[0], a[1], a[2])
@@ -249,7 +249,9 @@ mod tests {
         let v = p.point_velocity(1, [0.0; 3]);
         let w = p.rb(1).unwrap().angvel();
         let i = 0.4 * 0.5 * 0.02f64.powi(2);
-        0.5 * 0.5 * crate::vec3::dot(v, v) + 0.5 * i * w.dot(w) + 0.5 * 9.81 * x[2]
+        0.5 * 0.5 * nalgebra::Vector3::from(v).norm_squared()
+            + 0.5 * i * w.dot(w)
+            + 0.5 * 9.81 * x[2]
     }
 
     #[test]

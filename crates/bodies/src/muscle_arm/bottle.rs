@@ -4,8 +4,8 @@
 //! the wave hits the walls or the caps. Each slosh mass is a multibody link on a prismatic
 //! joint (exact reduced coordinates); springs, stops and their reactions are applied here.
 
+use crate::backend::V3;
 use crate::backend::{JointSpec, LinkId, LinkSpec, Physics};
-use crate::vec3::{scale, V3};
 
 /// Bottle radius R, m.
 pub const RADIUS: f64 = 0.04;
@@ -194,7 +194,7 @@ impl Bottle {
                 // hits the top after a 0.15 m air gap (the paper's vertical shaking).
                 let m_free = WATER - m_lat;
                 let centre_of_rest = at(LENGTH - 0.5 * h);
-                let up = scale(down, -1.0);
+                let up = down.map(|x| -x);
                 links.push(slider(fore, centre_of_rest, up, m_free, 0.0));
                 dofs.push(SloshDof {
                     link: first + 2,
@@ -242,9 +242,9 @@ impl Bottle {
             let origin = physics.point_world(fore, [0.0; 3]);
             let tip_of_axis = physics.point_world(fore, d.axis_f);
             let axis = [0, 1, 2].map(|k| tip_of_axis[k] - origin[k]);
-            let force = scale(axis, f);
+            let force = axis.map(|a| a * f);
             physics.add_force(d.mass_link, at, force);
-            physics.add_force(fore, at, scale(force, -1.0));
+            physics.add_force(fore, at, force.map(|x| -x));
         }
     }
 

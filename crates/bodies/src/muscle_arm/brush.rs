@@ -8,7 +8,7 @@
 //!   when the spring force exceeds μN (an elasto-plastic friction model: bristles bend before
 //!   they slide, so the stick phase needs no velocity threshold).
 
-use crate::vec3::V3;
+use crate::backend::V3;
 
 /// Bristle spring, N/m (normal and tangential).
 const BRISTLE_K: f64 = 2000.0;

@@ -4,7 +4,10 @@
 //! Frames: Z up, X forward, Y left; a right arm. Shoulder: flexion about −Y, then abduction about
 //! −X, then humeral rotation about +Z; elbow flexion about −Y of the upper arm.
 
-use crate::vec3::{add, apply, mul, rot, IDENTITY, M3, V3};
+use nalgebra::{Matrix3, Vector3};
+
+use crate::backend::V3;
+use crate::kinematics::axis_rotation;
 
 /// Upper-arm length (shoulder to elbow), m.
 pub const UPPER_LEN: f64 = 0.30;
@@ -118,21 +121,27 @@ pub fn muscles() -> Vec<MuscleSpec> {
 
 /// Poses of the torso, upper arm and forearm for joint angles `q` (flexion, abduction,
 /// rotation, elbow): `(rotation, origin)` per link index 0…4 (hubs share the shoulder origin).
-pub fn forward_kinematics(q: &[f64; 4]) -> [(M3, V3); 5] {
-    let r1 = rot(JOINTS[0].0, q[0]);
-    let r2 = mul(&r1, &rot(JOINTS[1].0, q[1]));
-    let ru = mul(&r2, &rot(JOINTS[2].0, q[2]));
-    let rf = mul(&ru, &rot(JOINTS[3].0, q[3]));
-    let elbow = apply(&ru, [0.0, 0.0, -UPPER_LEN]);
+pub fn forward_kinematics(q: &[f64; 4]) -> [(Matrix3<f64>, V3); 5] {
+    let r1 = axis_rotation(JOINTS[0].0, q[0]);
+    let r2 = r1 * axis_rotation(JOINTS[1].0, q[1]);
+    let ru = r2 * axis_rotation(JOINTS[2].0, q[2]);
+    let rf = ru * axis_rotation(JOINTS[3].0, q[3]);
+    let elbow = (ru * Vector3::new(0.0, 0.0, -UPPER_LEN)).into();
     let o = [0.0; 3];
-    [(IDENTITY, o), (r1, o), (r2, o), (ru, o), (rf, elbow)]
+    [
+        (Matrix3::identity(), o),
+        (r1, o),
+        (r2, o),
+        (ru, o),
+        (rf, elbow),
+    ]
 }
 
 /// World position of a point in a link's frame, for joint angles `q`.
 pub fn point_at(q: &[f64; 4], link: usize, local: V3) -> V3 {
     let poses = forward_kinematics(q);
     let (r, o) = poses[link.min(4)];
-    add(o, apply(&r, local))
+    (Vector3::from(o) + r * Vector3::from(local)).into()
 }
 
 /// Musculotendon path length for joint angles `q`.
@@ -141,7 +150,7 @@ pub fn path_length(q: &[f64; 4], path: &[(usize, V3)]) -> f64 {
         .map(|w| {
             let a = point_at(q, w[0].0, w[0].1);
             let b = point_at(q, w[1].0, w[1].1);
-            crate::vec3::norm(crate::vec3::sub(b, a))
+            (Vector3::from(b) - Vector3::from(a)).norm()
         })
         .sum()
 }

@@ -1,8 +1,8 @@
 //! The hand (docs/model/muscle-arm.md §4.5): a point moving as A sin(2π f t) along an axis, pulling the
 //! tip through a spring–damper; stiffness 0 releases it, amplitude 0 holds the tip still.
 
+use crate::backend::V3;
 use crate::backend::{LinkId, Physics};
-use crate::vec3::V3;
 
 /// A hand holding the tip through a spring-damper to a point that moves periodically.
 #[derive(Debug, Clone, Copy)]

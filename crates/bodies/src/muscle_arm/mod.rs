@@ -22,7 +22,9 @@ use crate::backend::rapier::RapierChain;
 use crate::backend::{ChainSpec, JointSpec, LinkSpec, Physics};
 use crate::nnls::nnls;
 use crate::tendon::{Tendon, TendonParams};
-use crate::vec3::{dot, norm, scale, sub, V3};
+use nalgebra::Vector3;
+
+use crate::backend::V3;
 use geometry::{link, muscles, FORE_LEN, JOINTS, UPPER_LEN};
 
 /// A muscle in the simulation: its path and its tendon unit.
@@ -133,11 +135,11 @@ impl MuscleArm {
         // world vector (0, 0, L) expressed in the forearm frame (zero spherical coordinates).
         let rf = poses[link::FORE].0;
         let up_in_f = [
-            rf[2][0] * pend_len,
-            rf[2][1] * pend_len,
-            rf[2][2] * pend_len,
+            rf[(2, 0)] * pend_len,
+            rf[(2, 1)] * pend_len,
+            rf[(2, 2)] * pend_len,
         ];
-        let world_in_f = |k: usize| [rf[k][0], rf[k][1], rf[k][2]];
+        let world_in_f = |k: usize| [rf[(k, 0)], rf[(k, 1)], rf[(k, 2)]];
         let bottle = match p.object.as_str() {
             "bottle_horizontal" | "bottle_vertical" => {
                 let mount = if p.object.as_str() == "bottle_vertical" {
@@ -145,7 +147,7 @@ impl MuscleArm {
                 } else {
                     bottle::Mount::Horizontal
                 };
-                let down = scale(world_in_f(2), -1.0);
+                let down = world_in_f(2).map(|x| -x);
                 let (mut b, slosh) = bottle::Bottle::build(
                     mount,
                     p.gravity,
@@ -172,7 +174,7 @@ impl MuscleArm {
         };
         let brush = (p.object.as_str() == "brush").then(|| {
             // A 0.1 kg head on a 5 cm stalk pointing down; the bristle tips 8 cm under the tip.
-            let down = scale(world_in_f(2), -1.0);
+            let down = world_in_f(2).map(|x| -x);
             let at = |d: f64| [0, 1, 2].map(|k| TIP[k] + d * down[k]);
             lump(&mut links[link::FORE - 1], 0.1, at(0.065));
             brush::Brush::new(at(0.08), p.table_height, p.table_rise, p.table_friction)
@@ -226,7 +228,7 @@ impl MuscleArm {
             None => Vec::new(),
         };
         if let Some(b) = &brush {
-            let d = sub(b.head_f, TIP);
+            let d: V3 = (Vector3::from(b.head_f) - Vector3::from(TIP)).into();
             loads.push((0.1, [0, 1, 2].map(|k| TIP[k] + d[k] * 0.065 / 0.08)));
         }
         let tau_g = gravity_torque(&q_rest, p.gravity, &loads);
@@ -479,12 +481,12 @@ impl MuscleArm {
                 vel[k] = self.physics.point_velocity(l, local);
             }
             for k in 0..n - 1 {
-                let d = sub(m.points[k + 1], m.points[k]);
-                let dl = norm(d);
-                let u = scale(d, 1.0 / dl.max(1e-12));
-                m.units[k] = u;
+                let d = Vector3::from(m.points[k + 1]) - Vector3::from(m.points[k]);
+                let dl = d.norm();
+                let u = d * (1.0 / dl.max(1e-12));
+                m.units[k] = u.into();
                 len += dl;
-                len_dot += dot(u, sub(vel[k + 1], vel[k]));
+                len_dot += u.dot(&(Vector3::from(vel[k + 1]) - Vector3::from(vel[k])));
             }
             m.len = len;
             m.len_dot = len_dot;
@@ -508,10 +510,10 @@ impl MuscleArm {
             let f = m.tendon.force(&self.tendon, m.len, m.len_dot);
             if f > 0.0 {
                 for k in 0..m.path.len() - 1 {
-                    let fu = scale(m.units[k], f);
+                    let fu = m.units[k].map(|x| x * f);
                     self.physics.add_force(m.path[k].0, m.points[k], fu);
                     self.physics
-                        .add_force(m.path[k + 1].0, m.points[k + 1], scale(fu, -1.0));
+                        .add_force(m.path[k + 1].0, m.points[k + 1], fu.map(|x| -x));
                 }
             }
         }
@@ -589,7 +591,7 @@ impl MuscleArm {
             }
         }
         if let Some(v) = self.bob_velocity() {
-            let s = norm(v);
+            let s = Vector3::from(v).norm();
             if !s.is_finite() || s > 50.0 {
                 return Err(fail("bob speed".into(), s, "pendulum faster than 50 m/s"));
             }
@@ -603,8 +605,8 @@ impl MuscleArm {
 fn lump(l: &mut LinkSpec, m: f64, p: V3) {
     let total = l.mass + m;
     let com = [0, 1, 2].map(|k| (l.mass * l.com[k] + m * p[k]) / total);
-    let d_old = sub(l.com, com);
-    let d_new = sub(p, com);
+    let d_old = Vector3::from(l.com) - Vector3::from(com);
+    let d_new = Vector3::from(p) - Vector3::from(com);
     for k in 0..3 {
         let (a, b) = ((k + 1) % 3, (k + 2) % 3);
         l.inertia[k] += l.mass * (d_old[a].powi(2) + d_old[b].powi(2))

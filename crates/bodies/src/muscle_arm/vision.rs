@@ -7,8 +7,8 @@
 
 use somalab_core::Rng;
 
+use crate::backend::V3;
 use crate::camera::Camera;
-use crate::vec3::V3;
 
 /// Marker radius, m.
 const MARKER_RADIUS: f64 = 0.025;
@@ -114,7 +114,7 @@ impl Vision {
             return [0.0; 3];
         };
         let depth = {
-            let r = self.camera.rotation[2];
+            let r = self.camera.rotation.row(2);
             let d = [
                 p[0] - self.camera.centre[0],
                 p[1] - self.camera.centre[1],

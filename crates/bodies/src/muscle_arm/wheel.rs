@@ -2,8 +2,8 @@
 //! friction and an optional axle torque, its crank pin joined to the arm's tip by a stiff
 //! spring (the spec's "loose" connection), integrated with the arm's substeps.
 
+use crate::backend::V3;
 use crate::backend::{LinkId, Physics};
-use crate::vec3::V3;
 
 /// A crank wheel (docs/model/muscle-arm.md §4.3) joined to the tip through a stiff spring: a 1-DOF
 /// rotor with viscous and Coulomb axle friction, integrated with the arm's substeps.
