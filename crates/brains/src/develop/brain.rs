@@ -1,4 +1,4 @@
-//! The developmental agent as a [`Brain`]: the trial protocol of docs/developmental.md §1.3 run
+//! The developmental agent as a [`Brain`]: the trial protocol of docs/model/developmental.md §1.3 run
 //! tick by tick from the body's sensors, so that any body with two joint drives can host it.
 //!
 //! Sensors: the two joint angles scaled to [−1, 1] over `[0, limit]` (the developmental arm's

@@ -1,6 +1,7 @@
 //! A linear readout of the body's sensors fed back as its motor commands, as a [`Brain`]: the
-//! body is the reservoir (docs/soft-arm.md, "the readout"; Eder, Hisch & Hauser 2018 §2.3), the
-//! readout `y_t = W r_t` with `r_t = [1, x_t]` is the only trained part.
+//! body is the reservoir and the readout `y_t = W r_t` with `r_t = [1, x_t]` is the only trained
+//! part (Eder, Hisch & Hauser 2018; docs/model/reservoir.md §1, §7; docs/soft-arm.md, "The readout
+//! as a brain").
 //!
 //! The target is a periodic motor pattern `y*(t)`: a travelling wave
 //! `y*_i = A sin(2π t/T − 2π i/m)` over the `m` motors (for the soft arm's three chambers at

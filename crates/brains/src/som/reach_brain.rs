@@ -1,5 +1,5 @@
 //! Visuomotor reaching with a local linear map as a [`Brain`] (Ritter, Martinetz & Schulten;
-//! docs/som.md, the visuomotor rule of [`super::llm::visuomotor_trial`]), run tick by tick on a
+//! docs/model/som.md §2.6b, the rule of [`super::llm::visuomotor_trial`]), run tick by tick on a
 //! body whose last `retina` sensors report where the hand is seen and whose motors set the
 //! joint posture (e.g. `kinematic_arm` with `tool_sensors`).
 //!
