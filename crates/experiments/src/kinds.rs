@@ -121,7 +121,7 @@ pub const BODIES: &[BodyKind] = &[
     },
     BodyKind {
         name: "oscillators",
-        about: "damped servo-oscillators q'' = ω²(y − q) − γq' (docs/dep.md), analytic threshold",
+        about: "damped servo-oscillators q'' = ω²(y − q) − γq' (docs/model/dep.md §9.2), analytic threshold",
         params: oscillators::registry,
         make: |p, seed| Ok(Box::new(oscillators::Oscillators::new(p, seed)?)),
     },
@@ -133,7 +133,7 @@ pub const BODIES: &[BodyKind] = &[
     },
     BodyKind {
         name: "dev_arm",
-        about: "planar 2-link arm above a table (Lee, Meng & Chao 2007): 2 joint motors, angle and velocity sensors",
+        about: "planar 2-link arm above a table (Lee, Meng & Chao 2007): 2 joint drives, 2 joint-angle sensors and an optional touch sensor",
         params: dev_arm::body::registry,
         make: |p, seed| Ok(Box::new(dev_arm::body::DevArmBody::new(p, seed)?)),
     },
