@@ -216,6 +216,26 @@ fn number_list(key: &str, v: &toml::Value) -> Result<Vec<f64>, Error> {
     }
 }
 
+/// A figure's `file` is a name inside the run directory's `figures/`: no directory part, no
+/// `..`, nothing absolute, so a scenario cannot write outside the run.
+fn plain_file_name(key: &str, name: &str) -> Result<(), Error> {
+    let bad = name.is_empty()
+        || name.contains(['/', '\\', ':'])
+        || name.starts_with('.')
+        || name.chars().any(char::is_control);
+    if bad {
+        return Err(Error::BadValue {
+            key: key.into(),
+            value: format!("\"{name}\""),
+            expected:
+                "a plain file name such as \"swing\" (written as figures/NAME.png inside the \
+                       run directory; no directory, no leading dot)"
+                    .into(),
+        });
+    }
+    Ok(())
+}
+
 fn section(
     what: &str,
     t: &toml::Table,
@@ -235,7 +255,13 @@ fn section(
             if NUMBER_LISTS.contains(&k.as_str()) {
                 numbers.insert(k.clone(), number_list(&full, v)?);
             } else {
-                lists.insert(k.clone(), string_list(&full, v)?);
+                let words = string_list(&full, v)?;
+                if k == "file" {
+                    for w in &words {
+                        plain_file_name(&full, w)?;
+                    }
+                }
+                lists.insert(k.clone(), words);
             }
             continue;
         }
@@ -593,6 +619,22 @@ impl Scenario {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn a_figure_file_cannot_leave_the_run_directory() {
+        for file in ["../../x", "/tmp/x", "a/b", ".hidden", "", "c:x", "a\\b"] {
+            let text = format!(
+                "[scenario]\nname = \"f\"\n[body]\nkind = \"oscillators\"\n[brain]\nkind = \"dep\"\n\
+                 [[figure]]\nkind = \"timeseries\"\nfile = [{file:?}]\n"
+            );
+            let e = Scenario::parse(&text, "f.toml", &[]).unwrap_err();
+            assert!(e.to_string().contains("figure.file"), "{file}: {e}");
+        }
+        let ok =
+            "[scenario]\nname = \"f\"\n[body]\nkind = \"oscillators\"\n[brain]\nkind = \"dep\"\n\
+                  [[figure]]\nkind = \"timeseries\"\nfile = [\"swing.png\"]\n";
+        assert!(Scenario::parse(ok, "f.toml", &[]).is_ok());
+    }
+
     use super::*;
 
     const MINI: &str = r#"

@@ -25,15 +25,15 @@ impl PendingDir {
     /// directory (it holds `manifest.json`) or empty; it is replaced only at commit.
     pub fn start(target: PathBuf) -> Result<Self, Error> {
         if target.exists() {
-            let is_run = target.join("manifest.json").exists();
-            let empty = std::fs::read_dir(&target)
-                .map(|mut d| d.next().is_none())
-                .unwrap_or(false);
-            if !is_run && !empty {
+            if let Some(foreign) = foreign_entry(&target) {
                 return Err(Error::BadValue {
                     key: "--out".into(),
                     value: target.display().to_string(),
-                    expected: "a new directory, an empty one, or an earlier somalab run directory (with manifest.json)".into(),
+                    expected: format!(
+                        "a new directory, an empty one, or an earlier somalab run directory; \
+                         this one holds `{foreign}`, which its manifest does not list as written \
+                         by a run, so nothing in it is replaced"
+                    ),
                 });
             }
         }
@@ -87,6 +87,64 @@ impl PendingDir {
         }
         Ok(())
     }
+}
+
+/// The first entry of an existing `dir` that a somalab run did not write, if any (`None` for an
+/// empty directory, or a run directory holding only what its `manifest.json` lists).
+fn foreign_entry(dir: &Path) -> Option<String> {
+    let names = |d: &Path| -> Vec<String> {
+        std::fs::read_dir(d)
+            .map(|r| {
+                r.filter_map(Result::ok)
+                    .map(|e| e.file_name().to_string_lossy().into_owned())
+                    .collect()
+            })
+            .unwrap_or_default()
+    };
+    let top = names(dir);
+    if top.is_empty() {
+        return None;
+    }
+    let manifest: Option<serde_json::Value> = std::fs::read_to_string(dir.join("manifest.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .filter(|m: &serde_json::Value| m.get("somalab_version").is_some());
+    let Some(manifest) = manifest else {
+        return top.into_iter().next();
+    };
+    // Every path the manifest lists, relative to the run directory.
+    let mut listed = std::collections::BTreeSet::new();
+    fn collect(v: &serde_json::Value, out: &mut std::collections::BTreeSet<String>) {
+        match v {
+            serde_json::Value::String(s) => {
+                out.insert(s.clone());
+            }
+            serde_json::Value::Array(a) => a.iter().for_each(|x| collect(x, out)),
+            serde_json::Value::Object(o) => o.values().for_each(|x| collect(x, out)),
+            _ => {}
+        }
+    }
+    if let Some(files) = manifest.get("files") {
+        collect(files, &mut listed);
+    }
+    for name in top {
+        match name.as_str() {
+            "manifest.json" | "scenario.toml" => {}
+            "figures" | "matrices" | "snapshots" => {
+                for inner in names(&dir.join(&name)) {
+                    let rel = format!("{name}/{inner}");
+                    let ok =
+                        listed.contains(&rel) || (name == "snapshots" && inner.ends_with(".json"));
+                    if !ok {
+                        return Some(rel);
+                    }
+                }
+            }
+            other if listed.contains(other) => {}
+            other => return Some(other.to_string()),
+        }
+    }
+    None
 }
 
 impl Drop for PendingDir {

@@ -379,3 +379,70 @@ fn report_reads_back_a_recording_with_absent_probes() {
         serde_json::from_str(&std::fs::read_to_string(d.join("metrics.json")).unwrap()).unwrap();
     assert_eq!(metric(&again, "activity.rms"), metric(&m, "activity.rms"));
 }
+
+#[test]
+fn out_replaces_an_earlier_run_but_never_a_directory_with_files_of_its_own() {
+    let d = tmp("ownership");
+    let out = d.join("run");
+    let args = |o: &Path| {
+        vec![
+            "run".to_string(),
+            "dep-oscillators".into(),
+            "--set".into(),
+            "run.duration=2".into(),
+            "--quiet".into(),
+            "--out".into(),
+            o.display().to_string(),
+        ]
+    };
+    let go = |o: &Path| {
+        let a = args(o);
+        run(&a.iter().map(String::as_str).collect::<Vec<_>>())
+    };
+    assert_eq!(go(&out).0, 0);
+    // Rerunning into an earlier run directory replaces it.
+    assert_eq!(go(&out).0, 0);
+    // A file the run did not write makes the directory someone else's: refused, kept.
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    let (code, _, err) = go(&out);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("notes.txt"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(out.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    assert!(
+        out.join("record.csv").is_file(),
+        "the earlier run is untouched"
+    );
+    // A manifest.json that somalab did not write does not make a run directory either.
+    let other = d.join("other");
+    std::fs::create_dir_all(&other).unwrap();
+    std::fs::write(other.join("manifest.json"), "{\"name\": \"not ours\"}").unwrap();
+    let (code, _, err) = go(&other);
+    assert_eq!(code, 2, "{err}");
+    assert_eq!(
+        std::fs::read_to_string(other.join("manifest.json")).unwrap(),
+        "{\"name\": \"not ours\"}"
+    );
+}
+
+#[test]
+fn a_figure_file_outside_the_run_directory_is_refused_by_check() {
+    let d = tmp("escape");
+    let file = d.join("escape.toml");
+    write(
+        &file,
+        "[scenario]\nname = \"e\"\n[body]\nkind = \"oscillators\"\n[brain]\nkind = \"dep\"\n\
+         [[figure]]\nkind = \"timeseries\"\nfile = [\"../../escaped\"]\n",
+    );
+    for args in [vec!["check"], vec!["run", "--quiet"]] {
+        let cmd = args[0];
+        let mut args = args.clone();
+        args.insert(1, file.to_str().unwrap());
+        let (code, _, err) = run(&args);
+        assert_eq!(code, 2, "{cmd}: {err}");
+        assert!(err.contains("figure.file"), "{err}");
+    }
+    assert!(!d.join("../escaped.png").exists() && !d.join("escaped.png").exists());
+}
