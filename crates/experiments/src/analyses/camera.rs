@@ -144,10 +144,12 @@ fn best_lag_correlation(a: &[Vec<f64>], b: &[Vec<f64>], max_lag: usize) -> f64 {
     let mut best = f64::NEG_INFINITY;
     for lag in 0..=2 * max_lag {
         let l = lag as isize - max_lag as isize;
-        let (lo, hi) = ((-l).max(0) as usize, (n as isize - l.max(0)) as usize);
+        // Fewer samples than the lag leaves no overlap: skip it (a short run has no lags).
+        let (lo, hi) = ((-l).max(0), n as isize - l.max(0));
         if hi <= lo + 10 {
             continue;
         }
+        let (lo, hi) = (lo as usize, hi as usize);
         let r: Vec<f64> = a
             .iter()
             .zip(b)
