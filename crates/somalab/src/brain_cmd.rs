@@ -3,7 +3,6 @@
 //! t of the output (header `y0,y1,…`) is the motor vector emitted at tick t.
 
 use std::collections::BTreeMap;
-use std::fmt::Write as _;
 use std::path::Path;
 
 use crate::csvio::{read_numeric, NonFinite};
@@ -119,25 +118,42 @@ pub fn run(
     }
     let m = brain.n_outputs();
     let mut y = vec![0.0; m];
-    let mut text = (0..m)
-        .map(|i| format!("y{i}"))
-        .collect::<Vec<_>>()
-        .join(",");
-    text.push('\n');
+    let mut motors = Vec::with_capacity(data.len() / n.max(1) * m);
     let rows = data.len() / n.max(1);
-    for row in data.chunks(n) {
+    for (r, row) in data.chunks(n).enumerate() {
         brain.step(row, &mut y);
-        for (i, v) in y.iter().enumerate() {
-            if i > 0 {
-                text.push(',');
-            }
-            let _ = write!(text, "{v}");
+        // A non-finite command is no result: stop before anything is written.
+        if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+            return Err(Error::Numerical {
+                what: "brain run".into(),
+                reason: format!(
+                    "motor y{i} is {} at data row {} (the brain's state went non-finite; are \
+                     the sensor values scaled to about [−1, 1]?); nothing was written",
+                    y[i],
+                    r + 2
+                ),
+            });
         }
-        text.push('\n');
+        motors.extend_from_slice(&y);
     }
-    crate::rundir::write_atomic(out, text.as_bytes())?;
-    if let Some(path) = save {
-        crate::rundir::write_atomic(path, brain.snapshot().to_json().as_bytes())?;
+    let columns: Vec<String> = (0..m).map(|i| format!("y{i}")).collect();
+    let text = crate::csvio::numeric_csv(&out.display().to_string(), &columns, &motors)?;
+    let snapshot = save.map(|_| brain.snapshot());
+    if let Some(s) = &snapshot {
+        if let Some((name, _)) = s
+            .arrays
+            .iter()
+            .find(|(_, a)| a.data.iter().any(|v| !v.is_finite()))
+        {
+            return Err(Error::Numerical {
+                what: "brain run".into(),
+                reason: format!("the brain's `{name}` is not finite; no snapshot was written"),
+            });
+        }
+    }
+    crate::rundir::write_atomic(out, &text)?;
+    if let (Some(path), Some(s)) = (save, snapshot) {
+        crate::rundir::write_atomic(path, s.to_json().as_bytes())?;
     }
     Ok(rows)
 }

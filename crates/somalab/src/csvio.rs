@@ -19,17 +19,21 @@ fn writer() -> csv::Writer<Vec<u8>> {
         .from_writer(Vec::new())
 }
 
+/// A numeric table: a header of column names, then `data` row after row (`what` names it in
+/// errors).
+pub fn numeric_csv(what: &str, columns: &[String], data: &[f64]) -> Result<Vec<u8>, Error> {
+    let mut w = writer();
+    w.write_record(columns).map_err(|e| write_error(what, e))?;
+    for row in data.chunks(columns.len().max(1)) {
+        w.write_record(row.iter().map(|x| x.to_string()))
+            .map_err(|e| write_error(what, e))?;
+    }
+    w.into_inner().map_err(|e| write_error(what, e))
+}
+
 /// The recording's scalar channels: a header of column names, one row per recorded tick.
 pub fn record_csv(rec: &Recording) -> Result<Vec<u8>, Error> {
-    let mut w = writer();
-    w.write_record(&rec.columns)
-        .map_err(|e| write_error("record.csv", e))?;
-    let n = rec.columns.len();
-    for row in rec.data.chunks(n) {
-        w.write_record(row.iter().map(|x| x.to_string()))
-            .map_err(|e| write_error("record.csv", e))?;
-    }
-    w.into_inner().map_err(|e| write_error("record.csv", e))
+    numeric_csv("record.csv", &rec.columns, &rec.data)
 }
 
 /// A matrix stream: `t,r0c0,r0c1,…`, one snapshot per row.

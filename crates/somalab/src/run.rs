@@ -314,6 +314,27 @@ pub fn report(dir: &Path) -> Result<(Metrics, Vec<String>), Error> {
         })
     };
     let sc = Scenario::parse(&read("scenario.toml")?, "scenario.toml", &[])?;
+    // An incomplete run's record stops where the run failed: its metrics would describe
+    // another, shorter run, so it is not redrawn.
+    let manifest: serde_json::Value =
+        serde_json::from_str(&read("manifest.json")?).map_err(|e| Error::BadFile {
+            file: dir.join("manifest.json").display().to_string(),
+            reason: format!("not valid JSON ({e})"),
+        })?;
+    if manifest.get("complete") != Some(&serde_json::Value::Bool(true)) {
+        let failure = manifest.get("failure");
+        let why = failure
+            .and_then(|f| Some((f.get("time_s")?.as_f64()?, f.get("reason")?.as_str()?)))
+            .map(|(t, r)| format!(" (it failed at t = {t} s: {r})"))
+            .unwrap_or_default();
+        return Err(Error::BadFile {
+            file: dir.join("manifest.json").display().to_string(),
+            reason: format!(
+                "the run is marked incomplete{why}; its record is partial, so report does not \
+                 redraw it: rerun the scenario instead"
+            ),
+        });
+    }
     let mut sink = InPlace {
         dir,
         figures: Vec::new(),
@@ -324,6 +345,12 @@ pub fn report(dir: &Path) -> Result<(Metrics, Vec<String>), Error> {
         (kind.run)(&sc, task, &mut sink)?
     } else {
         let mut rec = csvio::read_record(&read("record.csv")?, "record.csv")?;
+        if rec.rows() == 0 {
+            return Err(Error::BadFile {
+                file: dir.join("record.csv").display().to_string(),
+                reason: "the record has no rows; rerun the scenario".into(),
+            });
+        }
         for name in sc.record.matrices.iter() {
             let rel = format!("matrices/{name}.csv");
             if let Ok(text) = read(&rel) {

@@ -210,6 +210,17 @@ fn exploding_simulation_keeps_record_and_marks_incomplete() {
         .parse()
         .unwrap();
     assert!((last - t_fail).abs() < 0.02, "{last} vs {t_fail}");
+    // report does not redraw a partial record as if it were a whole run (issue 18, class 3).
+    let read = |f: &str| std::fs::read(out.join(f)).ok();
+    let before = (read("manifest.json"), read("metrics.json"));
+    let (code, _, err) = run(&["report", out.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("incomplete") && err.contains("rerun"), "{err}");
+    assert_eq!(
+        (read("manifest.json"), read("metrics.json")),
+        before,
+        "report wrote nothing"
+    );
 }
 
 fn write(path: &Path, text: &str) {
@@ -445,4 +456,39 @@ fn a_figure_file_outside_the_run_directory_is_refused_by_check() {
         assert!(err.contains("figure.file"), "{err}");
     }
     assert!(!d.join("../escaped.png").exists() && !d.join("escaped.png").exists());
+}
+
+#[test]
+fn brain_run_writes_no_non_finite_result() {
+    // Sensor values at the edge of f64 overflow the velocities DEP learns from; the motors go
+    // NaN. Issue 18, class 3: an error (exit 1), and neither the motors nor a snapshot written.
+    let d = tmp("brain-overflow");
+    let brain = d.join("dep.toml");
+    write(
+        &brain,
+        "[run]\ncontrol_hz = 100\n[brain]\nkind = \"dep\"\nkappa = 0.5\n",
+    );
+    let sensors = d.join("in.csv");
+    let mut text = String::from("a,b\n");
+    for k in 0..50 {
+        let s = if k % 2 == 0 { 1.7e308 } else { -1.7e308 };
+        text.push_str(&format!("{s},{}\n", -s));
+    }
+    write(&sensors, &text);
+    let (out, snap) = (d.join("out.csv"), d.join("snap.json"));
+    let (code, _, err) = run(&[
+        "brain",
+        "run",
+        "--brain",
+        brain.to_str().unwrap(),
+        "--sensors",
+        sensors.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--save",
+        snap.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("not finite") || err.contains("NaN"), "{err}");
+    assert!(!out.exists() && !snap.exists(), "nothing written");
 }
