@@ -161,15 +161,25 @@ pub fn evaluate(som: &Som, data: &[f64]) -> serde_json::Value {
     m
 }
 
-fn codebook_csv(som: &Som, header: &[String]) -> String {
-    let mut s = header.join(",");
-    s.push('\n');
-    for i in 0..som.config().lattice.len() {
-        let row: Vec<String> = som.node(i).iter().map(|v| format!("{v}")).collect();
-        s.push_str(&row.join(","));
-        s.push('\n');
+/// The codebook as CSV, one node per row; an error, and nothing written, if any weight is not
+/// finite (a degenerate width or rate).
+fn codebook_csv(som: &Som, header: &[String], what: &str) -> Result<Vec<u8>, Error> {
+    let n = som.config().lattice.len();
+    let data: Vec<f64> = (0..n).flat_map(|i| som.node(i).to_vec()).collect();
+    if let Some(k) = data.iter().position(|v| !v.is_finite()) {
+        let d = header.len().max(1);
+        return Err(Error::Numerical {
+            what: "som train".into(),
+            reason: format!(
+                "weight `{}` of node {} is {}: the map diverged (check --sigma and \
+                 --learning-rate); no codebook was written",
+                header.get(k % d).map_or("?", String::as_str),
+                k / d,
+                data[k]
+            ),
+        });
     }
-    s
+    crate::csvio::numeric_csv(what, header, &data)
 }
 
 /// `somalab som train`; returns the metrics.
@@ -262,7 +272,8 @@ pub fn train(o: &TrainOptions) -> Result<serde_json::Value, Error> {
     m["updates_per_s"] = json!(order.len() as f64 / train_s.max(1e-12));
     m["seed"] = json!(o.seed);
     m["rng"] = json!(somalab_core::RNG_ALGORITHM);
-    write_atomic(&o.out, codebook_csv(&som, &header).as_bytes())?;
+    let codebook = codebook_csv(&som, &header, &o.out.display().to_string())?;
+    write_atomic(&o.out, &codebook)?;
     if let Some(p) = &o.metrics {
         write_atomic(
             p,

@@ -211,3 +211,30 @@ fn bad_input_names_file_line_and_column() {
     assert_eq!(code, 2);
     assert!(err.contains("linear_decay_to_zero"), "{err}");
 }
+
+#[test]
+fn a_diverging_map_writes_no_codebook() {
+    // Issue 18, class 3: a rate that blows the weights up is an error (exit 1) naming the
+    // weight, and no NaN codebook is left behind.
+    let d = tmp("diverge");
+    let out = d.join("w.csv");
+    let (code, _, err) = run(&[
+        "som",
+        "train",
+        "--data",
+        &format!("{FIX}/tr.csv"),
+        "--rows",
+        "3",
+        "--cols",
+        "3",
+        "--learning-rate",
+        "1e300",
+        "--iterations",
+        "200",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("diverged") && err.contains("node"), "{err}");
+    assert!(!out.exists());
+}
