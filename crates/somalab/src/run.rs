@@ -137,6 +137,13 @@ pub fn run(sc: &Scenario, opts: &RunOptions, command_line: &str) -> Result<RunSu
         .clone()
         .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-{stamp}", sc.name)));
     let pending = PendingDir::start(target)?;
+    for p in &pending.stale {
+        eprintln!(
+            "note: {} is left from an earlier run of this directory that was killed; \
+             somalab leaves it alone: remove it once you have looked inside",
+            p.display()
+        );
+    }
     pending.write("scenario.toml", sc.resolved_toml.as_bytes())?;
 
     let bar = progress_bar(sc, opts);

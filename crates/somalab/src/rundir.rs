@@ -13,7 +13,35 @@ pub struct PendingDir {
     pub target: PathBuf,
     /// Where it is written now.
     pub tmp: PathBuf,
+    /// Partial directories of the same target left by runs that were killed (their process is
+    /// gone): reported, never deleted, since what is inside may be wanted.
+    pub stale: Vec<PathBuf>,
     committed: bool,
+}
+
+/// Whether process `pid` is alive (Linux's /proc; elsewhere every other PID counts as alive,
+/// so nothing is reported stale by mistake).
+fn alive(pid: u32) -> bool {
+    let proc = Path::new("/proc");
+    !proc.is_dir() || proc.join(pid.to_string()).exists()
+}
+
+/// `.NAME.partial-PID` siblings of `name` in `parent` whose process is gone.
+fn stale_partials(parent: &Path, name: &str) -> Vec<PathBuf> {
+    let prefix = format!(".{name}.partial-");
+    let mut out: Vec<PathBuf> = std::fs::read_dir(parent)
+        .map(|r| {
+            r.filter_map(Result::ok)
+                .filter_map(|e| {
+                    let file = e.file_name().to_string_lossy().into_owned();
+                    let pid: u32 = file.strip_prefix(&prefix)?.parse().ok()?;
+                    (pid != std::process::id() && !alive(pid)).then(|| e.path())
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    out.sort();
+    out
 }
 
 fn io(path: &Path, e: std::io::Error) -> Error {
@@ -54,6 +82,7 @@ impl PendingDir {
         }
         std::fs::create_dir_all(tmp.join("figures")).map_err(|e| io(&tmp, e))?;
         Ok(Self {
+            stale: stale_partials(&parent, name),
             target,
             tmp,
             committed: false,

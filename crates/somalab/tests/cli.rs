@@ -492,3 +492,31 @@ fn brain_run_writes_no_non_finite_result() {
     assert!(err.contains("not finite") || err.contains("NaN"), "{err}");
     assert!(!out.exists() && !snap.exists(), "nothing written");
 }
+
+#[test]
+fn a_killed_run_s_partial_directory_is_reported_and_kept() {
+    // Issue 18, class 6: a `.NAME.partial-PID` whose process is gone is named on stderr and
+    // left in place (it may hold what the user wants).
+    let d = tmp("stale");
+    let pid = (4_000_000..4_100_000)
+        .find(|p| !Path::new(&format!("/proc/{p}")).exists())
+        .unwrap();
+    let stale = d.join(format!(".run.partial-{pid}"));
+    std::fs::create_dir_all(&stale).unwrap();
+    std::fs::write(stale.join("record.csv"), "t\n0\n").unwrap();
+    let out = d.join("run");
+    let (code, _, err) = run(&[
+        "run",
+        "dep-oscillators",
+        "--set",
+        "run.duration=1",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    if Path::new("/proc").is_dir() {
+        assert!(err.contains(&format!(".run.partial-{pid}")), "{err}");
+    }
+    assert!(stale.join("record.csv").is_file(), "kept");
+}
