@@ -212,6 +212,11 @@ fn main_inner(cli: Cli) -> Result<(), Error> {
         }
         Command::Check { scenario, set } => {
             let sc = load(&scenario, &set, None)?;
+            // Build the closed loop too, so that check refuses what run would refuse before it
+            // starts: a brain that does not fit the body, an inspectable the brain lacks.
+            if sc.task.is_none() {
+                somalab_experiments::closed_loop::build(&sc)?;
+            }
             print!("{}", sc.resolved_toml);
             Ok(())
         }

@@ -520,3 +520,34 @@ fn a_killed_run_s_partial_directory_is_reported_and_kept() {
     }
     assert!(stale.join("record.csv").is_file(), "kept");
 }
+
+#[test]
+fn check_refuses_what_run_would_refuse_before_it_starts() {
+    // Issue 18, class 4 (in part): the closed loop is built by check too, so a brain that does
+    // not fit its body, or an inspectable it does not have, is exit 2 from check as from run.
+    let d = tmp("check-build");
+    for (extra, key) in [
+        ("motors = 5\n", "brain.motors"),
+        ("[record]\nmatrices = [\"nope\"]\n", "record.matrices"),
+    ] {
+        let file = d.join("c.toml");
+        write(
+            &file,
+            &format!(
+                "[scenario]\nname = \"c\"\n[body]\nkind = \"oscillators\"\n[brain]\nkind = \"dep\"\n{extra}"
+            ),
+        );
+        let out = d.join("run");
+        for args in [
+            vec!["check"],
+            vec!["run", "--quiet", "--out", out.to_str().unwrap()],
+        ] {
+            let mut args = args.clone();
+            args.insert(1, file.to_str().unwrap());
+            let (code, _, err) = run(&args);
+            assert_eq!(code, 2, "{args:?}: {err}");
+            assert!(err.contains(key), "{args:?}: {err}");
+        }
+        assert!(!out.exists(), "a refused run leaves no directory");
+    }
+}
