@@ -463,6 +463,22 @@ impl Scenario {
         let task = table(&doc, "task")?
             .map(|t| section("task", t, |k| Ok((kinds::task(k)?.params)(k))))
             .transpose()?;
+        if let Some(t) = &task {
+            // The task would ignore these: say so instead of running without them.
+            for loop_only in ["body", "brain", "event", "record", "analysis", "figure"] {
+                if doc.contains_key(loop_only) {
+                    return Err(Error::BadFile {
+                        file: file.into(),
+                        reason: format!(
+                            "[{loop_only}] belongs to the closed loop, but this scenario is a \
+                             [task] (`{}`), which runs its own protocol and would ignore it; \
+                             remove [{loop_only}] (or the [task] table, for a closed loop)",
+                            t.kind
+                        ),
+                    });
+                }
+            }
+        }
         let empty = |section: &str| Params {
             section: section.into(),
             values: BTreeMap::new(),
@@ -549,6 +565,17 @@ impl Scenario {
             }
         }
         let rec = RecordParams::from_params(&record_registry().resolve(&rec_given)?)?;
+        let run_ticks = (run.get::<f64>("duration")? * run.get::<f64>("control_hz")?).round();
+        if task.is_none() && rec.decimate as f64 > run_ticks {
+            return Err(Error::BadValue {
+                key: "record.decimate".into(),
+                value: rec.decimate.to_string(),
+                expected: format!(
+                    "at most the run's {run_ticks} ticks (run.duration × run.control_hz): a \
+                     coarser decimation records nothing"
+                ),
+            });
+        }
         let record = RecordSpec {
             decimate: rec.decimate as usize,
             matrices,
@@ -619,6 +646,26 @@ impl Scenario {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn what_a_task_or_a_short_run_would_ignore_is_refused() {
+        // Issue 18, class 4: a [body] beside a [task] (also through --set), and a decimation
+        // coarser than the run.
+        let task = "[scenario]\nname = \"t\"\n[task]\nkind = \"som-path\"\n";
+        assert!(Scenario::parse(task, "t.toml", &[]).is_ok());
+        let e = Scenario::parse(task, "t.toml", &["body.kind=\"oscillators\"".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("[body]") && e.contains("som-path"), "{e}");
+        let lp = "[scenario]\nname = \"l\"\n[run]\nduration = 1.0\ncontrol_hz = 100.0\n\
+                  [body]\nkind = \"oscillators\"\n[brain]\nkind = \"dep\"\n";
+        assert!(Scenario::parse(lp, "l.toml", &["task.kind=\"som-path\"".into()]).is_err());
+        assert!(Scenario::parse(lp, "l.toml", &["record.decimate=100".into()]).is_ok());
+        let e = Scenario::parse(lp, "l.toml", &["record.decimate=101".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("record.decimate"), "{e}");
+    }
+
     #[test]
     fn a_figure_file_cannot_leave_the_run_directory() {
         for file in ["../../x", "/tmp/x", "a/b", ".hidden", "", "c:x", "a\\b"] {
