@@ -223,6 +223,16 @@ fn exploding_simulation_keeps_record_and_marks_incomplete() {
     );
 }
 
+/// A DEP brain file for `brain run` in `dir`.
+fn dep_brain(dir: &Path) -> std::path::PathBuf {
+    let brain = dir.join("dep.toml");
+    write(
+        &brain,
+        "[run]\ncontrol_hz = 100\n[brain]\nkind = \"dep\"\nkappa = 0.5\n",
+    );
+    brain
+}
+
 fn write(path: &Path, text: &str) {
     std::fs::write(path, text).unwrap();
 }
@@ -230,11 +240,7 @@ fn write(path: &Path, text: &str) {
 #[test]
 fn brain_run_rejects_nan_and_corrupt_snapshot() {
     let d = tmp("brain-errors");
-    let brain = d.join("dep.toml");
-    write(
-        &brain,
-        "[run]\ncontrol_hz = 100\n[brain]\nkind = \"dep\"\nkappa = 0.5\n",
-    );
+    let brain = dep_brain(&d);
     let sensors = d.join("in.csv");
     write(&sensors, "a,b\n0.1,0.2\n0.2,NaN\n");
     let out = d.join("out.csv");
@@ -463,11 +469,7 @@ fn brain_run_writes_no_non_finite_result() {
     // Sensor values at the edge of f64 overflow the velocities DEP learns from; the motors go
     // NaN. Issue 18, class 3: an error (exit 1), and neither the motors nor a snapshot written.
     let d = tmp("brain-overflow");
-    let brain = d.join("dep.toml");
-    write(
-        &brain,
-        "[run]\ncontrol_hz = 100\n[brain]\nkind = \"dep\"\nkappa = 0.5\n",
-    );
+    let brain = dep_brain(&d);
     let sensors = d.join("in.csv");
     let mut text = String::from("a,b\n");
     for k in 0..50 {
