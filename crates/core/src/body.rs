@@ -21,6 +21,12 @@ pub trait Body: Inspect + Send {
     fn read_probes(&self, _out: &mut [f64]) {}
     /// Sets the motor commands, held until the next call.
     fn set_motors(&mut self, commands: &[f64]);
+    /// The command a watchdog sends when the brain falls silent (docs/protocol.md §5): what
+    /// keeps this body safe and still. Zero by default, the rest command of a body whose motors
+    /// are centred on rest (the muscle arm's servos at their pretensioned length, zero torque).
+    fn safe_command(&self, out: &mut [f64]) {
+        out.fill(0.0);
+    }
     /// Advances the body by `dt` seconds (physics substeps inside).
     fn step(&mut self, dt: f64) -> Result<(), SimFailure>;
     /// Simulated (or wall) time in seconds since the start.

@@ -8,9 +8,9 @@ use std::collections::BTreeMap;
 use crate::body::Body;
 use crate::brain::Brain;
 use crate::error::{Error, SimFailure};
-use crate::inspect::Inspection;
 use crate::observer::{Observer, Tick};
-use crate::record::{MatrixStream, Recording};
+use crate::record::Recording;
+use crate::recorder::Recorder;
 use crate::rng::Rng;
 use crate::schedule::{Action, Schedule, Target};
 use crate::snapshot::Snapshot;
@@ -63,6 +63,97 @@ pub struct RunOutcome {
     pub failure: Option<SimFailure>,
     /// Ticks executed.
     pub ticks: u64,
+}
+
+/// Fires an event that acts on the body (a push, a `set` of `body.KEY`) at time `t`.
+pub fn fire_on_body(action: &Action, t: f64, body: &mut dyn Body) -> Result<LoggedEvent, Error> {
+    let (what, detail) = match action {
+        Action::Set {
+            target: Target::Body,
+            key,
+            value,
+        } => {
+            body.set_param(key, value)?;
+            ("set", format!("body.{key} = {value}").to_lowercase())
+        }
+        Action::Push {
+            part,
+            force,
+            duration,
+        } => {
+            body.push(part, *force, *duration)?;
+            (
+                "push",
+                format!(
+                    "{part}: ({}, {}, {}) N for {duration} s",
+                    force[0], force[1], force[2]
+                ),
+            )
+        }
+        other => {
+            return Err(Error::Other(format!(
+                "{other:?} acts on the brain, not the body"
+            )))
+        }
+    };
+    Ok(LoggedEvent {
+        t,
+        what: what.into(),
+        detail,
+    })
+}
+
+/// Fires an event that acts on the brain (freeze, unfreeze, `set` of `brain.KEY`, store,
+/// recall) at time `t`; stored snapshots live in `snapshots`.
+pub fn fire_on_brain(
+    action: &Action,
+    t: f64,
+    brain: &mut dyn Brain,
+    snapshots: &mut BTreeMap<String, Snapshot>,
+) -> Result<LoggedEvent, Error> {
+    let (what, detail) = match action {
+        Action::Freeze => {
+            brain.set_learning(false);
+            ("freeze", "learning off".to_string())
+        }
+        Action::Unfreeze => {
+            brain.set_learning(true);
+            ("unfreeze", "learning on".to_string())
+        }
+        Action::Set {
+            target: Target::Brain,
+            key,
+            value,
+        } => {
+            brain.set_param(key, value)?;
+            ("set", format!("brain.{key} = {value}").to_lowercase())
+        }
+        Action::Store { name } => {
+            snapshots.insert(name.clone(), brain.snapshot());
+            ("store", name.clone())
+        }
+        Action::Recall { name } => {
+            let s = snapshots.get(name).ok_or_else(|| {
+                Error::missing(
+                    format!("the recall of `{name}` at t = {t} s"),
+                    format!("a snapshot `{name}` stored before it"),
+                    "add a `store` event with that name earlier in the run",
+                )
+            })?;
+            brain.restore(s)?;
+            ("recall", name.clone())
+        }
+        other => {
+            return Err(Error::Other(format!(
+                "{other:?} acts on the body, not the brain"
+            )))
+        }
+    };
+    Ok(LoggedEvent {
+        t,
+        what: what.into(),
+        detail,
+    })
 }
 
 /// A body, a brain and a schedule, wired at a control rate.
@@ -144,57 +235,11 @@ impl Experiment {
         t: f64,
         snapshots: &mut BTreeMap<String, Snapshot>,
     ) -> Result<LoggedEvent, Error> {
-        let (what, detail) = match action {
-            Action::Freeze => {
-                self.brain.set_learning(false);
-                ("freeze", "learning off".to_string())
-            }
-            Action::Unfreeze => {
-                self.brain.set_learning(true);
-                ("unfreeze", "learning on".to_string())
-            }
-            Action::Set { target, key, value } => {
-                match target {
-                    Target::Brain => self.brain.set_param(key, value)?,
-                    Target::Body => self.body.set_param(key, value)?,
-                }
-                ("set", format!("{target:?}.{key} = {value}").to_lowercase())
-            }
-            Action::Push {
-                part,
-                force,
-                duration,
-            } => {
-                self.body.push(part, *force, *duration)?;
-                (
-                    "push",
-                    format!(
-                        "{part}: ({}, {}, {}) N for {duration} s",
-                        force[0], force[1], force[2]
-                    ),
-                )
-            }
-            Action::Store { name } => {
-                snapshots.insert(name.clone(), self.brain.snapshot());
-                ("store", name.clone())
-            }
-            Action::Recall { name } => {
-                let s = snapshots.get(name).ok_or_else(|| {
-                    Error::missing(
-                        format!("the recall of `{name}` at t = {t} s"),
-                        format!("a snapshot `{name}` stored before it"),
-                        "add a `store` event with that name earlier in the run",
-                    )
-                })?;
-                self.brain.restore(s)?;
-                ("recall", name.clone())
-            }
-        };
-        Ok(LoggedEvent {
-            t,
-            what: what.into(),
-            detail,
-        })
+        if action.acts_on_body() {
+            fire_on_body(action, t, self.body.as_mut())
+        } else {
+            fire_on_brain(action, t, self.brain.as_mut(), snapshots)
+        }
     }
 
     /// Runs for `duration` seconds, telling `observer` about every tick, event and second.
@@ -208,41 +253,11 @@ impl Experiment {
         channels.extend(self.body.sensors().iter().map(|c| c.name.clone()));
         channels.extend(self.body.motors().iter().map(|c| c.name.clone()));
         channels.extend(self.body.probes().iter().map(|c| c.name.clone()));
-        let mut recording = Recording::new(channels);
-        let decimate = self.record.decimate.max(1) as u64;
-        let matrix_every = self.record.matrix_every.max(1) as u64;
-        recording.reserve_rows((ticks / decimate + 1) as usize);
-        for name in &self.record.matrices {
-            if let Some(view) = self.brain.inspect(name) {
-                let (rows, cols) = view.shape();
-                let k = (ticks / matrix_every + 1) as usize;
-                recording.matrices.push(MatrixStream {
-                    name: name.clone(),
-                    rows,
-                    cols,
-                    times: Vec::with_capacity(k),
-                    data: Vec::with_capacity(k * rows * cols),
-                });
-            }
-        }
-        for name in &self.record.constants {
-            if let Some(view) = self.brain.inspect(name) {
-                let (rows, cols) = view.shape();
-                let mut data = vec![0.0; view.len()];
-                view.copy_to(&mut data);
-                recording.constants.push(MatrixStream {
-                    name: name.clone(),
-                    rows,
-                    cols,
-                    times: vec![0.0],
-                    data,
-                });
-            }
-        }
+        let mut recorder = Recorder::new(channels, &self.record, self.brain.as_ref(), ticks);
 
         let mut x = vec![0.0; n_s];
         let mut y = vec![0.0; n_m];
-        let mut row = vec![0.0; 1 + n_s + n_m + n_p];
+        let mut probes = vec![0.0; n_p];
         let mut events = Vec::new();
         let mut snapshots = BTreeMap::new();
         let mut failure = None;
@@ -290,28 +305,8 @@ impl Experiment {
                 body: self.body.as_ref(),
                 brain: self.brain.as_ref(),
             });
-            if k % decimate == 0 {
-                row[0] = t;
-                row[1..1 + n_s].copy_from_slice(&x);
-                row[1 + n_s..1 + n_s + n_m].copy_from_slice(&y);
-                self.body.read_probes(&mut row[1 + n_s + n_m..]);
-                recording.push_row(&row);
-            }
-            if k % matrix_every == 0 {
-                for stream in recording.matrices.iter_mut() {
-                    match self.brain.inspect(&stream.name) {
-                        Some(Inspection::Matrix { data, .. }) | Some(Inspection::Vector(data)) => {
-                            stream.times.push(t);
-                            stream.data.extend_from_slice(data);
-                        }
-                        Some(Inspection::Scalar(x)) => {
-                            stream.times.push(t);
-                            stream.data.push(x);
-                        }
-                        None => {}
-                    }
-                }
-            }
+            self.body.read_probes(&mut probes);
+            recorder.tick(k, t, &[&x, &y, &probes], self.brain.as_ref());
             if let Err(f) = self.body.step(self.control_dt) {
                 failure = Some(f);
                 done = k + 1;
@@ -324,7 +319,7 @@ impl Experiment {
         }
         observer.on_progress(done as f64 * self.control_dt);
         Ok(RunOutcome {
-            recording,
+            recording: recorder.finish(),
             events,
             snapshots,
             failure,

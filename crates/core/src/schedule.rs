@@ -53,6 +53,21 @@ pub enum Action {
     },
 }
 
+impl Action {
+    /// Whether the action acts on the body (a push, a `set` of `body.KEY`); all others act on
+    /// the brain. Across the network bridge each side fires its own.
+    pub fn acts_on_body(&self) -> bool {
+        matches!(
+            self,
+            Action::Push { .. }
+                | Action::Set {
+                    target: Target::Body,
+                    ..
+                }
+        )
+    }
+}
+
 /// One scheduled event.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Event {

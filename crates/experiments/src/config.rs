@@ -25,6 +25,23 @@ somalab_core::typed_params! {
     }
 }
 
+somalab_core::typed_params! {
+    /// `[bridge]`: how `somalab serve` and `somalab robot` treat a network between brain and
+    /// body (docs/protocol.md §5). `somalab run` ignores it.
+    pub struct BridgeParams in "bridge" {
+        watchdog_ms: f64 = num(100.0, 1.0, 60_000.0, "ms"), "robot side: no motor packet for this long → the body's safe command and a logged event";
+        silence_ms: f64 = num(250.0, 1.0, 600_000.0, "ms"), "brain side: no sensor packet for this long → the robot is reported silent and learning pauses";
+        hole: f64 = num(0.05, 0.0, 3600.0, "s"), "brain side: packets lost over more than this much robot time make a hole; learning pauses";
+        refill: f64 = num(1.0, 0.0, 3600.0, "s"), "brain side: after a hole, learning resumes once this much fresh data has arrived";
+        non_finite: String = choice("hold", &["hold", "drop"]), "a non-finite sensor value: hold the channel's last good value, or drop the packet";
+        out_of_range: String = choice("mark", &["mark", "hold", "clamp", "drop"]), "a sensor outside the range the robot declared: mark (keep and log), hold the last value, clamp, or drop the packet";
+        motor_rate: f64 = num(0.0, 0.0, 1e6, "1/s"), "largest change of a motor command per second (0: no limit)";
+        retry_ms: f64 = num(50.0, 1.0, 60_000.0, "ms"), "lock-step robot: resend the sensor packet after this long without an answer";
+        give_up_s: f64 = num(10.0, 0.1, 86_400.0, "s"), "either side: give up after this long without hearing from the other";
+        log_cap: i64 = int(200, 0, 1_000_000, "events"), "events.csv lists at most this many anomalies of each kind; the summary counts all";
+    }
+}
+
 /// A parsed, checked scenario.
 #[derive(Debug, Clone)]
 pub struct Scenario {
@@ -58,6 +75,8 @@ pub struct Scenario {
     pub figures: Vec<Section>,
     /// `[task]`: an offline experiment run instead of the closed loop.
     pub task: Option<Section>,
+    /// `[bridge]`, for `somalab serve` and `somalab robot`.
+    pub bridge: BridgeParams,
     /// The whole scenario with every default filled in, as TOML text.
     pub resolved_toml: String,
 }

@@ -9,7 +9,7 @@ use somalab_core::experiment::RecordSpec;
 use somalab_core::suggest::nearest;
 use somalab_core::{Action, Error, Event, Params, Registry, Target, Value};
 
-pub use crate::config::{RecordParams, RunParams, Scenario, Section};
+pub use crate::config::{BridgeParams, RecordParams, RunParams, Scenario, Section};
 use crate::kinds::{self, SectionParams};
 
 fn run_registry() -> Registry {
@@ -21,8 +21,19 @@ fn record_registry() -> Registry {
 }
 
 const SECTIONS: &[&str] = &[
-    "scenario", "run", "body", "brain", "event", "record", "analysis", "figure", "task",
+    "scenario", "run", "body", "brain", "event", "record", "analysis", "figure", "task", "bridge",
 ];
+
+/// Which side of a closed loop a scenario file configures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    /// Body and brain in one process (`somalab run`): both are needed.
+    Whole,
+    /// The brain of `somalab serve`: `[body]` may be missing (the robot brings it).
+    Brain,
+    /// The body of `somalab robot`: `[brain]` may be missing (the server brings it).
+    Body,
+}
 
 /// List keys whose items are numbers.
 const NUMBER_LISTS: &[&str] = &[
@@ -109,6 +120,50 @@ fn scalars(
     Ok(out)
 }
 
+/// The TOML value of the right-hand side of `key=value`: a number, flag, list or quoted
+/// string as TOML reads it, else the bare word as text.
+fn raw_value(raw: &str) -> toml::Value {
+    let raw = raw.trim();
+    let value = match format!("v = {raw}").parse::<toml::Table>() {
+        Ok(mut t) => t
+            .remove("v")
+            .unwrap_or(toml::Value::String(raw.to_string())),
+        Err(_) => toml::Value::String(raw.trim_matches('"').to_string()),
+    };
+    match value {
+        v @ (toml::Value::Integer(_)
+        | toml::Value::Float(_)
+        | toml::Value::Boolean(_)
+        | toml::Value::String(_)
+        | toml::Value::Array(_)) => v,
+        _ => toml::Value::String(raw.trim_matches('"').to_string()),
+    }
+}
+
+/// A run-time change `brain.KEY=VALUE` (or `KEY=VALUE`) for a brain of `kind`, checked
+/// against the kind's registry as a `set` event is: the canonical key and the checked value.
+pub fn brain_assignment(kind: &str, text: &str) -> Result<(String, Value), Error> {
+    let (path, raw) = text.split_once('=').ok_or_else(|| Error::BadValue {
+        key: "param".into(),
+        value: format!("\"{text}\""),
+        expected: "KEY=VALUE, e.g. brain.kappa=0.3".into(),
+    })?;
+    let path = path.trim();
+    let key = path.strip_prefix("brain.").unwrap_or(path);
+    if let Some((section, _)) = key.split_once('.') {
+        return Err(Error::BadValue {
+            key: "param".into(),
+            value: format!("\"{text}\""),
+            expected: format!(
+                "a brain parameter (brain.KEY=VALUE): [{section}] cannot change while the brain serves"
+            ),
+        });
+    }
+    let value = to_value(&format!("brain.{key}"), &raw_value(raw))?;
+    let (canonical, value) = (kinds::brain(kind)?.params)().check(key, &value)?;
+    Ok((canonical.to_string(), value))
+}
+
 /// Applies one `--set section.key=value` override to a parsed document.
 pub fn apply_set(doc: &mut toml::Table, assignment: &str) -> Result<(), Error> {
     let bad = |why: &str| Error::BadValue {
@@ -123,7 +178,9 @@ pub fn apply_set(doc: &mut toml::Table, assignment: &str) -> Result<(), Error> {
         .trim()
         .split_once('.')
         .ok_or_else(|| bad("a key with its section, e.g. brain.kappa=0.3 or run.duration=30"))?;
-    const SETTABLE: &[&str] = &["scenario", "run", "body", "brain", "record", "task"];
+    const SETTABLE: &[&str] = &[
+        "scenario", "run", "body", "brain", "record", "task", "bridge",
+    ];
     if !SETTABLE.contains(&section) {
         return Err(Error::UnknownKey {
             section: "--set".into(),
@@ -131,21 +188,7 @@ pub fn apply_set(doc: &mut toml::Table, assignment: &str) -> Result<(), Error> {
             suggestion: nearest(section, SETTABLE.iter().copied()),
         });
     }
-    let raw = raw.trim();
-    let value = match format!("v = {raw}").parse::<toml::Table>() {
-        Ok(mut t) => t
-            .remove("v")
-            .unwrap_or(toml::Value::String(raw.to_string())),
-        Err(_) => toml::Value::String(raw.trim_matches('"').to_string()),
-    };
-    let value = match value {
-        v @ (toml::Value::Integer(_)
-        | toml::Value::Float(_)
-        | toml::Value::Boolean(_)
-        | toml::Value::String(_)
-        | toml::Value::Array(_)) => v,
-        _ => toml::Value::String(raw.trim_matches('"').to_string()),
-    };
+    let value = raw_value(raw);
     let entry = doc
         .entry(section.to_string())
         .or_insert_with(|| toml::Value::Table(toml::Table::new()));
@@ -411,6 +454,17 @@ fn event(t: &toml::Table, index: usize) -> Result<Event, Error> {
 impl Scenario {
     /// Parses scenario text (from `file`), applies `--set` overrides, and checks everything.
     pub fn parse(text: &str, file: &str, sets: &[String]) -> Result<Scenario, Error> {
+        Self::parse_side(text, file, sets, Side::Whole)
+    }
+
+    /// [`Scenario::parse`] for one side of a networked loop: the other side's table may be
+    /// missing (its kind is then empty).
+    pub fn parse_side(
+        text: &str,
+        file: &str,
+        sets: &[String],
+        side: Side,
+    ) -> Result<Scenario, Error> {
         let mut doc = parse_toml(text, file)?;
         for s in sets {
             apply_set(&mut doc, s)?;
@@ -485,6 +539,7 @@ impl Scenario {
         };
         let (body_kind, body, body_resolved) = match (&task, table(&doc, "body")?) {
             (Some(_), None) => (String::new(), BTreeMap::new(), empty("body")),
+            (None, None) if side == Side::Brain => (String::new(), BTreeMap::new(), empty("body")),
             (_, body_t) => {
                 let body_kind = kind_of("body", body_t)?;
                 let body = scalars("body", body_t.unwrap_or(&toml::Table::new()), &["kind"])?;
@@ -503,6 +558,7 @@ impl Scenario {
         };
         let (brain_kind, brain, brain_resolved) = match (&task, table(&doc, "brain")?) {
             (Some(_), None) => (String::new(), BTreeMap::new(), empty("brain")),
+            (None, None) if side == Side::Body => (String::new(), BTreeMap::new(), empty("brain")),
             (_, brain_t) => {
                 let brain_kind = kind_of("brain", brain_t)?;
                 let brain = scalars("brain", brain_t.unwrap_or(&toml::Table::new()), &["kind"])?;
@@ -527,6 +583,19 @@ impl Scenario {
             .collect::<Result<Vec<_>, _>>()?;
         for (i, e) in events.iter().enumerate() {
             if let Action::Set { target, key, value } = &e.action {
+                let (section, kind) = match target {
+                    Target::Brain => ("brain", &brain_kind),
+                    Target::Body => ("body", &body_kind),
+                };
+                if kind.is_empty() {
+                    return Err(Error::BadFile {
+                        file: file.into(),
+                        reason: format!(
+                            "event[{i}] sets {section}.{key}, but this file has no [{section}]: \
+                             the other side of the bridge owns it; move the event to that side's file"
+                        ),
+                    });
+                }
                 let reg = match target {
                     Target::Brain => (kinds::brain(&brain_kind)?.params)(),
                     Target::Body => (kinds::body(&body_kind)?.params)(),
@@ -582,6 +651,12 @@ impl Scenario {
             matrix_every: rec.matrix_every as usize,
             constants,
         };
+        let bridge_given = table(&doc, "bridge")?
+            .map(|t| scalars("bridge", t, &[]))
+            .transpose()?;
+        let bridge_resolved =
+            BridgeParams::registry().resolve(&bridge_given.clone().unwrap_or_default())?;
+        let bridge = BridgeParams::from_params(&bridge_resolved)?;
         let analyses = array_of_tables(&doc, "analysis")?
             .into_iter()
             .map(|t| section("analysis", t, |k| Ok((kinds::analysis(k)?.params)(k))))
@@ -606,6 +681,10 @@ impl Scenario {
         }
         if !brain_kind.is_empty() {
             resolved.insert("brain".into(), fill(&brain_resolved));
+        }
+        // [bridge] is written out where it matters: on the bridge, or where the file has it.
+        if side != Side::Whole || bridge_given.is_some() {
+            resolved.insert("bridge".into(), fill(&bridge_resolved));
         }
         if let Some(t) = &task {
             let mut table = match fill(&t.params) {
@@ -639,6 +718,7 @@ impl Scenario {
             analyses,
             figures,
             task,
+            bridge,
             resolved_toml,
         })
     }

@@ -4,6 +4,7 @@
 
 pub mod bench;
 pub mod brain_cmd;
+pub mod bridge_cmd;
 pub mod csvio;
 pub mod dirsink;
 pub mod run;

@@ -5,10 +5,11 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use somalab::run::{RunOptions, VERSION};
-use somalab::{bench, brain_cmd, run};
+use somalab::{bench, brain_cmd, bridge_cmd, run};
+use somalab_bridge::Pace;
 use somalab_core::Error;
 use somalab_experiments::catalog;
-use somalab_experiments::scenario::Scenario;
+use somalab_experiments::scenario::{Scenario, Side};
 
 #[derive(Parser)]
 #[command(name = "somalab", version = VERSION, about = "Self-organizing, model-free sensorimotor control of robot bodies")]
@@ -74,6 +75,60 @@ enum Command {
     Som {
         #[command(subcommand)]
         command: SomCommand,
+    },
+    /// Serve a brain over UDP at a robot's pace (docs/protocol.md); writes a run directory.
+    Serve {
+        /// Catalog name or scenario file with the [brain] (and [record], analyses, [bridge]).
+        #[arg(long)]
+        brain: String,
+        /// Address to listen on, ADDR:PORT (port 0: any free port, printed at start).
+        #[arg(long)]
+        listen: String,
+        /// Start the brain from a snapshot (snapshots/final.json of an earlier serve or run).
+        #[arg(long)]
+        restore: Option<PathBuf>,
+        /// Override a key (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Run directory (default runs/NAME-serve-TIMESTAMP).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// No summary.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Put a simulated body behind the protocol, against `somalab serve` at ADDR:PORT.
+    Robot {
+        /// Catalog name or scenario file with the [body] (and [run], body events, [bridge]).
+        scenario: String,
+        /// The brain's address, ADDR:PORT.
+        #[arg(long)]
+        connect: String,
+        /// Keep the body's pace on the wall clock (else lock-step: wait for every answer).
+        #[arg(long)]
+        realtime: bool,
+        /// With --realtime: simulated seconds per wall second.
+        #[arg(long, default_value_t = 1.0, requires = "realtime")]
+        speed: f64,
+        /// Override a key (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Seed (overrides run.seed).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Run directory (default runs/NAME-robot-TIMESTAMP).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// No summary.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Change a parameter of a served brain while it runs: somalab param 127.0.0.1:9870 brain.kappa=0.3
+    Param {
+        /// The brain's address, ADDR:PORT.
+        addr: String,
+        /// KEY=VALUE (brain.KEY=VALUE, or learning=on|off).
+        assignment: String,
     },
     /// Performance: medians and ratios against references measured in the same run.
     Bench {
@@ -192,12 +247,30 @@ enum BrainCommand {
 }
 
 fn load(name: &str, sets: &[String], seed: Option<u64>) -> Result<Scenario, Error> {
+    load_side(name, sets, seed, Side::Whole)
+}
+
+fn load_side(
+    name: &str,
+    sets: &[String],
+    seed: Option<u64>,
+    side: Side,
+) -> Result<Scenario, Error> {
     let (text, file) = catalog::load(name)?;
     let mut sets = sets.to_vec();
     if let Some(s) = seed {
         sets.push(format!("run.seed={s}"));
     }
-    Scenario::parse(&text, &file, &sets)
+    Scenario::parse_side(&text, &file, &sets, side)
+}
+
+fn print_bridge(s: &bridge_cmd::BridgeSummary) {
+    println!("{} → {}", s.ending, s.dir.display());
+    if !s.counts.is_empty() {
+        let c: Vec<String> = s.counts.iter().map(|(k, v)| format!("{k} {v}")).collect();
+        println!("anomalies: {}", c.join(", "));
+    }
+    print_metrics(&s.report.metrics.to_json(), "");
 }
 
 fn main_inner(cli: Cli) -> Result<(), Error> {
@@ -385,6 +458,71 @@ fn main_inner(cli: Cli) -> Result<(), Error> {
                 } => somalab::som_cmd::eval(&data, &codebook, rows, cols, &topology, toroidal)?,
             };
             println!("{}", serde_json::to_string_pretty(&m).unwrap_or_default());
+            Ok(())
+        }
+        Command::Serve {
+            brain,
+            listen,
+            restore,
+            set,
+            out,
+            quiet,
+        } => {
+            let sc = load_side(&brain, &set, None, Side::Brain)?;
+            let line = std::env::args().collect::<Vec<_>>().join(" ");
+            let s = bridge_cmd::serve_brain(&sc, &listen, restore.as_deref(), out, &line, |a| {
+                use std::io::Write;
+                println!("somalab serve: listening on {a}");
+                let _ = std::io::stdout().flush();
+            })?;
+            if !quiet {
+                print_bridge(&s);
+            }
+            if let Some(f) = &s.report.failure {
+                return Err(Error::Other(format!(
+                    "{f} (record kept in {})",
+                    s.dir.display()
+                )));
+            }
+            if let Some(e) = &s.report.analysis_error {
+                return Err(Error::Other(format!(
+                    "the connection's analysis failed: {e} (record kept in {})",
+                    s.dir.display()
+                )));
+            }
+            Ok(())
+        }
+        Command::Robot {
+            scenario,
+            connect,
+            realtime,
+            speed,
+            set,
+            seed,
+            out,
+            quiet,
+        } => {
+            let sc = load_side(&scenario, &set, seed, Side::Body)?;
+            let line = std::env::args().collect::<Vec<_>>().join(" ");
+            let pace = if realtime {
+                Pace::RealTime { speed }
+            } else {
+                Pace::LockStep
+            };
+            let s = bridge_cmd::robot(&sc, &connect, pace, out, &line)?;
+            if !quiet {
+                print_bridge(&s);
+            }
+            if let Some(f) = &s.report.failure {
+                return Err(Error::Other(format!(
+                    "{f} (record kept in {})",
+                    s.dir.display()
+                )));
+            }
+            Ok(())
+        }
+        Command::Param { addr, assignment } => {
+            println!("{}", bridge_cmd::param(&addr, &assignment)?);
             Ok(())
         }
         Command::Bench { what, reps } => {

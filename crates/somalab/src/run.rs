@@ -6,9 +6,10 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use serde::Serialize;
-use somalab_core::{Error, Metrics, OnProgress, RNG_ALGORITHM};
+use somalab_core::experiment::RunOutcome;
+use somalab_core::{Error, Metrics, OnProgress, Sink, RNG_ALGORITHM};
 use somalab_experiments::scenario::Scenario;
-use somalab_experiments::{closed_loop, Report};
+use somalab_experiments::{closed_loop, LoopReport, Report};
 
 use crate::csvio;
 use crate::dirsink::DirSink;
@@ -98,6 +99,8 @@ struct Manifest<'a> {
     analysis_error: Option<String>,
     timings: Timings,
     files: Files,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    bridge: Option<serde_json::Value>,
     config: Option<serde_json::Value>,
 }
 
@@ -127,6 +130,117 @@ fn progress_bar(sc: &Scenario, opts: &RunOptions) -> Option<indicatif::ProgressB
             b
         },
     )
+}
+
+fn resolved_config(sc: &Scenario) -> Option<serde_json::Value> {
+    toml::from_str::<toml::Table>(&sc.resolved_toml)
+        .ok()
+        .and_then(|t| serde_json::to_value(t).ok())
+}
+
+/// The manifest of a closed loop, in-process or across the bridge.
+fn loop_manifest<'a>(
+    sc: &'a Scenario,
+    r: &LoopReport,
+    sink: &DirSink<'_>,
+    wall_s: f64,
+    command_line: &'a str,
+    iso: String,
+    bridge: Option<serde_json::Value>,
+) -> Manifest<'a> {
+    let sim_s = r.simulated_s;
+    Manifest {
+        somalab_version: VERSION,
+        git_revision: GIT_REV,
+        scenario: &sc.name,
+        task: None,
+        created_utc: iso,
+        command_line,
+        seed: sc.seed(),
+        rng: RNG_ALGORITHM,
+        complete: r.failure.is_none() && r.analysis_error.is_none(),
+        failure: r.failure.as_ref().map(|f| FailureEntry {
+            time_s: f.time,
+            channel: f.channel.clone(),
+            value: if f.value.is_finite() {
+                serde_json::json!(f.value)
+            } else {
+                serde_json::json!(f.value.to_string())
+            },
+            reason: f.reason.clone(),
+        }),
+        analysis_error: r.analysis_error.as_ref().map(|e| e.to_string()),
+        timings: Timings {
+            wall_s,
+            simulated_s: Some(sim_s),
+            real_time_factor: Some(if wall_s > 0.0 { sim_s / wall_s } else { 0.0 }),
+            ticks: Some(r.ticks),
+        },
+        files: Files {
+            record: Some("record.csv"),
+            events: Some("events.csv"),
+            metrics: "metrics.json",
+            figures: sink.figures.clone(),
+            matrices: sink.matrices.clone(),
+            other: sink.files.clone(),
+        },
+        bridge,
+        config: resolved_config(sc),
+    }
+}
+
+/// How a run was started, for its manifest.
+pub(crate) struct RanAs<'a> {
+    /// The command line.
+    pub command_line: &'a str,
+    /// Start time, ISO 8601 UTC.
+    pub created_utc: String,
+    /// Wall time, s.
+    pub wall_s: f64,
+}
+
+/// Writes a closed loop that ran elsewhere (across the bridge) into `pending`: the outcome's
+/// recording, events and snapshots, the analyses and figures when `analyse` and the run is
+/// complete, metrics, and a manifest with the bridge's `bridge` entry; then commits it.
+pub(crate) fn commit_outcome(
+    sc: &Scenario,
+    pending: PendingDir,
+    outcome: &RunOutcome,
+    analyse: bool,
+    how: RanAs<'_>,
+    bridge: serde_json::Value,
+) -> Result<(PathBuf, LoopReport), Error> {
+    let RanAs {
+        command_line,
+        created_utc: iso,
+        wall_s,
+    } = how;
+    let mut sink = DirSink::new(&pending);
+    sink.recording(outcome)?;
+    let complete_record = outcome.failure.is_none() && outcome.recording.rows() > 0;
+    let (metrics, analysis_error) = if analyse && complete_record {
+        match closed_loop::report(sc, &outcome.recording, &mut sink) {
+            Ok(m) => (m, None),
+            Err(e) => (Metrics::default(), Some(e)),
+        }
+    } else {
+        (Metrics::default(), None)
+    };
+    let report = LoopReport {
+        metrics,
+        failure: outcome.failure.clone(),
+        analysis_error,
+        ticks: outcome.ticks,
+        simulated_s: outcome.ticks as f64 * sc.dt(),
+    };
+    pending.write(
+        "metrics.json",
+        &json_text("metrics.json", &report.metrics.to_json())?,
+    )?;
+    let manifest = loop_manifest(sc, &report, &sink, wall_s, command_line, iso, Some(bridge));
+    pending.write("manifest.json", &json_text("manifest.json", &manifest)?)?;
+    drop(sink);
+    Ok((pending.commit()?, report))
 }
 
 /// Runs a parsed scenario and writes its run directory.
@@ -171,9 +285,7 @@ pub fn run(sc: &Scenario, opts: &RunOptions, command_line: &str) -> Result<RunSu
         &json_text("metrics.json", &report.metrics().to_json())?,
     )?;
 
-    let config = toml::from_str::<toml::Table>(&sc.resolved_toml)
-        .ok()
-        .and_then(|t| serde_json::to_value(t).ok());
+    let config = resolved_config(sc);
     let (manifest, summary) = match &report {
         Report::Task(metrics) => (
             Manifest {
@@ -202,58 +314,20 @@ pub fn run(sc: &Scenario, opts: &RunOptions, command_line: &str) -> Result<RunSu
                     matrices: Vec::new(),
                     other: sink.files.clone(),
                 },
+                bridge: None,
                 config,
             },
             (metrics.clone(), true, None, 0.0),
         ),
-        Report::Loop(r) => {
-            let sim_s = r.simulated_s;
+        Report::Loop(r) => (
+            loop_manifest(sc, r, &sink, wall_s, command_line, iso, None),
             (
-                Manifest {
-                    somalab_version: VERSION,
-                    git_revision: GIT_REV,
-                    scenario: &sc.name,
-                    task: None,
-                    created_utc: iso,
-                    command_line,
-                    seed: sc.seed(),
-                    rng: RNG_ALGORITHM,
-                    complete: r.failure.is_none() && r.analysis_error.is_none(),
-                    failure: r.failure.as_ref().map(|f| FailureEntry {
-                        time_s: f.time,
-                        channel: f.channel.clone(),
-                        value: if f.value.is_finite() {
-                            serde_json::json!(f.value)
-                        } else {
-                            serde_json::json!(f.value.to_string())
-                        },
-                        reason: f.reason.clone(),
-                    }),
-                    analysis_error: r.analysis_error.as_ref().map(|e| e.to_string()),
-                    timings: Timings {
-                        wall_s,
-                        simulated_s: Some(sim_s),
-                        real_time_factor: Some(if wall_s > 0.0 { sim_s / wall_s } else { 0.0 }),
-                        ticks: Some(r.ticks),
-                    },
-                    files: Files {
-                        record: Some("record.csv"),
-                        events: Some("events.csv"),
-                        metrics: "metrics.json",
-                        figures: sink.figures.clone(),
-                        matrices: sink.matrices.clone(),
-                        other: sink.files.clone(),
-                    },
-                    config,
-                },
-                (
-                    r.metrics.clone(),
-                    r.failure.is_none(),
-                    r.failure.as_ref().map(|f| f.to_string()),
-                    sim_s,
-                ),
-            )
-        }
+                r.metrics.clone(),
+                r.failure.is_none(),
+                r.failure.as_ref().map(|f| f.to_string()),
+                r.simulated_s,
+            ),
+        ),
     };
     pending.write("manifest.json", &json_text("manifest.json", &manifest)?)?;
     let dir = pending.commit()?;

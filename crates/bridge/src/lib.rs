@@ -1,0 +1,18 @@
+//! somalab's brains and bodies across a network (docs/protocol.md): the UDP wire protocol, the
+//! brain server that answers each sensor packet with a motor packet, and the robot side that
+//! puts any simulated body of the catalog behind the same protocol, with its watchdog.
+//!
+//! Module graph: `crc32` ← `protocol` ← `server`, `robot`; `anomaly` counts what goes wrong.
+//! Sockets appear only in [`server::serve`] and [`robot::run_robot`]; the server's state
+//! machine is tested without them.
+
+pub mod anomaly;
+pub mod crc32;
+pub mod protocol;
+pub mod robot;
+pub mod server;
+pub mod session;
+
+pub use protocol::{decode, encode, DecodeError, Header, Hello, Kind, Packet, Payload};
+pub use robot::{run_robot, Pace, RobotOutcome};
+pub use server::{serve, Ending, ServeOutcome, Server};

@@ -1,0 +1,805 @@
+//! The brain side of the bridge (docs/protocol.md §5): a brain at the robot's pace. Each
+//! sensor packet gets one motor packet; late, reordered, duplicated, non-finite and
+//! out-of-range sensors are handled by the rules of `[bridge]` and counted; a silent robot
+//! pauses learning, and after a hole in the data learning waits for fresh data. The state
+//! machine ([`Server::handle`], [`Server::poll`]) knows no socket; [`serve`] drives it from one.
+
+use std::collections::BTreeMap;
+use std::io::ErrorKind;
+use std::net::{SocketAddr, UdpSocket};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use somalab_core::experiment::{fire_on_brain, LoggedEvent, RunOutcome};
+use somalab_core::{Brain, Error, Recorder, Schedule, SimFailure, Snapshot};
+use somalab_experiments::config::BridgeParams;
+use somalab_experiments::kinds::{self, BrainContext};
+use somalab_experiments::scenario::brain_assignment;
+use somalab_experiments::Scenario;
+
+use crate::anomaly::AnomalyLog;
+use crate::protocol::{
+    decode, encode, Header, Hello, Kind, Packet, Payload, FLAG_F64, FLAG_LOCKSTEP, MAX_PACKET,
+};
+use crate::session::new_session;
+
+/// The robot at the other end, as its hello described it.
+#[derive(Debug, Clone)]
+struct Link {
+    session: u32,
+    hello: Hello,
+    f64_values: bool,
+    lockstep: bool,
+}
+
+/// How a serve ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Ending {
+    /// The robot said bye.
+    Bye,
+    /// Ctrl-C or SIGTERM.
+    Interrupted,
+    /// The brain failed (a non-finite command).
+    Failed(SimFailure),
+}
+
+/// What a serve leaves: the recording and events of the connection, the brain's snapshots
+/// (`final` among them), the anomaly counts and how it ended.
+#[derive(Debug, Clone)]
+pub struct ServeOutcome {
+    /// Recording, events, snapshots, failure and ticks, as an in-process run reports them.
+    pub outcome: RunOutcome,
+    /// Anomalies by kind.
+    pub counts: BTreeMap<String, u64>,
+    /// How it ended.
+    pub ending: Ending,
+    /// The robot's hello, if one came.
+    pub robot: Option<Hello>,
+}
+
+/// The brain server's state.
+pub struct Server {
+    sc: Scenario,
+    p: BridgeParams,
+    restore: Option<Snapshot>,
+    session: u32,
+    started: Instant,
+    link: Option<Link>,
+    brain: Option<Box<dyn Brain>>,
+    dt: f64,
+    schedule: Schedule,
+    recorder: Option<Recorder>,
+    events: Vec<LoggedEvent>,
+    snapshots: BTreeMap<String, Snapshot>,
+    log: AnomalyLog,
+    vals: Vec<f64>,
+    x: Vec<f64>,
+    x_good: Vec<f64>,
+    y: Vec<f64>,
+    y_prev: Vec<f64>,
+    probes: Vec<f64>,
+    processed: u64,
+    /// Seq and robot time of the last sensor packet taken, in the current robot session.
+    last: Option<(u32, f64)>,
+    /// Recorded time of the last tick.
+    last_t: f64,
+    offset: f64,
+    rebase: bool,
+    pending_refill: Option<String>,
+    refill_until: Option<f64>,
+    wanted_learning: bool,
+    silent: bool,
+    last_heard: Option<Instant>,
+    out: Vec<u8>,
+    reply_seq: Option<u32>,
+    ending: Option<Ending>,
+}
+
+fn event(events: &mut Vec<LoggedEvent>, t: f64, what: &str, detail: String) {
+    events.push(LoggedEvent {
+        t,
+        what: what.into(),
+        detail,
+    });
+}
+
+impl Server {
+    /// A server for the brain of `sc` (its `[brain]`, `[record]`, brain events and `[bridge]`),
+    /// started from `restore` when given. The brain is built when the robot says hello.
+    pub fn new(sc: Scenario, restore: Option<Snapshot>) -> Result<Self, Error> {
+        if sc.brain_kind.is_empty() {
+            return Err(Error::missing(
+                "somalab serve",
+                "a [brain] table in the scenario",
+                "add [brain] with its kind, e.g. kind = \"dep\"",
+            ));
+        }
+        kinds::brain(&sc.brain_kind)?;
+        let brain_events = sc
+            .events
+            .iter()
+            .filter(|e| !e.action.acts_on_body())
+            .cloned()
+            .collect();
+        Ok(Self {
+            p: sc.bridge.clone(),
+            log: AnomalyLog::new(sc.bridge.log_cap as u64),
+            schedule: Schedule::new(brain_events),
+            dt: sc.dt(),
+            sc,
+            restore,
+            session: new_session(),
+            started: Instant::now(),
+            link: None,
+            brain: None,
+            recorder: None,
+            events: Vec::new(),
+            snapshots: BTreeMap::new(),
+            vals: Vec::new(),
+            x: Vec::new(),
+            x_good: Vec::new(),
+            y: Vec::new(),
+            y_prev: Vec::new(),
+            probes: Vec::new(),
+            processed: 0,
+            last: None,
+            last_t: 0.0,
+            offset: 0.0,
+            rebase: false,
+            pending_refill: None,
+            refill_until: None,
+            wanted_learning: true,
+            silent: false,
+            last_heard: None,
+            out: Vec::with_capacity(1024),
+            reply_seq: None,
+            ending: None,
+        })
+    }
+
+    /// This server's session number.
+    pub fn session(&self) -> u32 {
+        self.session
+    }
+
+    /// The packet to send back after [`Server::handle`] returned `true`.
+    pub fn outgoing(&self) -> &[u8] {
+        &self.out
+    }
+
+    /// How the serve ended, once it has.
+    pub fn ending(&self) -> Option<&Ending> {
+        self.ending.as_ref()
+    }
+
+    /// Ends the serve (Ctrl-C).
+    pub fn interrupt(&mut self) {
+        if self.ending.is_none() {
+            self.ending = Some(Ending::Interrupted);
+        }
+    }
+
+    /// Ticks served.
+    pub fn ticks(&self) -> u64 {
+        self.processed
+    }
+
+    /// Anomalies counted so far, by kind.
+    pub fn count(&self, kind: &str) -> u64 {
+        self.log.count(kind)
+    }
+
+    /// The events so far.
+    pub fn events(&self) -> &[LoggedEvent] {
+        &self.events
+    }
+
+    fn clock(&self) -> f64 {
+        self.started.elapsed().as_secs_f64()
+    }
+
+    fn note(&mut self, kind: &'static str, n: u64, detail: impl FnOnce() -> String) {
+        let t = self.last_t;
+        self.log.note(&mut self.events, t, kind, n, detail);
+    }
+
+    fn reply(&mut self, kind: Kind, seq: u32, payload: Payload<'_>) -> bool {
+        let mut h = Header::new(kind, self.session, seq, self.clock());
+        if self.link.as_ref().is_some_and(|l| l.f64_values) {
+            h.flags = FLAG_F64;
+        }
+        encode(&mut self.out, &h, payload).is_ok()
+    }
+
+    fn ack(&mut self, seq: u32, text: &str) -> bool {
+        self.reply(Kind::Ack, seq, Payload::Bytes(text.as_bytes()))
+    }
+
+    /// Handles one datagram from `from` at wall time `now`; returns whether
+    /// [`Server::outgoing`] holds an answer to send back to it.
+    pub fn handle(&mut self, bytes: &[u8], from: SocketAddr, now: Instant) -> bool {
+        let packet = match decode(bytes) {
+            Ok(p) => p,
+            Err(e) => {
+                let name = match e.name() {
+                    "short" => "malformed_short",
+                    "magic" => "malformed_magic",
+                    "version" => "malformed_version",
+                    "kind" => "malformed_kind",
+                    "length" => "malformed_length",
+                    "checksum" => "malformed_checksum",
+                    _ => "malformed_layout",
+                };
+                self.note(name, 1, || {
+                    format!("{} bytes from {from}: {e}", bytes.len())
+                });
+                return false;
+            }
+        };
+        match packet.header.kind {
+            Kind::Hello => self.on_hello(&packet, from),
+            Kind::Sensors => self.on_sensors(&packet, now),
+            Kind::Param => self.on_param(&packet, from),
+            Kind::Heartbeat => {
+                if self
+                    .link
+                    .as_ref()
+                    .is_some_and(|l| l.session == packet.header.session)
+                {
+                    self.last_heard = Some(now);
+                }
+                self.reply(Kind::Heartbeat, packet.header.seq, Payload::Empty)
+            }
+            Kind::Bye => {
+                if self
+                    .link
+                    .as_ref()
+                    .is_some_and(|l| l.session == packet.header.session)
+                {
+                    let t = self.last_t;
+                    event(
+                        &mut self.events,
+                        t,
+                        "bye",
+                        format!("from the robot at {from}"),
+                    );
+                    self.ending = Some(Ending::Bye);
+                    self.ack(packet.header.seq, "ok bye")
+                } else {
+                    self.ack(
+                        packet.header.seq,
+                        "error: bye from a session this server does not serve",
+                    )
+                }
+            }
+            Kind::Motors | Kind::Ack => {
+                self.note("unexpected", 1, || {
+                    format!("a {:?} packet from {from}", packet.header.kind)
+                });
+                false
+            }
+        }
+    }
+
+    fn on_hello(&mut self, packet: &Packet<'_>, from: SocketAddr) -> bool {
+        let seq = packet.header.seq;
+        let hello = match Hello::from_payload(packet.payload) {
+            Ok(h) => h,
+            Err(e) => {
+                self.note("bad_hello", 1, || format!("from {from}: {e}"));
+                return self.ack(seq, &format!("error: {e}"));
+            }
+        };
+        let link = Link {
+            session: packet.header.session,
+            f64_values: packet.header.flags & FLAG_F64 != 0,
+            lockstep: packet.header.flags & FLAG_LOCKSTEP != 0,
+            hello,
+        };
+        let mode = if link.lockstep {
+            "lock-step"
+        } else {
+            "real time"
+        };
+        match &self.link {
+            Some(l) if l.session == link.session => {}
+            Some(l) => {
+                let same = l.hello.sensors == link.hello.sensors
+                    && l.hello.motors == link.hello.motors
+                    && l.hello.probes == link.hello.probes;
+                if !same {
+                    let why = format!(
+                        "error: this brain serves a robot with {} sensors, {} motors and {} \
+                         probes ({}…); restart somalab serve for another robot",
+                        l.hello.sensors.len(),
+                        l.hello.motors.len(),
+                        l.hello.probes.len(),
+                        l.hello.sensors[0]
+                    );
+                    self.note("bad_hello", 1, || format!("from {from}: another robot"));
+                    return self.ack(seq, &why);
+                }
+                let t = self.last_t;
+                event(
+                    &mut self.events,
+                    t,
+                    "robot_restarted",
+                    format!("a new session from {from} ({mode}); the brain carries on"),
+                );
+                self.link = Some(link);
+                self.last = None;
+                self.rebase = self.processed > 0;
+                self.pending_refill = Some("the robot restarted".into());
+                self.silent = false;
+            }
+            None => {
+                if let Err(e) = self.build(&link.hello) {
+                    self.note("bad_hello", 1, || format!("from {from}: {e}"));
+                    return self.ack(seq, &format!("error: {e}"));
+                }
+                let h = &link.hello;
+                let detail = format!(
+                    "{} sensors, {} motors, {} probes at {} Hz ({mode}) from {from}",
+                    h.sensors.len(),
+                    h.motors.len(),
+                    h.probes.len(),
+                    h.control_hz
+                );
+                event(&mut self.events, 0.0, "hello", detail);
+                if (h.control_hz - self.sc.run_params.control_hz).abs() > 1e-9 * h.control_hz {
+                    let d = format!(
+                        "the robot runs at {} Hz, the brain file says run.control_hz = {}: \
+                         the brain's time constants use the robot's rate",
+                        h.control_hz, self.sc.run_params.control_hz
+                    );
+                    event(&mut self.events, 0.0, "rate", d);
+                }
+                self.link = Some(link);
+            }
+        }
+        let text = {
+            let b = self
+                .brain
+                .as_ref()
+                .map(|b| (b.kind(), b.n_inputs(), b.n_outputs()));
+            let (k, i, o) = b.unwrap_or(("none", 0, 0));
+            format!("ok brain {k}: {i} inputs, {o} outputs")
+        };
+        self.ack(seq, &text)
+    }
+
+    fn build(&mut self, hello: &Hello) -> Result<(), Error> {
+        if self.brain.is_some() {
+            return Ok(());
+        }
+        self.dt = 1.0 / hello.control_hz;
+        let context = BrainContext {
+            n_sensors: hello.sensors.len(),
+            n_motors: Some(hello.motors.len()),
+            dt: self.dt,
+            seed: self.sc.seed(),
+        };
+        let mut brain = kinds::brain(&self.sc.brain_kind)?.build(&self.sc.brain, &context)?;
+        if brain.n_outputs() != hello.motors.len() {
+            return Err(Error::Shape {
+                what: format!(
+                    "motor values the brain writes for a robot with {} motors (set brain.motors = {})",
+                    hello.motors.len(),
+                    hello.motors.len()
+                ),
+                expected: hello.motors.len(),
+                found: brain.n_outputs(),
+            });
+        }
+        if let Some(s) = &self.restore {
+            brain.restore(s)?;
+        }
+        for name in self
+            .sc
+            .record
+            .matrices
+            .iter()
+            .chain(&self.sc.record.constants)
+        {
+            if brain.inspect(name).is_none() {
+                return Err(Error::BadValue {
+                    key: "record.matrices".into(),
+                    value: format!("\"{name}\""),
+                    expected: format!("one of {}", brain.inspectables().join(", ")),
+                });
+            }
+        }
+        let channels = hello
+            .sensors
+            .iter()
+            .chain(&hello.motors)
+            .chain(&hello.probes)
+            .cloned()
+            .collect();
+        let hint = (self.sc.duration() * hello.control_hz).min(1e6) as u64;
+        self.recorder = Some(Recorder::new(
+            channels,
+            &self.sc.record,
+            brain.as_ref(),
+            hint,
+        ));
+        let (n_s, n_m, n_p) = (hello.sensors.len(), hello.motors.len(), hello.probes.len());
+        self.vals = vec![0.0; n_s + n_p];
+        self.x = vec![0.0; n_s];
+        self.x_good = vec![0.0; n_s];
+        self.y = vec![0.0; n_m];
+        self.y_prev = vec![0.0; n_m];
+        self.probes = vec![0.0; n_p];
+        self.wanted_learning = brain.learning();
+        self.brain = Some(brain);
+        Ok(())
+    }
+
+    fn request_hello(&mut self, seq: u32) -> bool {
+        self.reply(Kind::Hello, seq, Payload::Empty)
+    }
+
+    fn on_sensors(&mut self, packet: &Packet<'_>, now: Instant) -> bool {
+        let h = packet.header;
+        let Some(link) = &self.link else {
+            self.note("no_hello", 1, || {
+                "sensors before any hello: asked the robot for its hello".into()
+            });
+            return self.request_hello(h.seq);
+        };
+        if h.session != link.session {
+            let serving = link.session;
+            self.note("unknown_session", 1, || {
+                format!(
+                    "sensors from session {} while serving {serving}: asked for a hello",
+                    h.session
+                )
+            });
+            return self.request_hello(h.seq);
+        }
+        let (n_s, n_p) = (link.hello.sensors.len(), link.hello.probes.len());
+        if packet.n_values() != n_s + n_p {
+            self.note("shape", 1, || {
+                format!(
+                    "{} values where the hello declared {n_s} sensors and {n_p} probes",
+                    packet.n_values()
+                )
+            });
+            return false;
+        }
+        let (seq, t_robot) = (h.seq, h.time);
+        if let Some((ls, lt)) = self.last {
+            if seq == ls {
+                self.note("duplicate", 1, || {
+                    format!("seq {seq} again: answered again")
+                });
+                return self.reply_seq == Some(seq);
+            }
+            if seq < ls {
+                self.note("out_of_order", 1, || {
+                    format!("seq {seq} after {ls}: dropped")
+                });
+                return false;
+            }
+            let lost = (seq - ls - 1) as u64;
+            if lost > 0 {
+                self.note("lost", lost, || {
+                    format!("{lost} sensor packets missing before seq {seq}")
+                });
+                if t_robot - lt > self.p.hole {
+                    self.pending_refill = Some(format!(
+                        "{:.3} s of robot time without data ({lost} packets lost)",
+                        t_robot - lt
+                    ));
+                }
+            }
+        }
+        self.last_heard = Some(now);
+        if self.silent {
+            self.silent = false;
+            let t = self.last_t;
+            event(
+                &mut self.events,
+                t,
+                "robot_back",
+                format!("sensors again from seq {seq}"),
+            );
+        }
+        if self.rebase {
+            self.offset = self.last_t + self.dt - t_robot;
+            self.rebase = false;
+        }
+        let t = t_robot + self.offset;
+        let _ = packet.read_values(&mut self.vals);
+        self.last = Some((seq, t_robot));
+
+        // The rules of [bridge] for each sensor value.
+        let mut drop = false;
+        for j in 0..n_s {
+            let v = self.vals[j];
+            let (lo, hi) = self
+                .link
+                .as_ref()
+                .map(|l| l.hello.ranges[j])
+                .unwrap_or((0.0, 0.0));
+            if !v.is_finite() {
+                self.log.note(&mut self.events, t, "non_finite", 1, || {
+                    format!("sensor {j} = {v} at seq {seq}")
+                });
+                if self.p.non_finite == "drop" {
+                    drop = true;
+                }
+                self.x[j] = self.x_good[j];
+            } else if v < lo || v > hi {
+                self.log.note(&mut self.events, t, "out_of_range", 1, || {
+                    format!("sensor {j} = {v} outside [{lo}, {hi}] at seq {seq}")
+                });
+                match self.p.out_of_range.as_str() {
+                    "hold" => self.x[j] = self.x_good[j],
+                    "clamp" => self.x[j] = v.clamp(lo, hi),
+                    "drop" => drop = true,
+                    _ => self.x[j] = v,
+                }
+            } else {
+                self.x[j] = v;
+                self.x_good[j] = v;
+            }
+        }
+        if drop {
+            // The robot still gets an answer: the command it had.
+            let y = std::mem::take(&mut self.y_prev);
+            let sent = self.reply(Kind::Motors, seq, Payload::Values(&y));
+            self.y_prev = y;
+            self.reply_seq = Some(seq);
+            return sent;
+        }
+        self.probes.copy_from_slice(&self.vals[n_s..]);
+        self.step_brain(seq, t)
+    }
+
+    fn step_brain(&mut self, seq: u32, t: f64) -> bool {
+        let Some(mut brain) = self.brain.take() else {
+            return false;
+        };
+        if let Some(why) = self.pending_refill.take() {
+            let until = t + self.p.refill;
+            self.refill_until = Some(until);
+            event(
+                &mut self.events,
+                t,
+                "hole",
+                format!("{why}: learning paused until t = {until} s, on fresh data"),
+            );
+        }
+        // Scheduled brain events act on what the schedule wants; the bridge's pauses come after.
+        if brain.learning() != self.wanted_learning {
+            brain.set_learning(self.wanted_learning);
+        }
+        while let Some(e) = self.schedule.pop_due(t, 0.5 * self.dt) {
+            let action = e.action.clone();
+            match fire_on_brain(&action, t, brain.as_mut(), &mut self.snapshots) {
+                Ok(logged) => self.events.push(logged),
+                Err(err) => event(&mut self.events, t, "error", err.to_string()),
+            }
+        }
+        self.wanted_learning = brain.learning();
+        if self.refill_until.is_some_and(|u| t >= u) {
+            self.refill_until = None;
+            event(
+                &mut self.events,
+                t,
+                "learning_resumed",
+                "on fresh data".into(),
+            );
+        }
+        let effective = self.wanted_learning && self.refill_until.is_none();
+        if brain.learning() != effective {
+            brain.set_learning(effective);
+        }
+        brain.step(&self.x, &mut self.y);
+        if let Some(j) = self.y.iter().position(|v| !v.is_finite()) {
+            let name = self
+                .link
+                .as_ref()
+                .map(|l| l.hello.motors[j].clone())
+                .unwrap_or_default();
+            self.ending = Some(Ending::Failed(SimFailure {
+                time: t,
+                channel: name,
+                value: self.y[j],
+                reason: "the brain produced a non-finite command".into(),
+            }));
+            self.y.copy_from_slice(&self.y_prev);
+        }
+        let mut clamped = false;
+        let max_step = self.p.motor_rate * self.dt;
+        for (y, prev) in self.y.iter_mut().zip(&self.y_prev) {
+            if y.abs() > 1.0 {
+                clamped = true;
+                *y = y.clamp(-1.0, 1.0);
+            }
+            if max_step > 0.0 {
+                *y = prev + (*y - prev).clamp(-max_step, max_step);
+            }
+        }
+        if clamped {
+            self.log.note(&mut self.events, t, "motor_clamped", 1, || {
+                format!("a command outside [-1, 1] at seq {seq}")
+            });
+        }
+        if let Some(rec) = self.recorder.as_mut() {
+            rec.tick(
+                self.processed,
+                t,
+                &[&self.x, &self.y, &self.probes],
+                brain.as_ref(),
+            );
+        }
+        self.brain = Some(brain);
+        self.processed += 1;
+        self.last_t = t;
+        self.y_prev.copy_from_slice(&self.y);
+        let y = std::mem::take(&mut self.y);
+        let sent = self.reply(Kind::Motors, seq, Payload::Values(&y));
+        self.y = y;
+        self.reply_seq = Some(seq);
+        sent
+    }
+
+    fn on_param(&mut self, packet: &Packet<'_>, from: SocketAddr) -> bool {
+        let seq = packet.header.seq;
+        let text = match packet.text() {
+            Ok(t) => t.trim().to_string(),
+            Err(e) => return self.ack(seq, &format!("error: {e}")),
+        };
+        let t = self.last_t;
+        let Some(brain) = self.brain.as_mut() else {
+            return self.ack(
+                seq,
+                "error: no robot has said hello yet, and the brain is built from its hello",
+            );
+        };
+        if let Some(v) = text
+            .strip_prefix("learning=")
+            .or_else(|| text.strip_prefix("brain.learning="))
+        {
+            let on = match v.trim() {
+                "on" | "true" => true,
+                "off" | "false" => false,
+                other => {
+                    return self.ack(
+                        seq,
+                        &format!("error: learning={other}: expected on, off, true or false"),
+                    )
+                }
+            };
+            self.wanted_learning = on;
+            let effective = on && self.refill_until.is_none() && !self.silent;
+            brain.set_learning(effective);
+            let what = if on { "unfreeze" } else { "freeze" };
+            event(
+                &mut self.events,
+                t,
+                what,
+                format!("learning {v} (from {from})"),
+            );
+            return self.ack(seq, &format!("ok learning {}", v.trim()));
+        }
+        let result = brain_assignment(&self.sc.brain_kind, &text)
+            .and_then(|(key, value)| brain.set_param(&key, &value).map(|_| (key, value)));
+        match result {
+            Ok((key, value)) => {
+                event(
+                    &mut self.events,
+                    t,
+                    "set",
+                    format!("brain.{key} = {value} (from {from})"),
+                );
+                self.ack(seq, &format!("ok brain.{key} = {value}"))
+            }
+            Err(e) => {
+                self.note("bad_param", 1, || format!("`{text}` from {from}: {e}"));
+                self.ack(seq, &format!("error: {e}"))
+            }
+        }
+    }
+
+    /// Checks the clock: a robot silent for `bridge.silence_ms` is reported and learning
+    /// pauses until it is back.
+    pub fn poll(&mut self, now: Instant) {
+        let (Some(heard), Some(_)) = (self.last_heard, &self.link) else {
+            return;
+        };
+        let quiet = now.saturating_duration_since(heard);
+        if !self.silent && quiet > Duration::from_secs_f64(self.p.silence_ms * 1e-3) {
+            self.silent = true;
+            if let Some(b) = self.brain.as_mut() {
+                if b.learning() {
+                    b.set_learning(false);
+                }
+            }
+            let t = self.last_t;
+            let ms = quiet.as_secs_f64() * 1e3;
+            self.log.note(&mut self.events, t, "silent", 1, || {
+                format!("no sensor packet for {ms:.0} ms: learning paused")
+            });
+        }
+    }
+
+    /// Ends the connection's record: the final snapshot, the counts as summary events.
+    pub fn finish(mut self) -> ServeOutcome {
+        let t = self.last_t;
+        self.log.summarise(&mut self.events, t);
+        if let Some(b) = &self.brain {
+            self.snapshots.insert("final".into(), b.snapshot());
+        }
+        let ending = self.ending.clone().unwrap_or(Ending::Interrupted);
+        let failure = match &ending {
+            Ending::Failed(f) => Some(f.clone()),
+            _ => None,
+        };
+        let recording = self
+            .recorder
+            .take()
+            .map(Recorder::finish)
+            .unwrap_or_default();
+        ServeOutcome {
+            counts: self
+                .log
+                .counts()
+                .iter()
+                .map(|(k, v)| (k.to_string(), *v))
+                .collect(),
+            robot: self.link.as_ref().map(|l| l.hello.clone()),
+            ending,
+            outcome: RunOutcome {
+                recording,
+                events: self.events,
+                snapshots: self.snapshots,
+                failure,
+                ticks: self.processed,
+            },
+        }
+    }
+}
+
+/// Serves on `socket` until the robot says bye, the brain fails, or `stop` is set (Ctrl-C).
+/// `on_datagram` is called after each datagram with the server (progress display).
+pub fn serve(
+    socket: &UdpSocket,
+    server: &mut Server,
+    stop: &AtomicBool,
+    mut on_datagram: impl FnMut(&Server),
+) -> Result<(), Error> {
+    socket
+        .set_read_timeout(Some(Duration::from_millis(20)))
+        .map_err(|e| Error::Other(format!("cannot set the socket's timeout: {e}")))?;
+    let mut buf = vec![0u8; MAX_PACKET + 1];
+    while server.ending().is_none() {
+        if stop.load(Ordering::SeqCst) {
+            server.interrupt();
+            break;
+        }
+        match socket.recv_from(&mut buf) {
+            Ok((n, from)) => {
+                if server.handle(&buf[..n], from, Instant::now()) {
+                    // A robot that vanished makes the send fail; the watchdog is its side's.
+                    let _ = socket.send_to(server.outgoing(), from);
+                }
+                on_datagram(server);
+            }
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    ErrorKind::WouldBlock
+                        | ErrorKind::TimedOut
+                        | ErrorKind::Interrupted
+                        | ErrorKind::ConnectionRefused
+                        | ErrorKind::ConnectionReset
+                ) => {}
+            Err(e) => return Err(Error::Other(format!("receiving on the socket: {e}"))),
+        }
+        server.poll(Instant::now());
+    }
+    Ok(())
+}

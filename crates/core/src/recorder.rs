@@ -1,0 +1,107 @@
+//! Filling a [`Recording`] tick by tick: channel rows every `decimate` ticks, the brain's
+//! inspectables every `matrix_every` ticks. Shared by the in-process loop and the network
+//! bridge, so both write the same record from the same values.
+
+use crate::brain::Brain;
+use crate::experiment::RecordSpec;
+use crate::inspect::Inspection;
+use crate::record::{MatrixStream, Recording};
+
+/// Builds a recording tick by tick; storage is reserved for `ticks_hint` ticks up front.
+#[derive(Debug)]
+pub struct Recorder {
+    recording: Recording,
+    row: Vec<f64>,
+    decimate: u64,
+    matrix_every: u64,
+}
+
+impl Recorder {
+    /// A recorder of `channels` (time is column 0) and of the inspectables `spec` names that
+    /// `brain` has; constants are copied now.
+    pub fn new(
+        channels: Vec<String>,
+        spec: &RecordSpec,
+        brain: &dyn Brain,
+        ticks_hint: u64,
+    ) -> Self {
+        let decimate = spec.decimate.max(1) as u64;
+        let matrix_every = spec.matrix_every.max(1) as u64;
+        let mut recording = Recording::new(channels);
+        recording.reserve_rows((ticks_hint / decimate + 1) as usize);
+        for name in &spec.matrices {
+            if let Some(view) = brain.inspect(name) {
+                let (rows, cols) = view.shape();
+                let k = (ticks_hint / matrix_every + 1) as usize;
+                recording.matrices.push(MatrixStream {
+                    name: name.clone(),
+                    rows,
+                    cols,
+                    times: Vec::with_capacity(k),
+                    data: Vec::with_capacity(k * rows * cols),
+                });
+            }
+        }
+        for name in &spec.constants {
+            if let Some(view) = brain.inspect(name) {
+                let (rows, cols) = view.shape();
+                let mut data = vec![0.0; view.len()];
+                view.copy_to(&mut data);
+                recording.constants.push(MatrixStream {
+                    name: name.clone(),
+                    rows,
+                    cols,
+                    times: vec![0.0],
+                    data,
+                });
+            }
+        }
+        let width = recording.columns.len();
+        Self {
+            recording,
+            row: vec![0.0; width],
+            decimate,
+            matrix_every,
+        }
+    }
+
+    /// Records tick `k` at time `t`: the row `t, parts…` when a row is due, the brain's
+    /// inspectables when a snapshot is due. The parts must fill the row exactly.
+    pub fn tick(&mut self, k: u64, t: f64, parts: &[&[f64]], brain: &dyn Brain) {
+        if k % self.decimate == 0 {
+            self.row[0] = t;
+            let mut at = 1;
+            for p in parts {
+                self.row[at..at + p.len()].copy_from_slice(p);
+                at += p.len();
+            }
+            debug_assert_eq!(at, self.row.len());
+            self.recording.push_row(&self.row);
+        }
+        if k % self.matrix_every == 0 {
+            for stream in self.recording.matrices.iter_mut() {
+                match brain.inspect(&stream.name) {
+                    Some(Inspection::Matrix { data, .. }) | Some(Inspection::Vector(data)) => {
+                        stream.times.push(t);
+                        stream.data.extend_from_slice(data);
+                    }
+                    Some(Inspection::Scalar(x)) => {
+                        stream.times.push(t);
+                        stream.data.push(x);
+                    }
+                    None => {}
+                }
+            }
+        }
+    }
+
+    /// The recording so far.
+    pub fn recording(&self) -> &Recording {
+        &self.recording
+    }
+
+    /// The finished recording.
+    pub fn finish(self) -> Recording {
+        self.recording
+    }
+}
