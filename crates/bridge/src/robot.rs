@@ -246,7 +246,8 @@ pub fn run_robot(
             .chain(&hello.probes)
             .cloned(),
     );
-    recording.reserve_rows((ticks / decimate + 1) as usize);
+    // A hint only: a robot may run for days, and the record grows as it must.
+    recording.reserve_rows((ticks / decimate + 1).min(1_000_000) as usize);
     let mut schedule = Schedule::new(
         sc.events
             .iter()

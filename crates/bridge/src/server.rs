@@ -51,6 +51,10 @@ pub struct ServeOutcome {
     pub outcome: RunOutcome,
     /// Anomalies by kind.
     pub counts: BTreeMap<String, u64>,
+    /// Ticks answered with a motor packet.
+    pub answered: u64,
+    /// Ticks the brain stepped through on held values, for packets lost in short gaps.
+    pub filled: u64,
     /// How it ended.
     pub ending: Ending,
     /// The robot's hello, if one came.
@@ -79,6 +83,8 @@ pub struct Server {
     y_prev: Vec<f64>,
     probes: Vec<f64>,
     processed: u64,
+    answered: u64,
+    filled: u64,
     /// Seq and robot time of the last sensor packet taken, in the current robot session.
     last: Option<(u32, f64)>,
     /// Recorded time of the last tick.
@@ -142,6 +148,8 @@ impl Server {
             y_prev: Vec::new(),
             probes: Vec::new(),
             processed: 0,
+            answered: 0,
+            filled: 0,
             last: None,
             last_t: 0.0,
             offset: 0.0,
@@ -491,6 +499,14 @@ impl Server {
                         "{:.3} s of robot time without data ({lost} packets lost)",
                         t_robot - lt
                     ));
+                } else {
+                    // A short gap: the brain steps through the missing ticks on the last
+                    // values, so its tick clock (τ, time distance, delay) stays the robot's.
+                    for _ in 0..lost {
+                        let t = self.last_t + self.dt;
+                        self.step_brain(seq, t, false);
+                    }
+                    self.filled += lost;
                 }
             }
         }
@@ -554,10 +570,12 @@ impl Server {
             return sent;
         }
         self.probes.copy_from_slice(&self.vals[n_s..]);
-        self.step_brain(seq, t)
+        self.step_brain(seq, t, true)
     }
 
-    fn step_brain(&mut self, seq: u32, t: f64) -> bool {
+    /// One brain tick at recorded time `t` on `self.x`; with `answer`, the motor packet for
+    /// `seq` is made ready.
+    fn step_brain(&mut self, seq: u32, t: f64, answer: bool) -> bool {
         let Some(mut brain) = self.brain.take() else {
             return false;
         };
@@ -639,6 +657,10 @@ impl Server {
         self.processed += 1;
         self.last_t = t;
         self.y_prev.copy_from_slice(&self.y);
+        if !answer {
+            return false;
+        }
+        self.answered += 1;
         let y = std::mem::take(&mut self.y);
         let sent = self.reply(Kind::Motors, seq, Payload::Values(&y));
         self.y = y;
@@ -751,6 +773,8 @@ impl Server {
                 .map(|(k, v)| (k.to_string(), *v))
                 .collect(),
             robot: self.link.as_ref().map(|l| l.hello.clone()),
+            answered: self.answered,
+            filled: self.filled,
             ending,
             outcome: RunOutcome {
                 recording,

@@ -129,6 +129,8 @@ pub fn serve_brain(
             "motors": robot.motors,
             "probes": robot.probes,
         },
+        "ticks_answered": served.answered,
+        "ticks_filled": served.filled,
         "anomalies": served.counts,
     });
     let how = RanAs {

@@ -59,3 +59,5 @@ pub fn metric(m: &serde_json::Value, key: &str) -> f64 {
     assert!(v.is_object(), "metric `{key}` missing");
     v["value"].as_f64().unwrap_or(f64::NAN)
 }
+
+pub mod bridge;
