@@ -827,3 +827,281 @@ pub fn serve(
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use somalab_experiments::scenario::Side;
+
+    const FROM: &str = "127.0.0.1:5000";
+
+    fn server(bridge: &str) -> Server {
+        let text = format!(
+            "[run]\ncontrol_hz = 100.0\n[brain]\nkind = \"dep\"\nkappa = 0.5\n[bridge]\n{bridge}\n"
+        );
+        let sc = Scenario::parse_side(&text, "b.toml", &[], Side::Brain).unwrap();
+        Server::new(sc, None).unwrap()
+    }
+
+    fn hello(session: u32) -> Vec<u8> {
+        let h = Hello {
+            control_hz: 100.0,
+            sensors: vec!["x0".into(), "x1".into()],
+            motors: vec!["y0".into(), "y1".into()],
+            probes: vec!["p".into()],
+            ranges: vec![(-1.0, 1.0), (-1.0, 1.0)],
+        };
+        let mut head = Header::new(Kind::Hello, session, 0, 0.0);
+        head.flags = FLAG_F64;
+        let mut out = Vec::new();
+        encode(&mut out, &head, Payload::Bytes(&h.to_payload())).unwrap();
+        out
+    }
+
+    fn sensors(session: u32, seq: u32, x: [f64; 2]) -> Vec<u8> {
+        let mut head = Header::new(Kind::Sensors, session, seq, seq as f64 * 0.01);
+        head.flags = FLAG_F64;
+        let mut out = Vec::new();
+        encode(&mut out, &head, Payload::Values(&[x[0], x[1], 7.0])).unwrap();
+        out
+    }
+
+    fn send(s: &mut Server, bytes: &[u8]) -> Option<(Kind, u32, Vec<u8>)> {
+        s.handle(bytes, FROM.parse().unwrap(), Instant::now())
+            .then(|| {
+                let p = decode(s.outgoing()).unwrap();
+                (p.header.kind, p.header.seq, p.payload.to_vec())
+            })
+    }
+
+    fn connected(bridge: &str) -> Server {
+        let mut s = server(bridge);
+        let (kind, _, text) = send(&mut s, &hello(11)).unwrap();
+        assert_eq!(kind, Kind::Ack);
+        assert!(
+            text.starts_with(b"ok brain dep"),
+            "{}",
+            String::from_utf8_lossy(&text)
+        );
+        s
+    }
+
+    fn rows(s: &Server) -> Vec<Vec<f64>> {
+        let r = s.recorder.as_ref().unwrap().recording();
+        r.data
+            .chunks(r.columns.len())
+            .map(<[f64]>::to_vec)
+            .collect()
+    }
+
+    #[test]
+    fn sensors_before_a_hello_or_from_another_session_ask_for_one() {
+        let mut s = server("");
+        assert_eq!(
+            send(&mut s, &sensors(11, 0, [0.0, 0.0])).unwrap().0,
+            Kind::Hello
+        );
+        assert_eq!(s.count("no_hello"), 1);
+        let mut s = connected("");
+        assert_eq!(
+            send(&mut s, &sensors(99, 0, [0.0, 0.0])).unwrap().0,
+            Kind::Hello
+        );
+        assert_eq!(s.count("unknown_session"), 1);
+        assert_eq!(s.ticks(), 0);
+    }
+
+    #[test]
+    fn a_duplicate_gets_the_same_answer_and_a_late_packet_none() {
+        let mut s = connected("");
+        send(&mut s, &sensors(11, 0, [0.1, 0.2])).unwrap();
+        let first = send(&mut s, &sensors(11, 1, [0.1, 0.2])).unwrap();
+        assert_eq!(first.0, Kind::Motors);
+        assert_eq!(first.1, 1);
+        // The answer lost, the robot asks again: the same answer, no second brain step.
+        assert_eq!(send(&mut s, &sensors(11, 1, [0.1, 0.2])).unwrap(), first);
+        assert!(send(&mut s, &sensors(11, 0, [0.1, 0.2])).is_none());
+        assert_eq!((s.count("duplicate"), s.count("out_of_order")), (1, 1));
+        assert_eq!(s.ticks(), 2);
+    }
+
+    #[test]
+    fn a_short_gap_is_stepped_through_and_a_hole_pauses_learning_until_fresh_data() {
+        let mut s = connected("");
+        send(&mut s, &sensors(11, 0, [0.1, 0.2])).unwrap();
+        send(&mut s, &sensors(11, 3, [0.3, 0.4])).unwrap();
+        // Ticks 1 and 2 were lost within bridge.hole = 0.05 s: stepped on held values.
+        assert_eq!(s.ticks(), 4);
+        assert_eq!(s.count("lost"), 2);
+        let r = rows(&s);
+        let t: Vec<f64> = r.iter().map(|row| row[0]).collect();
+        assert_eq!(t.len(), 4);
+        for (k, tk) in t.iter().enumerate() {
+            assert!((tk - 0.01 * k as f64).abs() < 1e-12, "{t:?}");
+        }
+        assert_eq!((r[1][1], r[2][2]), (0.1, 0.2), "held sensors");
+        assert!(s.brain.as_ref().unwrap().learning());
+        // 0.97 s lost: a hole. Learning waits for bridge.refill = 1 s of fresh data.
+        send(&mut s, &sensors(11, 100, [0.1, 0.1])).unwrap();
+        assert_eq!(s.ticks(), 5, "no stepping through a hole");
+        assert!(!s.brain.as_ref().unwrap().learning());
+        assert!(s.events().iter().any(|e| e.what == "hole"));
+        for seq in 101..200 {
+            send(&mut s, &sensors(11, seq, [0.1, 0.1])).unwrap();
+            assert!(!s.brain.as_ref().unwrap().learning(), "seq {seq}");
+        }
+        send(&mut s, &sensors(11, 200, [0.1, 0.1])).unwrap();
+        assert!(s.brain.as_ref().unwrap().learning());
+        assert!(s.events().iter().any(|e| e.what == "learning_resumed"));
+    }
+
+    #[test]
+    fn non_finite_and_out_of_range_values_follow_the_rules() {
+        let mut s = connected("out_of_range = \"hold\"");
+        send(&mut s, &sensors(11, 0, [0.5, 0.2])).unwrap();
+        send(&mut s, &sensors(11, 1, [f64::NAN, 5.0])).unwrap();
+        let r = rows(&s);
+        assert_eq!((r[1][1], r[1][2]), (0.5, 0.2));
+        assert_eq!((s.count("non_finite"), s.count("out_of_range")), (1, 1));
+
+        let mut s = connected("out_of_range = \"clamp\"");
+        send(&mut s, &sensors(11, 0, [-3.0, 5.0])).unwrap();
+        assert_eq!(&rows(&s)[0][1..3], &[-1.0, 1.0]);
+
+        let mut s = connected("out_of_range = \"mark\"");
+        send(&mut s, &sensors(11, 0, [-3.0, 0.0])).unwrap();
+        assert_eq!(rows(&s)[0][1], -3.0);
+        assert_eq!(s.count("out_of_range"), 1);
+
+        let mut s = connected("non_finite = \"drop\"");
+        let before = send(&mut s, &sensors(11, 0, [0.5, 0.2])).unwrap();
+        let dropped = send(&mut s, &sensors(11, 1, [f64::INFINITY, 0.2])).unwrap();
+        // Dropped: no brain step, and the robot keeps the command it had.
+        assert_eq!(s.ticks(), 1);
+        assert_eq!((dropped.0, dropped.1), (Kind::Motors, 1));
+        assert_eq!(dropped.2, before.2);
+    }
+
+    #[test]
+    fn a_silent_robot_pauses_learning_until_it_is_back() {
+        let mut s = connected("silence_ms = 100");
+        send(&mut s, &sensors(11, 0, [0.1, 0.2])).unwrap();
+        s.poll(Instant::now() + Duration::from_millis(150));
+        assert!(!s.brain.as_ref().unwrap().learning());
+        assert_eq!(s.count("silent"), 1);
+        // Back without a loss: nothing stale to wait out, learning goes on at once.
+        send(&mut s, &sensors(11, 1, [0.1, 0.2])).unwrap();
+        assert!(s.brain.as_ref().unwrap().learning());
+        assert!(s.events().iter().any(|e| e.what == "robot_back"));
+    }
+
+    #[test]
+    fn parameters_change_while_serving_and_bad_ones_are_refused() {
+        let mut s = connected("");
+        let param = |text: &str| {
+            let mut out = Vec::new();
+            encode(
+                &mut out,
+                &Header::new(Kind::Param, 3, 9, 0.0),
+                Payload::Bytes(text.as_bytes()),
+            )
+            .unwrap();
+            out
+        };
+        let ok = send(&mut s, &param("brain.kappa=0.7")).unwrap();
+        assert_eq!((ok.0, ok.1), (Kind::Ack, 9));
+        assert_eq!(String::from_utf8(ok.2).unwrap(), "ok brain.kappa = 0.7");
+        let bad = send(&mut s, &param("brain.kapa=0.7")).unwrap();
+        let text = String::from_utf8(bad.2).unwrap();
+        assert!(
+            text.starts_with("error:") && text.contains("kappa"),
+            "{text}"
+        );
+        let off = send(&mut s, &param("learning=off")).unwrap();
+        assert_eq!(String::from_utf8(off.2).unwrap(), "ok learning off");
+        send(&mut s, &sensors(11, 0, [0.1, 0.2])).unwrap();
+        assert!(!s.brain.as_ref().unwrap().learning());
+        assert_eq!(s.count("bad_param"), 1);
+    }
+
+    #[test]
+    fn a_restarted_robot_continues_the_record_and_its_clock() {
+        let mut s = connected("");
+        for seq in 0..10 {
+            send(&mut s, &sensors(11, seq, [0.1, 0.2])).unwrap();
+        }
+        assert_eq!(send(&mut s, &hello(12)).unwrap().0, Kind::Ack);
+        send(&mut s, &sensors(12, 0, [0.1, 0.2])).unwrap();
+        let r = rows(&s);
+        assert!((r[10][0] - 0.10).abs() < 1e-12, "{}", r[10][0]);
+        assert!(s.events().iter().any(|e| e.what == "robot_restarted"));
+        assert!(!s.brain.as_ref().unwrap().learning());
+        // Another robot (other channels) is refused; this one goes on.
+        let mut other = hello(13);
+        let h = Hello::from_payload(decode(&other).unwrap().payload).unwrap();
+        let mut h2 = h.clone();
+        h2.sensors = vec!["a".into(), "b".into()];
+        let mut head = Header::new(Kind::Hello, 13, 0, 0.0);
+        head.flags = FLAG_F64;
+        encode(&mut other, &head, Payload::Bytes(&h2.to_payload())).unwrap();
+        let refused = send(&mut s, &other).unwrap();
+        assert!(refused.2.starts_with(b"error:"));
+        assert!(send(&mut s, &sensors(12, 1, [0.1, 0.2])).is_some());
+    }
+
+    #[test]
+    fn bye_ends_the_serve_with_the_final_snapshot() {
+        let mut s = connected("");
+        send(&mut s, &sensors(11, 0, [0.1, 0.2])).unwrap();
+        let mut bye = Vec::new();
+        encode(
+            &mut bye,
+            &Header::new(Kind::Bye, 11, 1, 0.01),
+            Payload::Empty,
+        )
+        .unwrap();
+        assert_eq!(send(&mut s, &bye).unwrap().0, Kind::Ack);
+        assert_eq!(s.ending(), Some(&Ending::Bye));
+        let out = s.finish();
+        assert!(out.outcome.snapshots.contains_key("final"));
+        assert_eq!(out.outcome.recording.rows(), 1);
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(300))]
+
+        /// Any stream of valid, damaged and invented datagrams leaves the server standing,
+        /// its record's time increasing.
+        #[test]
+        fn no_datagram_stream_panics_the_server(
+            ops in proptest::collection::vec((0u8..6, 0u32..40, proptest::prelude::any::<u16>(), -1e3f64..1e3), 1..120)
+        ) {
+            let mut s = connected("");
+            for (op, seq, noise, v) in ops {
+                let mut p = match op {
+                    0 => sensors(11, seq, [v, -v]),
+                    1 => sensors(11, seq, [f64::NAN, v]),
+                    2 => hello(11 + (seq % 3)),
+                    3 => {
+                        let mut out = Vec::new();
+                        let text = format!("brain.kappa={v}");
+                        encode(&mut out, &Header::new(Kind::Param, 1, seq, 0.0), Payload::Bytes(text.as_bytes())).unwrap();
+                        out
+                    }
+                    _ => sensors(12, seq, [v, v]),
+                };
+                if op == 5 || noise % 7 == 0 {
+                    let at = noise as usize % p.len();
+                    p[at] ^= (noise >> 8) as u8 | 1;
+                }
+                s.handle(&p, FROM.parse().unwrap(), Instant::now());
+                s.poll(Instant::now());
+            }
+            if let Some(rec) = s.recorder.as_ref() {
+                let r = rec.recording();
+                let t: Vec<f64> = r.data.chunks(r.columns.len()).map(|row| row[0]).collect();
+                proptest::prop_assert!(t.windows(2).all(|w| w[1] > w[0]), "{:?}", t);
+            }
+        }
+    }
+}
