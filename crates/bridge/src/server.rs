@@ -983,6 +983,36 @@ mod tests {
     }
 
     #[test]
+    fn motor_rate_limits_each_command_change_per_second() {
+        // κ = 5 drives the commands hard; at most 2 per second is 0.02 per 10 ms tick.
+        let mut s = connected("motor_rate = 2.0");
+        s.brain
+            .as_mut()
+            .unwrap()
+            .set_param("kappa", &somalab_core::Value::Num(5.0))
+            .unwrap();
+        let mut prev = [0.0, 0.0];
+        let mut moved = 0.0f64;
+        for seq in 0..200 {
+            let x = (seq as f64 * 0.3).sin();
+            let (_, _, payload) = send(&mut s, &sensors(11, seq, [x, -x])).unwrap();
+            let y: Vec<f64> = payload
+                .chunks(8)
+                .map(|b| f64::from_le_bytes(b.try_into().unwrap()))
+                .collect();
+            for j in 0..2 {
+                assert!(
+                    (y[j] - prev[j]).abs() <= 0.02 + 1e-12,
+                    "seq {seq}: {y:?} after {prev:?}"
+                );
+                moved = moved.max((y[j] - prev[j]).abs());
+                prev[j] = y[j];
+            }
+        }
+        assert!(moved > 0.019, "the limit binds: largest step {moved}");
+    }
+
+    #[test]
     fn a_silent_robot_pauses_learning_until_it_is_back() {
         let mut s = connected("silence_ms = 100");
         send(&mut s, &sensors(11, 0, [0.1, 0.2])).unwrap();

@@ -5,6 +5,7 @@
 mod support;
 
 use std::net::UdpSocket;
+use std::process::Command;
 use std::time::Duration;
 
 use support::bridge::{count, events, free_port, Serve};
@@ -105,15 +106,26 @@ fn either_side_restarts_and_the_other_carries_on() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    // The brain dies (no chance to store anything) and comes back on the same port from a
-    // snapshot it never wrote: it starts fresh, the robot re-introduces itself.
+    // Ctrl-C on the brain: it stores itself and leaves; a new serve on the same port starts
+    // from that snapshot, and the robot, which never stopped, re-introduces itself.
     std::thread::sleep(Duration::from_millis(1500));
-    let mut s1 = serve1;
-    s1.child.kill().unwrap();
-    let _ = s1.wait(Duration::from_secs(5));
-    std::thread::sleep(Duration::from_millis(500));
+    let pid = serve1.child.id().to_string();
+    assert!(Command::new("kill")
+        .args(["-INT", &pid])
+        .status()
+        .unwrap()
+        .success());
+    let _ = serve1.wait(Duration::from_secs(20));
+    let snapshot = first.join("snapshots/final.json");
+    assert!(snapshot.is_file(), "Ctrl-C must store the brain");
+    // Long enough for the robot's watchdog (100 ms).
+    std::thread::sleep(Duration::from_millis(400));
     let second = d.join("serve2");
-    let a2 = brain_args(&second);
+    let mut a2 = brain_args(&second);
+    a2.extend([
+        "--restore".to_string(),
+        snapshot.to_str().unwrap().to_string(),
+    ]);
     let serve2 = Serve::start(&a2.iter().map(String::as_str).collect::<Vec<_>>());
     let out = robot.wait_with_output().unwrap();
     assert!(
@@ -152,6 +164,25 @@ fn either_side_restarts_and_the_other_carries_on() {
         .unwrap();
     assert!(t_first > 2.0 && t_first < 15.0, "{t_first}");
     assert!(t_last > 19.9, "{t_last}");
+    // The second brain went on from the first one's state, not from C = 0.
+    let norm = |line: &str| -> f64 {
+        line.split(',')
+            .skip(1)
+            .map(|v| v.parse::<f64>().unwrap().powi(2))
+            .sum::<f64>()
+            .sqrt()
+    };
+    let c1 = read(&first.join("matrices/C_hat.csv"));
+    let c2 = read(&second.join("matrices/C_hat.csv"));
+    let (end1, start2) = (
+        norm(c1.lines().last().unwrap()),
+        norm(c2.lines().nth(1).unwrap()),
+    );
+    assert!(end1 > 0.1, "the first brain learned: ‖Ĉ‖ = {end1}");
+    assert!(
+        start2 > 0.5 * end1,
+        "restored ‖Ĉ‖ {start2} against stored {end1}"
+    );
 
     // Now the robot restarts under one brain: the brain keeps its state and its clock.
     let third = d.join("serve3");
