@@ -189,7 +189,7 @@ fn either_side_restarts_and_the_other_carries_on() {
     let a3 = brain_args(&third);
     let serve3 = Serve::start(&a3.iter().map(String::as_str).collect::<Vec<_>>());
     let mut r1 = support::somalab()
-        .args(["robot", "dep-oscillators", "--connect", &listen])
+        .args(["robot", "dep-oscillators", "--connect", &listen, "--realtime"])
         .args([
             "--set",
             "run.duration=1000",
@@ -213,7 +213,12 @@ fn either_side_restarts_and_the_other_carries_on() {
         "--out",
         d.join("r2").to_str().unwrap(),
     ]);
-    assert_eq!(code, 0, "{out}{err}");
+    if code != 0 {
+        let mut s3 = serve3;
+        let _ = s3.child.kill();
+        let (_, text) = s3.wait(Duration::from_secs(5));
+        panic!("the restarted robot failed: {out}{err}\nserve: {text}");
+    }
     let (code, text) = serve3.wait(Duration::from_secs(30));
     assert_eq!(code, 0, "{text}");
     let ev = events(&third);
