@@ -2,9 +2,9 @@
 //! brain server that answers each sensor packet with a motor packet, and the robot side that
 //! puts any simulated body of the catalog behind the same protocol, with its watchdog.
 //!
-//! Module graph: `crc32` ← `protocol` ← `server`, `robot`; `anomaly` counts what goes wrong.
-//! Sockets appear only in [`server::serve`] and [`robot::run_robot`]; the server's state
-//! machine is tested without them.
+//! Module graph: `crc32` ← `protocol` ← `server`, `robot`; `anomaly` counts what goes wrong;
+//! `transport` carries packets (UDP, or ROS 2 topics with the `ros2` feature). The server's
+//! state machine knows no transport and is tested without one.
 
 pub mod anomaly;
 pub mod crc32;
@@ -12,7 +12,9 @@ pub mod protocol;
 pub mod robot;
 pub mod server;
 pub mod session;
+pub mod transport;
 
 pub use protocol::{decode, encode, DecodeError, Header, Hello, Kind, Packet, Payload};
 pub use robot::{run_robot, Pace, RobotOutcome};
 pub use server::{serve, Ending, ServeOutcome, Server};
+pub use transport::{Peer, Transport, Udp};

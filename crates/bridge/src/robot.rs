@@ -5,8 +5,6 @@
 //! arrived, and a watchdog sends the body's safe command when commands stop coming.
 
 use std::collections::BTreeMap;
-use std::io::ErrorKind;
-use std::net::UdpSocket;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
@@ -21,6 +19,7 @@ use crate::protocol::{
     decode, encode, Header, Hello, Kind, Payload, FLAG_F64, FLAG_LOCKSTEP, MAX_PACKET,
 };
 use crate::session::new_session;
+use crate::transport::Transport;
 
 /// How the robot keeps time.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -53,7 +52,7 @@ enum Incoming {
 }
 
 struct Wire<'a> {
-    socket: &'a UdpSocket,
+    link: &'a mut dyn Transport,
     session: u32,
     flags: u8,
     hello: Vec<u8>,
@@ -69,8 +68,8 @@ impl Wire<'_> {
         let mut h = Header::new(kind, self.session, seq, time);
         h.flags = self.flags;
         if encode(&mut self.out, &h, payload).is_ok() {
-            // A brain that is not (yet) listening refuses the datagram: the retries handle it.
-            let _ = self.socket.send(&self.out);
+            // A brain that is not (yet) listening loses the packet: the retries handle it.
+            self.link.send(&self.out, None);
         }
     }
 
@@ -79,31 +78,25 @@ impl Wire<'_> {
         let mut h = Header::new(Kind::Hello, self.session, 0, time);
         h.flags = self.flags;
         if encode(&mut self.out, &h, Payload::Bytes(&hello)).is_ok() {
-            let _ = self.socket.send(&self.out);
+            self.link.send(&self.out, None);
         }
         self.hello = hello;
     }
 
     /// The next packet that matters, waiting until `deadline` at most. Motor values land in
     /// `self.motors`; hello requests are answered on the spot.
-    fn receive(&mut self, deadline: Instant, events: &mut Vec<LoggedEvent>) -> Incoming {
+    fn receive(
+        &mut self,
+        deadline: Instant,
+        events: &mut Vec<LoggedEvent>,
+    ) -> Result<Incoming, Error> {
         loop {
             let now = Instant::now();
             if now >= deadline {
-                return Incoming::Timeout;
+                return Ok(Incoming::Timeout);
             }
-            let wait = (deadline - now).max(Duration::from_micros(100));
-            let _ = self.socket.set_read_timeout(Some(wait));
-            let n = match self.socket.recv(&mut self.buf) {
-                Ok(n) => n,
-                Err(e) if matches!(e.kind(), ErrorKind::WouldBlock | ErrorKind::TimedOut) => {
-                    return Incoming::Timeout
-                }
-                // No brain listening yet (ICMP port unreachable), or a signal: wait on.
-                Err(_) => {
-                    std::thread::sleep(wait.min(Duration::from_millis(5)));
-                    continue;
-                }
+            let Some((n, _)) = self.link.recv(&mut self.buf, deadline - now)? else {
+                continue;
             };
             let t = self.t;
             let p = match decode(&self.buf[..n]) {
@@ -124,16 +117,16 @@ impl Wire<'_> {
                         continue;
                     }
                     let _ = p.read_values(&mut self.motors);
-                    return Incoming::Motors {
+                    return Ok(Incoming::Motors {
                         session: p.header.session,
                         seq: p.header.seq,
-                    };
+                    });
                 }
                 Kind::Ack => {
-                    return Incoming::Ack {
+                    return Ok(Incoming::Ack {
                         seq: p.header.seq,
                         text: p.text().unwrap_or("error: not UTF-8").to_string(),
-                    }
+                    })
                 }
                 Kind::Hello => {
                     self.log.note(events, t, "hello_requested", 1, || {
@@ -168,11 +161,11 @@ fn link_failure(t: f64, reason: String) -> SimFailure {
     }
 }
 
-/// Runs the body of `sc` for its duration against the brain at the other end of `socket`
-/// (connected to it), at `pace`. `on_progress` gets the simulated time about once a second.
+/// Runs the body of `sc` for its duration against the brain at the other end of `link`, at
+/// `pace`. `on_progress` gets the simulated time about once a second.
 pub fn run_robot(
     sc: &Scenario,
-    socket: &UdpSocket,
+    link: &mut dyn Transport,
     pace: Pace,
     stop: &AtomicBool,
     mut on_progress: impl FnMut(f64),
@@ -191,7 +184,7 @@ pub fn run_robot(
     let (n_s, n_m, n_p) = (hello.sensors.len(), hello.motors.len(), hello.probes.len());
     let lockstep = pace == Pace::LockStep;
     let mut wire = Wire {
-        socket,
+        link,
         session: new_session(),
         flags: FLAG_F64 | if lockstep { FLAG_LOCKSTEP } else { 0 },
         hello: hello.to_payload(),
@@ -214,16 +207,13 @@ pub fn run_robot(
             return Err(Error::Other(format!(
                 "no brain answered at {} within bridge.give_up_s = {} s: is `somalab serve` \
                  listening there?",
-                socket
-                    .peer_addr()
-                    .map(|a| a.to_string())
-                    .unwrap_or_default(),
+                wire.link.describe(),
                 p.give_up_s
             )));
         }
         wire.send_hello(0.0);
         let retry = Instant::now() + Duration::from_millis(200);
-        match wire.receive(retry, &mut events) {
+        match wire.receive(retry, &mut events)? {
             Incoming::Ack { seq: 0, text } if text.starts_with("ok") => break text,
             Incoming::Ack { seq: 0, text } => {
                 return Err(Error::Other(format!(
@@ -321,7 +311,7 @@ pub fn run_robot(
             let first_sent = Instant::now();
             let mut sent_at = first_sent;
             loop {
-                match wire.receive(sent_at + retry, &mut events) {
+                match wire.receive(sent_at + retry, &mut events)? {
                     Incoming::Motors { session, seq: s } if s == seq => {
                         if brain_session.is_some_and(|b| b != session) {
                             event(
@@ -371,7 +361,7 @@ pub fn run_robot(
             let deadline = (tick_start + period.mul_f64(0.6)).max(Instant::now());
             let mut got = false;
             loop {
-                match wire.receive(deadline, &mut events) {
+                match wire.receive(deadline, &mut events)? {
                     Incoming::Motors { session, seq: s } => {
                         if brain_session.is_some_and(|b| b != session) {
                             event(
@@ -477,7 +467,7 @@ pub fn run_robot(
         for _ in 0..5 {
             wire.send(Kind::Bye, done as u32, t_end, Payload::Empty);
             let deadline = Instant::now() + Duration::from_millis(100);
-            if let Incoming::Ack { .. } = wire.receive(deadline, &mut events) {
+            if let Incoming::Ack { .. } = wire.receive(deadline, &mut events)? {
                 break;
             }
         }

@@ -5,8 +5,7 @@
 //! machine ([`Server::handle`], [`Server::poll`]) knows no socket; [`serve`] drives it from one.
 
 use std::collections::BTreeMap;
-use std::io::ErrorKind;
-use std::net::{SocketAddr, UdpSocket};
+use std::fmt::Display;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
@@ -22,6 +21,7 @@ use crate::protocol::{
     decode, encode, Header, Hello, Kind, Packet, Payload, FLAG_F64, FLAG_LOCKSTEP, MAX_PACKET,
 };
 use crate::session::new_session;
+use crate::transport::Transport;
 
 /// The robot at the other end, as its hello described it.
 #[derive(Debug, Clone)]
@@ -225,7 +225,7 @@ impl Server {
 
     /// Handles one datagram from `from` at wall time `now`; returns whether
     /// [`Server::outgoing`] holds an answer to send back to it.
-    pub fn handle(&mut self, bytes: &[u8], from: SocketAddr, now: Instant) -> bool {
+    pub fn handle(&mut self, bytes: &[u8], from: &dyn Display, now: Instant) -> bool {
         let packet = match decode(bytes) {
             Ok(p) => p,
             Err(e) => {
@@ -289,7 +289,7 @@ impl Server {
         }
     }
 
-    fn on_hello(&mut self, packet: &Packet<'_>, from: SocketAddr) -> bool {
+    fn on_hello(&mut self, packet: &Packet<'_>, from: &dyn Display) -> bool {
         let seq = packet.header.seq;
         let hello = match Hello::from_payload(packet.payload) {
             Ok(h) => h,
@@ -668,7 +668,7 @@ impl Server {
         sent
     }
 
-    fn on_param(&mut self, packet: &Packet<'_>, from: SocketAddr) -> bool {
+    fn on_param(&mut self, packet: &Packet<'_>, from: &dyn Display) -> bool {
         let seq = packet.header.seq;
         let text = match packet.text() {
             Ok(t) => t.trim().to_string(),
@@ -787,41 +787,26 @@ impl Server {
     }
 }
 
-/// Serves on `socket` until the robot says bye, the brain fails, or `stop` is set (Ctrl-C).
-/// `on_datagram` is called after each datagram with the server (progress display).
+/// Serves on `transport` until the robot says bye, the brain fails, or `stop` is set
+/// (Ctrl-C). `on_datagram` is called after each packet with the server (progress display).
 pub fn serve(
-    socket: &UdpSocket,
+    transport: &mut dyn Transport,
     server: &mut Server,
     stop: &AtomicBool,
     mut on_datagram: impl FnMut(&Server),
 ) -> Result<(), Error> {
-    socket
-        .set_read_timeout(Some(Duration::from_millis(20)))
-        .map_err(|e| Error::Other(format!("cannot set the socket's timeout: {e}")))?;
     let mut buf = vec![0u8; MAX_PACKET + 1];
     while server.ending().is_none() {
         if stop.load(Ordering::SeqCst) {
             server.interrupt();
             break;
         }
-        match socket.recv_from(&mut buf) {
-            Ok((n, from)) => {
-                if server.handle(&buf[..n], from, Instant::now()) {
-                    // A robot that vanished makes the send fail; the watchdog is its side's.
-                    let _ = socket.send_to(server.outgoing(), from);
-                }
-                on_datagram(server);
+        if let Some((n, from)) = transport.recv(&mut buf, Duration::from_millis(20))? {
+            if server.handle(&buf[..n], &from, Instant::now()) {
+                // A robot that vanished makes the send fail; the watchdog is its side's.
+                transport.send(server.outgoing(), Some(&from));
             }
-            Err(e)
-                if matches!(
-                    e.kind(),
-                    ErrorKind::WouldBlock
-                        | ErrorKind::TimedOut
-                        | ErrorKind::Interrupted
-                        | ErrorKind::ConnectionRefused
-                        | ErrorKind::ConnectionReset
-                ) => {}
-            Err(e) => return Err(Error::Other(format!("receiving on the socket: {e}"))),
+            on_datagram(server);
         }
         server.poll(Instant::now());
     }
@@ -867,11 +852,10 @@ mod tests {
     }
 
     fn send(s: &mut Server, bytes: &[u8]) -> Option<(Kind, u32, Vec<u8>)> {
-        s.handle(bytes, FROM.parse().unwrap(), Instant::now())
-            .then(|| {
-                let p = decode(s.outgoing()).unwrap();
-                (p.header.kind, p.header.seq, p.payload.to_vec())
-            })
+        s.handle(bytes, &FROM, Instant::now()).then(|| {
+            let p = decode(s.outgoing()).unwrap();
+            (p.header.kind, p.header.seq, p.payload.to_vec())
+        })
     }
 
     fn connected(bridge: &str) -> Server {
@@ -1124,7 +1108,7 @@ mod tests {
                     let at = noise as usize % p.len();
                     p[at] ^= (noise >> 8) as u8 | 1;
                 }
-                s.handle(&p, FROM.parse().unwrap(), Instant::now());
+                s.handle(&p, &FROM, Instant::now());
                 s.poll(Instant::now());
             }
             if let Some(rec) = s.recorder.as_ref() {

@@ -8,7 +8,7 @@ use std::sync::{Arc, OnceLock};
 use std::time::{Duration, Instant};
 
 use somalab_bridge::protocol::{decode, encode, Header, Kind, Payload, MAX_PACKET};
-use somalab_bridge::{run_robot, serve, Ending, Pace, Server};
+use somalab_bridge::{run_robot, serve, Ending, Pace, Server, Udp};
 use somalab_core::{Error, SimFailure, Snapshot};
 use somalab_experiments::{LoopReport, Scenario};
 
@@ -104,7 +104,8 @@ pub fn serve_brain(
     let stop = interrupt_flag();
     on_listen(bound);
     let started = Instant::now();
-    serve(&socket, &mut server, &stop, |_| {})?;
+    let mut transport = Udp::listen(socket);
+    serve(&mut transport, &mut server, &stop, |_| {})?;
     let wall_s = started.elapsed().as_secs_f64();
     let served = server.finish();
     let Some(robot) = served.robot.clone() else {
@@ -193,7 +194,8 @@ pub fn robot(
     let (_, iso) = timestamps();
     let stop = interrupt_flag();
     let started = Instant::now();
-    let mut ran = run_robot(sc, &socket, pace, &stop, |_| {})?;
+    let mut transport = Udp::connected(socket)?;
+    let mut ran = run_robot(sc, &mut transport, pace, &stop, |_| {})?;
     let wall_s = started.elapsed().as_secs_f64();
     if ran.interrupted && ran.outcome.failure.is_none() {
         ran.outcome.failure = Some(SimFailure {

@@ -189,7 +189,13 @@ fn either_side_restarts_and_the_other_carries_on() {
     let a3 = brain_args(&third);
     let serve3 = Serve::start(&a3.iter().map(String::as_str).collect::<Vec<_>>());
     let mut r1 = support::somalab()
-        .args(["robot", "dep-oscillators", "--connect", &listen, "--realtime"])
+        .args([
+            "robot",
+            "dep-oscillators",
+            "--connect",
+            &listen,
+            "--realtime",
+        ])
         .args([
             "--set",
             "run.duration=1000",
