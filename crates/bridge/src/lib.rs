@@ -10,6 +10,8 @@ pub mod anomaly;
 pub mod crc32;
 pub mod protocol;
 pub mod robot;
+#[cfg(feature = "ros2")]
+pub mod ros2;
 pub mod server;
 pub mod session;
 pub mod transport;

@@ -8,7 +8,7 @@ use std::sync::{Arc, OnceLock};
 use std::time::{Duration, Instant};
 
 use somalab_bridge::protocol::{decode, encode, Header, Kind, Payload, MAX_PACKET};
-use somalab_bridge::{run_robot, serve, Ending, Pace, Server, Udp};
+use somalab_bridge::{run_robot, serve, Ending, Pace, Server, Transport, Udp};
 use somalab_core::{Error, SimFailure, Snapshot};
 use somalab_experiments::{LoopReport, Scenario};
 
@@ -57,6 +57,41 @@ fn pending(out: Option<PathBuf>, default_name: String) -> Result<PendingDir, Err
     Ok(p)
 }
 
+/// What carries the packets.
+pub enum Carrier {
+    /// UDP: the address to listen on (serve) or connect to (robot).
+    Udp(String),
+    /// ROS 2 topics under this namespace.
+    Ros2(String),
+}
+
+#[cfg(feature = "ros2")]
+fn ros2_transport(
+    namespace: &str,
+    side: somalab_bridge::ros2::Side,
+) -> Result<Box<dyn Transport>, Error> {
+    Ok(Box::new(somalab_bridge::ros2::Ros2::new(namespace, side)?))
+}
+
+#[cfg(not(feature = "ros2"))]
+fn ros2_transport(namespace: &str, _side: ()) -> Result<Box<dyn Transport>, Error> {
+    Err(Error::Unsupported {
+        what: format!("--ros2 {namespace}"),
+        reason: "this somalab was built without ROS 2; build it with \
+                 `cargo build --release --features ros2` (docs/protocol.md §9)"
+            .into(),
+    })
+}
+
+#[cfg(feature = "ros2")]
+const BRAIN_SIDE: somalab_bridge::ros2::Side = somalab_bridge::ros2::Side::Brain;
+#[cfg(not(feature = "ros2"))]
+const BRAIN_SIDE: () = ();
+#[cfg(feature = "ros2")]
+const ROBOT_SIDE: somalab_bridge::ros2::Side = somalab_bridge::ros2::Side::Robot;
+#[cfg(not(feature = "ros2"))]
+const ROBOT_SIDE: () = ();
+
 /// What a side of the bridge reports back.
 pub struct BridgeSummary {
     /// The run directory.
@@ -69,15 +104,15 @@ pub struct BridgeSummary {
     pub counts: std::collections::BTreeMap<String, u64>,
 }
 
-/// `somalab serve`: serves the brain of `sc` on `listen` until the robot says bye or Ctrl-C;
-/// `on_listen` gets the bound address (port 0 picks a free one).
+/// `somalab serve`: serves the brain of `sc` on `at` until the robot says bye or Ctrl-C;
+/// `on_listen` gets where it listens (for UDP port 0, the port picked).
 pub fn serve_brain(
     sc: &Scenario,
-    listen: &str,
+    at: &Carrier,
     restore: Option<&Path>,
     out: Option<PathBuf>,
     command_line: &str,
-    on_listen: impl FnOnce(SocketAddr),
+    on_listen: impl FnOnce(&str),
 ) -> Result<BridgeSummary, Error> {
     let restore = restore
         .map(|p| {
@@ -89,23 +124,26 @@ pub fn serve_brain(
         })
         .transpose()?;
     let mut server = Server::new(sc.clone(), restore)?;
-    let addr = address("--listen", listen)?;
-    let socket = UdpSocket::bind(addr).map_err(|e| Error::BadValue {
-        key: "--listen".into(),
-        value: format!("\"{listen}\""),
-        expected: format!("an address this machine can listen on, with a free port ({e})"),
-    })?;
-    let bound = socket
-        .local_addr()
-        .map_err(|e| Error::Other(e.to_string()))?;
+    let mut transport: Box<dyn Transport> = match at {
+        Carrier::Udp(listen) => {
+            let addr = address("--listen", listen)?;
+            let socket = UdpSocket::bind(addr).map_err(|e| Error::BadValue {
+                key: "--listen".into(),
+                value: format!("\"{listen}\""),
+                expected: format!("an address this machine can listen on, with a free port ({e})"),
+            })?;
+            Box::new(Udp::listen(socket))
+        }
+        Carrier::Ros2(ns) => ros2_transport(ns, BRAIN_SIDE)?,
+    };
+    let bound = transport.describe();
     let pending = pending(out, format!("{}-serve", sc.name))?;
     pending.write("scenario.toml", sc.resolved_toml.as_bytes())?;
     let (_, iso) = timestamps();
     let stop = interrupt_flag();
-    on_listen(bound);
+    on_listen(&bound);
     let started = Instant::now();
-    let mut transport = Udp::listen(socket);
-    serve(&mut transport, &mut server, &stop, |_| {})?;
+    serve(transport.as_mut(), &mut server, &stop, |_| {})?;
     let wall_s = started.elapsed().as_secs_f64();
     let served = server.finish();
     let Some(robot) = served.robot.clone() else {
@@ -122,7 +160,7 @@ pub fn serve_brain(
     };
     let bridge = serde_json::json!({
         "role": "serve",
-        "listen": bound.to_string(),
+        "listen": bound,
         "ending": ending,
         "robot": {
             "control_hz": robot.control_hz,
@@ -148,10 +186,10 @@ pub fn serve_brain(
     })
 }
 
-/// `somalab robot`: the body of `sc` behind the protocol, against the brain at `connect`.
+/// `somalab robot`: the body of `sc` behind the protocol, against the brain at `at`.
 pub fn robot(
     sc: &Scenario,
-    connect: &str,
+    at: &Carrier,
     pace: Pace,
     out: Option<PathBuf>,
     command_line: &str,
@@ -172,30 +210,32 @@ pub fn robot(
             });
         }
     }
-    let peer = address("--connect", connect)?;
-    let local: SocketAddr = if peer.is_ipv4() {
-        "0.0.0.0:0"
-            .parse()
-            .map_err(|_| Error::Other("address".into()))?
-    } else {
-        "[::]:0"
-            .parse()
-            .map_err(|_| Error::Other("address".into()))?
+    let mut transport: Box<dyn Transport> = match at {
+        Carrier::Udp(connect) => {
+            let peer = address("--connect", connect)?;
+            let local = if peer.is_ipv4() {
+                "0.0.0.0:0"
+            } else {
+                "[::]:0"
+            };
+            let socket = UdpSocket::bind(local)
+                .and_then(|s| s.connect(peer).map(|_| s))
+                .map_err(|e| Error::BadValue {
+                    key: "--connect".into(),
+                    value: format!("\"{connect}\""),
+                    expected: format!("an address this machine can reach ({e})"),
+                })?;
+            Box::new(Udp::connected(socket)?)
+        }
+        Carrier::Ros2(ns) => ros2_transport(ns, ROBOT_SIDE)?,
     };
-    let socket = UdpSocket::bind(local)
-        .and_then(|s| s.connect(peer).map(|_| s))
-        .map_err(|e| Error::BadValue {
-            key: "--connect".into(),
-            value: format!("\"{connect}\""),
-            expected: format!("an address this machine can reach ({e})"),
-        })?;
+    let peer = transport.describe();
     let pending = pending(out, format!("{}-robot", sc.name))?;
     pending.write("scenario.toml", sc.resolved_toml.as_bytes())?;
     let (_, iso) = timestamps();
     let stop = interrupt_flag();
     let started = Instant::now();
-    let mut transport = Udp::connected(socket)?;
-    let mut ran = run_robot(sc, &mut transport, pace, &stop, |_| {})?;
+    let mut ran = run_robot(sc, transport.as_mut(), pace, &stop, |_| {})?;
     let wall_s = started.elapsed().as_secs_f64();
     if ran.interrupted && ran.outcome.failure.is_none() {
         ran.outcome.failure = Some(SimFailure {
@@ -215,7 +255,7 @@ pub fn robot(
     };
     let bridge = serde_json::json!({
         "role": "robot",
-        "connect": peer.to_string(),
+        "connect": peer,
         "pace": pace_text,
         "ending": ending,
         "anomalies": ran.counts,

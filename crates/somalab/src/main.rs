@@ -82,8 +82,12 @@ enum Command {
         #[arg(long)]
         brain: String,
         /// Address to listen on, ADDR:PORT (port 0: any free port, printed at start).
-        #[arg(long)]
-        listen: String,
+        #[arg(long, required_unless_present = "ros2", conflicts_with = "ros2")]
+        listen: Option<String>,
+        /// Serve over ROS 2 topics NAMESPACE/to_brain and NAMESPACE/to_robot instead of UDP
+        /// (needs a build with --features ros2).
+        #[arg(long, value_name = "NAMESPACE")]
+        ros2: Option<String>,
         /// Start the brain from a snapshot (snapshots/final.json of an earlier serve or run).
         #[arg(long)]
         restore: Option<PathBuf>,
@@ -102,8 +106,11 @@ enum Command {
         /// Catalog name or scenario file with the [body] (and [run], body events, [bridge]).
         scenario: String,
         /// The brain's address, ADDR:PORT.
-        #[arg(long)]
-        connect: String,
+        #[arg(long, required_unless_present = "ros2", conflicts_with = "ros2")]
+        connect: Option<String>,
+        /// Talk over ROS 2 topics under NAMESPACE instead of UDP (needs --features ros2).
+        #[arg(long, value_name = "NAMESPACE")]
+        ros2: Option<String>,
         /// Keep the body's pace on the wall clock (else lock-step: wait for every answer).
         #[arg(long)]
         realtime: bool,
@@ -463,6 +470,7 @@ fn main_inner(cli: Cli) -> Result<(), Error> {
         Command::Serve {
             brain,
             listen,
+            ros2,
             restore,
             set,
             out,
@@ -470,7 +478,12 @@ fn main_inner(cli: Cli) -> Result<(), Error> {
         } => {
             let sc = load_side(&brain, &set, None, Side::Brain)?;
             let line = std::env::args().collect::<Vec<_>>().join(" ");
-            let s = bridge_cmd::serve_brain(&sc, &listen, restore.as_deref(), out, &line, |a| {
+            let at = match (listen, ros2) {
+                (_, Some(ns)) => bridge_cmd::Carrier::Ros2(ns),
+                (Some(a), None) => bridge_cmd::Carrier::Udp(a),
+                (None, None) => unreachable!("clap requires --listen or --ros2"),
+            };
+            let s = bridge_cmd::serve_brain(&sc, &at, restore.as_deref(), out, &line, |a| {
                 use std::io::Write;
                 println!("somalab serve: listening on {a}");
                 let _ = std::io::stdout().flush();
@@ -495,6 +508,7 @@ fn main_inner(cli: Cli) -> Result<(), Error> {
         Command::Robot {
             scenario,
             connect,
+            ros2,
             realtime,
             speed,
             set,
@@ -509,7 +523,12 @@ fn main_inner(cli: Cli) -> Result<(), Error> {
             } else {
                 Pace::LockStep
             };
-            let s = bridge_cmd::robot(&sc, &connect, pace, out, &line)?;
+            let at = match (connect, ros2) {
+                (_, Some(ns)) => bridge_cmd::Carrier::Ros2(ns),
+                (Some(a), None) => bridge_cmd::Carrier::Udp(a),
+                (None, None) => unreachable!("clap requires --connect or --ros2"),
+            };
+            let s = bridge_cmd::robot(&sc, &at, pace, out, &line)?;
             if !quiet {
                 print_bridge(&s);
             }

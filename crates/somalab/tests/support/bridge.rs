@@ -35,16 +35,16 @@ impl Serve {
         let mut lines = BufReader::new(child.stdout.take().unwrap());
         let mut first = String::new();
         lines.read_line(&mut first).unwrap();
-        let addr = first
+        let at = first
             .trim()
             .strip_prefix("somalab serve: listening on ")
             .unwrap_or_else(|| {
                 let mut err = String::new();
                 let _ = child.stderr.take().unwrap().read_to_string(&mut err);
                 panic!("serve did not start: {first:?} {err}")
-            })
-            .parse()
-            .unwrap();
+            });
+        // ROS 2 topics have no address.
+        let addr = at.parse().unwrap_or_else(|_| "0.0.0.0:0".parse().unwrap());
         let out = Arc::new(Mutex::new(String::new()));
         let o = out.clone();
         let mut stderr = child.stderr.take().unwrap();
