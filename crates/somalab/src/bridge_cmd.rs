@@ -276,6 +276,13 @@ pub fn robot(
 
 /// `somalab param ADDR KEY=VALUE`: changes a parameter of a running brain; returns its answer.
 pub fn param(to: &str, assignment: &str) -> Result<String, Error> {
+    if !assignment.contains('=') {
+        return Err(Error::BadValue {
+            key: "param".into(),
+            value: format!("\"{assignment}\""),
+            expected: "KEY=VALUE, e.g. brain.kappa=0.3 or learning=off".into(),
+        });
+    }
     let peer = address("ADDR", to)?;
     let local = if peer.is_ipv4() {
         "0.0.0.0:0"

@@ -322,3 +322,108 @@ fn malformed_packets_are_counted_and_ignored_and_parameters_change_live() {
     assert!(set.2.starts_with("brain.kappa = 1.2"), "{set:?}");
     assert!(set.0 > 0.5 && set.0 < 8.0, "{set:?}");
 }
+
+#[test]
+fn bad_bridge_input_is_a_clear_error_before_anything_runs() {
+    let d = tmp("bad-input");
+    let out = d.join("never");
+    let out_s = out.to_str().unwrap();
+    let cases: [(&[&str], &str); 6] = [
+        (
+            &[
+                "serve",
+                "--brain",
+                "dep-oscillators",
+                "--listen",
+                "nowhere",
+                "--out",
+                out_s,
+            ],
+            "--listen",
+        ),
+        (
+            &[
+                "serve",
+                "--brain",
+                "dep-oscillators",
+                "--listen",
+                "127.0.0.1:1",
+                "--set",
+                "bridge.silence_ms=0",
+                "--out",
+                out_s,
+            ],
+            "bridge.silence_ms",
+        ),
+        (
+            &[
+                "robot",
+                "dep-oscillators",
+                "--connect",
+                "127.0.0.1:9",
+                "--realtime",
+                "--speed",
+                "0",
+                "--out",
+                out_s,
+            ],
+            "--speed",
+        ),
+        (
+            &[
+                "robot",
+                "dep-oscillators",
+                "--connect",
+                "127.0.0.1:9",
+                "--set",
+                "bridge.out_of_range=ignore",
+                "--out",
+                out_s,
+            ],
+            "bridge.out_of_range",
+        ),
+        (&["param", "127.0.0.1:9", "kappa"], "KEY=VALUE"),
+        (
+            &[
+                "serve",
+                "--brain",
+                "dep-oscillators",
+                "--listen",
+                "127.0.0.1:0",
+                "--set",
+                "bridge.watchdog=5",
+                "--out",
+                out_s,
+            ],
+            "watchdog_ms",
+        ),
+    ];
+    for (args, names) in cases {
+        let (code, stdout, err) = run(args);
+        assert_eq!(code, 2, "{args:?}: {stdout}{err}");
+        assert!(err.contains(names), "{args:?} must name {names}: {err}");
+        assert!(!out.exists(), "{args:?} wrote {}", out.display());
+    }
+    // A brain file without a [brain], a robot file without a [body].
+    let brainless = d.join("brainless.toml");
+    std::fs::write(&brainless, "[body]\nkind = \"oscillators\"\n").unwrap();
+    let (code, _, err) = run(&[
+        "serve",
+        "--brain",
+        brainless.to_str().unwrap(),
+        "--listen",
+        "127.0.0.1:0",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("[brain]"), "{err}");
+    let bodiless = d.join("bodiless.toml");
+    std::fs::write(&bodiless, "[brain]\nkind = \"dep\"\n").unwrap();
+    let (code, _, err) = run(&[
+        "robot",
+        bodiless.to_str().unwrap(),
+        "--connect",
+        "127.0.0.1:9",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("[body]"), "{err}");
+}
