@@ -192,6 +192,16 @@ impl Server {
         self.processed
     }
 
+    /// The robot time of the last tick served, s.
+    pub fn time(&self) -> f64 {
+        self.last_t
+    }
+
+    /// Anomalies counted so far, all kinds together.
+    pub fn anomalies(&self) -> u64 {
+        self.log.counts().values().sum()
+    }
+
     /// Anomalies counted so far, by kind.
     pub fn count(&self, kind: &str) -> u64 {
         self.log.count(kind)

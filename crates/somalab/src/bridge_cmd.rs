@@ -114,6 +114,8 @@ pub fn serve_brain(
     command_line: &str,
     on_listen: impl FnOnce(&str),
 ) -> Result<BridgeSummary, Error> {
+    use std::io::IsTerminal;
+    let status = std::io::stderr().is_terminal();
     let restore = restore
         .map(|p| {
             let text = std::fs::read_to_string(p).map_err(|e| Error::BadFile {
@@ -143,7 +145,22 @@ pub fn serve_brain(
     let stop = interrupt_flag();
     on_listen(&bound);
     let started = Instant::now();
-    serve(transport.as_mut(), &mut server, &stop, |_| {})?;
+    let mut shown = Instant::now();
+    serve(transport.as_mut(), &mut server, &stop, |s| {
+        // On a terminal, one status line a second: what the link is doing.
+        if status && shown.elapsed() > Duration::from_secs(1) {
+            shown = Instant::now();
+            eprint!(
+                "\r{} ticks served, robot time {:.1} s, {} anomalies   ",
+                s.ticks(),
+                s.time(),
+                s.anomalies()
+            );
+        }
+    })?;
+    if status {
+        eprintln!();
+    }
     let wall_s = started.elapsed().as_secs_f64();
     let served = server.finish();
     let Some(robot) = served.robot.clone() else {
