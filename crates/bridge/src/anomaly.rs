@@ -1,5 +1,5 @@
 //! Counting what went wrong on the link: every anomaly is counted by kind, and the first
-//! `cap` of each kind are logged as events with their time and detail, so a flood of lost
+//! `cap` notes of each kind are logged as events with their time and detail, so a flood of lost
 //! packets cannot swamp `events.csv`. The totals end up as summary events and in `bridge.json`.
 
 use std::collections::BTreeMap;
@@ -10,6 +10,7 @@ use somalab_core::experiment::LoggedEvent;
 #[derive(Debug, Clone)]
 pub struct AnomalyLog {
     counts: BTreeMap<&'static str, u64>,
+    listed: BTreeMap<&'static str, u64>,
     cap: u64,
 }
 
@@ -18,11 +19,13 @@ impl AnomalyLog {
     pub fn new(cap: u64) -> Self {
         Self {
             counts: BTreeMap::new(),
+            listed: BTreeMap::new(),
             cap,
         }
     }
 
-    /// Counts `n` anomalies of `kind` at time `t`, and logs one event while under the cap.
+    /// Counts `n` anomalies of `kind` at time `t`, and logs one event while fewer than the cap
+    /// of that kind are listed.
     pub fn note(
         &mut self,
         events: &mut Vec<LoggedEvent>,
@@ -31,11 +34,12 @@ impl AnomalyLog {
         n: u64,
         detail: impl FnOnce() -> String,
     ) {
-        let c = self.counts.entry(kind).or_insert(0);
-        *c += n;
-        if *c - n < self.cap {
+        *self.counts.entry(kind).or_insert(0) += n;
+        let listed = self.listed.entry(kind).or_insert(0);
+        if *listed < self.cap {
+            *listed += 1;
             let mut d = detail();
-            if *c >= self.cap {
+            if *listed == self.cap {
                 d.push_str(&format!(
                     " (the last `{kind}` listed; bridge.log_cap = {}: the summary counts the rest)",
                     self.cap
@@ -83,8 +87,8 @@ mod tests {
             log.note(&mut ev, i as f64, "lost", 2, || format!("{i}"));
         }
         assert_eq!(log.count("lost"), 20);
-        // 2, 4 (the cap reached on the second note) → two listed.
-        assert_eq!(ev.len(), 2);
+        assert_eq!(ev.len(), 3);
+        assert!(ev[2].detail.contains("the last `lost` listed"));
         log.summarise(&mut ev, 10.0);
         assert_eq!(ev.last().unwrap().detail, "lost = 20");
     }

@@ -373,11 +373,15 @@ pub fn run_robot(
                             last_applied = None;
                         }
                         brain_session = Some(session);
-                        if last_applied.is_some_and(|a| s <= a) || s > seq {
+                        if let Some(a) = last_applied.filter(|a| s <= *a) {
                             wire.log.note(&mut events, t, "stale_motor", 1, || {
-                                format!(
-                                    "motors for seq {s} after those for {last_applied:?}: dropped"
-                                )
+                                format!("motors for seq {s} after those for seq {a}: dropped")
+                            });
+                            continue;
+                        }
+                        if s > seq {
+                            wire.log.note(&mut events, t, "stale_motor", 1, || {
+                                format!("motors for seq {s}, ahead of this tick {seq}: dropped")
                             });
                             continue;
                         }
