@@ -215,4 +215,33 @@ mod tests {
             .to_string();
         assert!(e.contains("`x` is not a number"), "{e}");
     }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(
+            std::env::var("SOMALAB_FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(500)
+        ))]
+
+        /// The fuzz harness over CSV inputs (README, "Reliability"): any text is read or
+        /// refused with a file error, never a panic, and refused data holds no non-finite value.
+        #[test]
+        fn any_csv_text_is_read_or_refused_cleanly(
+            text in proptest::string::string_regex("([a-z0-9,. \"\\n+-]|nan|inf|1e999){0,120}").unwrap()
+        ) {
+            let text = format!("x0,x1\n{text}");
+            match read_numeric(&text, "f.csv", NonFinite::Refuse) {
+                Ok((cols, data)) => {
+                    proptest::prop_assert_eq!(data.len() % cols.len().max(1), 0);
+                    proptest::prop_assert!(data.iter().all(|v| v.is_finite()));
+                }
+                Err(e) => proptest::prop_assert!(e.is_input_error(), "{:?}", e),
+            }
+            let _ = read_numeric(&text, "f.csv", NonFinite::Keep);
+            if let Err(e) = read_record(&format!("t,{text}"), "record.csv") {
+                proptest::prop_assert!(e.is_input_error(), "{:?}", e);
+            }
+            if let Err(e) = read_matrix("C", &text, "C.csv") {
+                proptest::prop_assert!(e.is_input_error(), "{:?}", e);
+            }
+        }
+    }
 }

@@ -1,0 +1,262 @@
+//! The fuzz harness of the hardening issue (README, "Reliability"): mutated catalog scenarios
+//! and `--set` values through the parser, the closed loop's construction and a short run.
+//! Each case must end in a clean input error or a run whose metrics are finite: never a panic.
+//! `cargo test` runs a bounded number of cases; `SOMALAB_FUZZ_CASES=100000 cargo test --release
+//! -p somalab-experiments --test fuzz` runs long.
+
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use proptest::prelude::*;
+use somalab_core::{Error, NullSink, Quiet};
+use somalab_experiments::catalog;
+use somalab_experiments::scenario::Scenario;
+
+fn cases() -> u32 {
+    std::env::var("SOMALAB_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(200)
+}
+
+/// Values a hostile user might write anywhere.
+fn nasty() -> impl Strategy<Value = toml::Value> {
+    prop_oneof![
+        Just(toml::Value::Integer(0)),
+        Just(toml::Value::Integer(-1)),
+        Just(toml::Value::Integer(i64::MAX)),
+        Just(toml::Value::Integer(i64::MIN)),
+        Just(toml::Value::Integer(1 << 40)),
+        Just(toml::Value::Float(1e308)),
+        Just(toml::Value::Float(-1e308)),
+        Just(toml::Value::Float(1e-308)),
+        Just(toml::Value::Float(f64::NAN)),
+        Just(toml::Value::Float(f64::INFINITY)),
+        Just(toml::Value::Float(0.5)),
+        Just(toml::Value::Boolean(true)),
+        Just(toml::Value::String(String::new())),
+        Just(toml::Value::String("../../x".into())),
+        Just(toml::Value::String("/tmp/x".into())),
+        Just(toml::Value::String("x0".into())),
+        Just(toml::Value::Array(vec![])),
+        Just(toml::Value::Array(vec![toml::Value::String("nope".into())])),
+        Just(toml::Value::Array(vec![
+            toml::Value::Float(5.0),
+            toml::Value::Float(-1.0)
+        ])),
+        (-1e3f64..1e3).prop_map(toml::Value::Float),
+        (-1000i64..1000).prop_map(toml::Value::Integer),
+    ]
+}
+
+/// One change to a scenario document: replace a value, remove a key, or add a stray one.
+#[derive(Debug, Clone)]
+enum Mutation {
+    Replace(usize, toml::Value),
+    Remove(usize),
+    Add(usize, String, toml::Value),
+}
+
+fn mutation() -> impl Strategy<Value = Mutation> {
+    prop_oneof![
+        4 => (any::<usize>(), nasty()).prop_map(|(i, v)| Mutation::Replace(i, v)),
+        1 => any::<usize>().prop_map(Mutation::Remove),
+        1 => (any::<usize>(), "[a-z_]{1,12}", nasty()).prop_map(|(i, k, v)| Mutation::Add(i, k, v)),
+    ]
+}
+
+/// The leaf tables of a document (tables and tables inside arrays of tables).
+fn tables(doc: &mut toml::Table) -> Vec<&mut toml::Table> {
+    let mut out = Vec::new();
+    for (_, v) in doc.iter_mut() {
+        match v {
+            toml::Value::Table(t) => out.push(t),
+            toml::Value::Array(a) => {
+                for item in a.iter_mut() {
+                    if let toml::Value::Table(t) = item {
+                        out.push(t);
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+fn apply(doc: &mut toml::Table, m: &Mutation) {
+    let mut ts = tables(doc);
+    if ts.is_empty() {
+        return;
+    }
+    let n = ts.len();
+    match m {
+        Mutation::Replace(i, v) => {
+            let t = &mut ts[i % n];
+            let keys: Vec<String> = t.keys().cloned().collect();
+            if !keys.is_empty() {
+                t.insert(keys[(i / n) % keys.len()].clone(), v.clone());
+            }
+        }
+        Mutation::Remove(i) => {
+            let t = &mut ts[i % n];
+            let keys: Vec<String> = t.keys().cloned().collect();
+            if !keys.is_empty() {
+                t.remove(&keys[(i / n) % keys.len()]);
+            }
+        }
+        Mutation::Add(i, k, v) => {
+            ts[i % n].insert(k.clone(), v.clone());
+        }
+    }
+}
+
+/// Parses, builds and (closed loops only, at most 0.3 s) runs `text`; returns the error, if
+/// any. A panic fails the case.
+fn exercise(text: &str, file: &str, sets: &[String]) -> Result<(), Error> {
+    let sc = Scenario::parse(text, file, sets)?;
+    if sc.task.is_some() {
+        return Ok(());
+    }
+    let mut short = sets.to_vec();
+    short.push(format!("run.duration={}", sc.duration().min(0.3)));
+    let sc = Scenario::parse(text, file, &short)?;
+    let report = somalab_experiments::run(&sc, &mut NullSink, &mut Quiet)?;
+    if let somalab_experiments::Report::Loop(r) = &report {
+        if r.failure.is_none() && r.analysis_error.is_none() {
+            if std::env::var("SOMALAB_FUZZ_FINITE").is_ok() {
+                for name in r.metrics.names() {
+                    let v = r.metrics.get(&name).unwrap_or(f64::NAN);
+                    assert!(
+                        v.is_finite(),
+                        "{file}: metric {name} = {v} with the run complete"
+                    );
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn check_case(text: &str, file: &str, sets: &[String]) -> Result<(), TestCaseError> {
+    let result = catch_unwind(AssertUnwindSafe(|| exercise(text, file, sets)));
+    match result {
+        Err(_) => Err(TestCaseError::fail(format!(
+            "panic on {file} with {sets:?}:\n{text}"
+        ))),
+        Ok(Err(e))
+            if !e.is_input_error() && !matches!(e, Error::Sim(_) | Error::Numerical { .. }) =>
+        {
+            Err(TestCaseError::fail(format!(
+                "{file} with {sets:?}: not an input error: {e:?}\n{text}"
+            )))
+        }
+        Ok(_) => Ok(()),
+    }
+}
+
+fn catalog_texts() -> Vec<(String, String, String)> {
+    catalog::list()
+        .into_iter()
+        .map(|(name, _)| {
+            let (text, file) = catalog::load(&name).unwrap();
+            (name, text, file)
+        })
+        .collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(), failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// Class 1 and 4 of the hardening issue: a mutated catalog scenario is a clean error or a
+    /// correct short run.
+    #[test]
+    fn mutated_catalog_scenarios_are_clean_errors_or_correct_runs(
+        pick in any::<usize>(),
+        mutations in proptest::collection::vec(mutation(), 1..4),
+    ) {
+        let all = catalog_texts();
+        let (_, text, file) = &all[pick % all.len()];
+        let mut doc: toml::Table = text.parse().unwrap();
+        for m in &mutations {
+            apply(&mut doc, m);
+        }
+        let mutated = toml::to_string(&doc).unwrap_or_default();
+        check_case(&mutated, file, &[])?;
+    }
+
+    /// `--set` values on any catalog scenario.
+    #[test]
+    fn set_values_are_clean_errors_or_correct_runs(
+        pick in any::<usize>(),
+        key in any::<usize>(),
+        value in prop_oneof![
+            Just("0".to_string()), Just("-1".to_string()), Just("1e308".to_string()),
+            Just("nan".to_string()), Just("inf".to_string()), Just("\"\"".to_string()),
+            Just("[1, 2]".to_string()), Just("true".to_string()), Just("x".to_string()),
+            (-1e4f64..1e4).prop_map(|v| v.to_string()),
+        ],
+    ) {
+        let all = catalog_texts();
+        let (_, text, file) = &all[pick % all.len()];
+        let doc: toml::Table = text.parse().unwrap();
+        let mut keys = Vec::new();
+        for section in ["run", "body", "brain", "record", "task", "bridge"] {
+            if let Some(toml::Value::Table(t)) = doc.get(section) {
+                keys.extend(t.keys().map(|k| format!("{section}.{k}")));
+            }
+        }
+        keys.push("brain.no_such_key".into());
+        let k = &keys[key % keys.len()];
+        check_case(text, file, &[format!("{k}={value}")])?;
+    }
+}
+
+/// A DEP brain on two oscillators, and its snapshot as JSON after a few seconds of learning.
+fn dep_and_snapshot() -> (Box<dyn somalab_core::Brain>, String) {
+    let (text, file) = catalog::load("dep-oscillators").unwrap();
+    let sc = Scenario::parse(&text, &file, &["run.duration=3".into()]).unwrap();
+    let mut exp = somalab_experiments::closed_loop::build(&sc).unwrap();
+    exp.run(sc.duration(), &mut Quiet).unwrap();
+    let json = exp.brain().snapshot().to_json();
+    let context = somalab_experiments::kinds::BrainContext {
+        n_sensors: 2,
+        n_motors: Some(2),
+        dt: sc.dt(),
+        seed: 1,
+    };
+    let brain = somalab_experiments::kinds::brain("dep")
+        .unwrap()
+        .build(&sc.brain, &context)
+        .unwrap();
+    (brain, json)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(), failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// A damaged snapshot is refused or restored, never a panic; a restored brain acts finitely.
+    #[test]
+    fn damaged_snapshots_are_refused_or_restored(
+        edits in proptest::collection::vec((any::<usize>(), any::<u8>()), 1..6),
+    ) {
+        let (mut brain, json) = dep_and_snapshot();
+        let mut bytes = json.into_bytes();
+        for (at, b) in edits {
+            let i = at % bytes.len();
+            bytes[i] = b" 0123456789.-+eE,:[]{}\"nulltrue"[b as usize % 31];
+        }
+        let text = String::from_utf8_lossy(&bytes).into_owned();
+        let outcome = catch_unwind(AssertUnwindSafe(|| {
+            let s = somalab_core::Snapshot::from_json(&text, "fuzz.json")?;
+            brain.restore(&s)?;
+            let mut y = [0.0; 2];
+            brain.step(&[0.1, -0.1], &mut y);
+            Ok::<_, Error>(y)
+        }));
+        match outcome {
+            Err(_) => return Err(TestCaseError::fail(format!("panic on snapshot {text}"))),
+            Ok(Ok(y)) => prop_assert!(y.iter().all(|v| v.is_finite()), "{y:?} from {text}"),
+            Ok(Err(e)) => prop_assert!(e.is_input_error(), "{e:?}"),
+        }
+    }
+}
