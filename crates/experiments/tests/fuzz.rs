@@ -122,15 +122,15 @@ fn exercise(text: &str, file: &str, sets: &[String]) -> Result<(), Error> {
     let sc = Scenario::parse(text, file, &short)?;
     let report = somalab_experiments::run(&sc, &mut NullSink, &mut Quiet)?;
     if let somalab_experiments::Report::Loop(r) = &report {
-        if r.failure.is_none() && r.analysis_error.is_none() {
-            if std::env::var("SOMALAB_FUZZ_FINITE").is_ok() {
-                for name in r.metrics.names() {
-                    let v = r.metrics.get(&name).unwrap_or(f64::NAN);
-                    assert!(
-                        v.is_finite(),
-                        "{file}: metric {name} = {v} with the run complete"
-                    );
-                }
+        // Off by default: very short runs still give null metrics (the open part of class 3).
+        let strict = std::env::var("SOMALAB_FUZZ_FINITE").is_ok();
+        if strict && r.failure.is_none() && r.analysis_error.is_none() {
+            for name in r.metrics.names() {
+                let v = r.metrics.get(&name).unwrap_or(f64::NAN);
+                assert!(
+                    v.is_finite(),
+                    "{file}: metric {name} = {v} with the run complete"
+                );
             }
         }
     }
