@@ -25,7 +25,26 @@ fn pooled(pairs: &[(&[f64], &[f64])]) -> f64 {
     }
 }
 
-/// Lag series `(t, lag in s, peak correlation)` with a window every `step` samples.
+/// The highest sample rate the lag search works at. Faster records are averaged down in
+/// blocks first, so its cost, windows × (2L/Δt + 1) lags × W/Δt samples × channels, does not
+/// grow with the square of the control rate: at 10 kHz it is that of 200 Hz (the lag
+/// resolution becomes 5 ms, finer than the 10 ms of the catalog's 100 Hz runs).
+pub const MAX_RATE_HZ: f64 = 200.0;
+
+/// Means of consecutive blocks of `k` samples (a partial last block is dropped).
+fn block_means(series: &[Vec<f64>], k: usize) -> Vec<Vec<f64>> {
+    series
+        .iter()
+        .map(|s| {
+            s.chunks_exact(k)
+                .map(|c| c.iter().sum::<f64>() / k as f64)
+                .collect()
+        })
+        .collect()
+}
+
+/// Lag series `(t, lag in s, peak correlation)` with a window every `step` samples; records
+/// sampled faster than [`MAX_RATE_HZ`] are block-averaged down to it first.
 pub fn force_motor_lag(
     force: &[Vec<f64>],
     motor: &[Vec<f64>],
@@ -34,6 +53,17 @@ pub fn force_motor_lag(
     max_lag_s: f64,
     step: usize,
 ) -> Vec<(f64, f64, f64)> {
+    let k = (1.0 / (dt * MAX_RATE_HZ)).ceil().max(1.0) as usize;
+    if k > 1 {
+        return force_motor_lag(
+            &block_means(force, k),
+            &block_means(motor, k),
+            dt * k as f64,
+            window_s,
+            max_lag_s,
+            (step / k).max(1),
+        );
+    }
     let w = (window_s / dt).round() as usize;
     let lmax = (max_lag_s / dt).round() as isize;
     let n = force.first().map_or(0, |f| f.len());
@@ -69,6 +99,27 @@ pub fn force_motor_lag(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Issue 18, class 7: at 10 kHz the search runs on 200 Hz block means; the lag is still
+    /// found, to the 5 ms resolution of that rate.
+    #[test]
+    fn class_7_lag_cost_is_bounded_at_high_control_rates() {
+        let dt = 1e-4;
+        let d = 1700; // 0.17 s
+        let n = 80_000; // 8 s
+        let y: Vec<f64> = (0..n)
+            .map(|k| (k as f64 * dt * 5.0).sin() + 0.3 * (k as f64 * dt * 1.3).cos())
+            .collect();
+        let f: Vec<f64> = (0..n)
+            .map(|k| if k >= d { -y[k - d] } else { 0.0 })
+            .collect();
+        let lags = force_motor_lag(&[f], &[y], dt, 2.0, 0.5, 10_000);
+        assert!(lags.len() >= 4, "{}", lags.len());
+        for (_, lag, rho) in lags {
+            assert!((lag - 0.17).abs() <= 0.005 + 1e-9, "{lag}");
+            assert!(rho > 0.99, "{rho}");
+        }
+    }
 
     #[test]
     fn recovers_known_delay_with_inverted_sign() {
