@@ -240,6 +240,62 @@ fn string_list(key: &str, v: &toml::Value) -> Result<Vec<String>, Error> {
     }
 }
 
+/// Bounds of the number lists that size what a task allocates (issue 18, class 1): the
+/// smallest and largest item, and whether items are counts. Checked when the scenario is
+/// parsed, so `check` refuses what the task could not allocate.
+const LIST_BOUNDS: &[(&str, f64, f64, bool, &str)] = &[
+    (
+        "grids",
+        2.0,
+        100.0,
+        true,
+        "nodes per axis of a PSOM grid (g³ support vectors)",
+    ),
+    (
+        "sides",
+        1.0,
+        1000.0,
+        true,
+        "the side of a square map (side² nodes)",
+    ),
+    (
+        "seeds",
+        0.0,
+        9_007_199_254_740_992.0,
+        true,
+        "seeds, whole numbers",
+    ),
+];
+
+/// The most items a number list may hold.
+const MAX_LIST_ITEMS: usize = 10_000;
+
+fn check_number_list(key: &str, full: &str, values: &[f64]) -> Result<(), Error> {
+    if values.len() > MAX_LIST_ITEMS {
+        return Err(Error::BadValue {
+            key: full.into(),
+            value: format!("{} items", values.len()),
+            expected: format!("at most {MAX_LIST_ITEMS} items"),
+        });
+    }
+    if let Some(&(_, lo, hi, whole, what)) = LIST_BOUNDS.iter().find(|b| b.0 == key) {
+        if let Some(v) = values
+            .iter()
+            .find(|v| **v < lo || **v > hi || (whole && v.fract() != 0.0))
+        {
+            return Err(Error::BadValue {
+                key: full.into(),
+                value: v.to_string(),
+                expected: format!(
+                    "{}numbers from {lo} to {hi}: {what}",
+                    if whole { "whole " } else { "" }
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
 fn number_list(key: &str, v: &toml::Value) -> Result<Vec<f64>, Error> {
     let bad = || Error::BadValue {
         key: key.into(),
@@ -296,7 +352,9 @@ fn section(
         }
         if list_keys.contains(&k.as_str()) {
             if NUMBER_LISTS.contains(&k.as_str()) {
-                numbers.insert(k.clone(), number_list(&full, v)?);
+                let values = number_list(&full, v)?;
+                check_number_list(k, &full, &values)?;
+                numbers.insert(k.clone(), values);
             } else {
                 let words = string_list(&full, v)?;
                 if k == "file" {

@@ -553,3 +553,38 @@ fn check_refuses_what_run_would_refuse_before_it_starts() {
         assert!(!out.exists(), "a refused run leaves no directory");
     }
 }
+
+/// Issue 18, class 1: sizes that `check` used to accept and that overflowed or aborted on
+/// allocation are refused before anything is allocated, naming the key.
+#[test]
+fn class_1_sizes_beyond_memory_are_refused_before_allocating() {
+    let d = tmp("class-1");
+    let data = d.join("d.csv");
+    std::fs::write(&data, "a,b\n1,2\n3,4\n").unwrap();
+    let out = d.join("cb.csv");
+    let (code, _, err) = run(&[
+        "som",
+        "train",
+        "--data",
+        data.to_str().unwrap(),
+        "--rows",
+        "100000",
+        "--cols",
+        "100000",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("rows × cols"), "{err}");
+    assert!(!out.exists());
+    for (name, set, key) in [
+        ("som-ik-psom", "task.grids=[1000000]", "task.grids"),
+        ("som-ik-psom", "task.grids=[1]", "task.grids"),
+        ("som-ik-vqtam", "task.sides=[1e9]", "task.sides"),
+        ("som-ik-vqtam", "task.sides=[2.5]", "task.sides"),
+    ] {
+        let (code, _, err) = run(&["check", name, "--set", set]);
+        assert_eq!(code, 2, "{set}: {err}");
+        assert!(err.contains(key), "{set}: {err}");
+    }
+}

@@ -2,6 +2,10 @@
 
 use somalab_core::Error;
 
+/// The most nodes a lattice may have: 16 million (a 4000 × 4000 map), far beyond the maps of
+/// the seed papers, and the size where indices and weights stay addressable on any machine.
+pub const MAX_NODES: usize = 16_000_000;
+
 /// Lattice geometry.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Topology {
@@ -38,11 +42,19 @@ impl Lattice {
         topology: Topology,
         toroidal: bool,
     ) -> Result<Self, Error> {
+        // Sizes are checked before anything is allocated (issue 18, class 1).
         if rows == 0 || cols == 0 {
             return Err(Error::BadValue {
                 key: "rows × cols".into(),
                 value: format!("{rows} × {cols}"),
                 expected: "at least one row and one column".into(),
+            });
+        }
+        if rows.checked_mul(cols).is_none_or(|n| n > MAX_NODES) {
+            return Err(Error::BadValue {
+                key: "rows × cols".into(),
+                value: format!("{rows} × {cols}"),
+                expected: format!("at most {MAX_NODES} nodes"),
             });
         }
         if toroidal && topology == Topology::Hexagonal && cols % 2 == 1 {
@@ -72,6 +84,16 @@ impl Lattice {
             });
         }
         let mut l = Self::new(rows, cols, Topology::Rectangular, false)?;
+        if (rows * cols)
+            .checked_mul(layers)
+            .is_none_or(|n| n > MAX_NODES)
+        {
+            return Err(Error::BadValue {
+                key: "rows × cols × layers".into(),
+                value: format!("{rows} × {cols} × {layers}"),
+                expected: format!("at most {MAX_NODES} nodes"),
+            });
+        }
         l.layers = layers;
         Ok(l)
     }

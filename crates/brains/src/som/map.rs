@@ -10,6 +10,9 @@ use super::lattice::Lattice;
 use super::neighborhood::Neighborhood;
 use super::schedule::Schedule;
 
+/// The largest codebook a map may allocate: 4 GiB of f64 weights.
+pub const MAX_CODEBOOK_BYTES: u64 = 4 << 30;
+
 /// Hyper-parameters of a map.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SomConfig {
@@ -63,6 +66,20 @@ impl Som {
             });
         }
         let n = cfg.lattice.len();
+        // The codebook is estimated before it is allocated (issue 18, class 1).
+        let bytes = (n as u128) * (cfg.dim as u128) * 8;
+        if bytes > MAX_CODEBOOK_BYTES as u128 {
+            return Err(Error::BadValue {
+                key: "nodes × dim".into(),
+                value: format!("{n} × {}", cfg.dim),
+                expected: format!(
+                    "a codebook of at most {} GiB (this one needs {:.1} GiB): a smaller map, \
+                     or fewer input columns",
+                    MAX_CODEBOOK_BYTES >> 30,
+                    bytes as f64 / (1u64 << 30) as f64
+                ),
+            });
+        }
         Ok(Self {
             weights: vec![0.0; n * cfg.dim],
             h: vec![0.0; n],
