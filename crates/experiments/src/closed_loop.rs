@@ -2,7 +2,9 @@
 //! wired by [`somalab_core::Experiment`], run, and their recording analysed and drawn.
 
 use somalab_core::experiment::RunOutcome;
-use somalab_core::{Error, Experiment, Metrics, Observer, Recording, Schedule, SimFailure, Sink};
+use somalab_core::{
+    Action, Body, Error, Experiment, Metrics, Observer, Recording, Schedule, SimFailure, Sink,
+};
 
 use crate::config::Scenario;
 use crate::{analyses, figs, kinds};
@@ -22,9 +24,88 @@ pub struct LoopReport {
     pub simulated_s: f64,
 }
 
-/// Builds the scenario's experiment: body and brain from their kinds, sizes checked.
+/// Whether `wanted` names a column of `columns`: exactly, or as a prefix followed by digits
+/// (`x` for `x0`, `x1` …), as [`crate::analyses::select`] reads it.
+fn names_a_column(wanted: &str, columns: &[&str]) -> bool {
+    columns.iter().any(|c| {
+        *c == wanted
+            || c.strip_prefix(wanted)
+                .is_some_and(|rest| !rest.is_empty() && rest.bytes().all(|b| b.is_ascii_digit()))
+    })
+}
+
+/// What only the built body can tell, checked before the run (issue 18, class 4): the
+/// channels that analyses and figures name, and the parts that pushes name (tried on a
+/// separate copy of the body, so the run's own body is untouched).
+fn check_against_body(sc: &Scenario, body: &dyn Body) -> Result<(), Error> {
+    let columns: Vec<&str> = body
+        .sensors()
+        .iter()
+        .chain(body.motors())
+        .chain(body.probes())
+        .map(|c| c.name.as_str())
+        .collect();
+    let sections = sc
+        .analyses
+        .iter()
+        .enumerate()
+        .map(|(i, s)| ("analysis", i, s))
+        .chain(sc.figures.iter().enumerate().map(|(i, s)| ("figure", i, s)));
+    for (what, i, sec) in sections {
+        for key in ["channels", "force", "motor"] {
+            for wanted in sec.lists.get(key).into_iter().flatten() {
+                if !names_a_column(wanted, &columns) {
+                    return Err(Error::BadValue {
+                        key: format!("{what}[{i}].{key}"),
+                        value: format!("\"{wanted}\""),
+                        expected: format!(
+                            "a channel of the {} body (or the prefix of numbered ones, e.g. \
+                             \"x\" for x0, x1 …): {}",
+                            sc.body_kind,
+                            columns.join(", ")
+                        ),
+                    });
+                }
+            }
+        }
+    }
+    let pushes: Vec<(usize, &Action)> = sc
+        .events
+        .iter()
+        .enumerate()
+        .filter(|(_, e)| matches!(e.action, Action::Push { .. }))
+        .map(|(i, e)| (i, &e.action))
+        .collect();
+    if !pushes.is_empty() {
+        let mut probe = kinds::body(&sc.body_kind)?.build(&sc.body, sc.seed())?;
+        for (i, action) in pushes {
+            if let Action::Push {
+                part,
+                force,
+                duration,
+            } = action
+            {
+                probe.push(part, *force, *duration).map_err(|e| match e {
+                    Error::BadValue {
+                        value, expected, ..
+                    } => Error::BadValue {
+                        key: format!("event[{i}].part"),
+                        value,
+                        expected,
+                    },
+                    other => other,
+                })?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Builds the scenario's experiment: body and brain from their kinds, sizes checked, and
+/// what the scenario names of the body (channels, parts) checked against it.
 pub fn build(sc: &Scenario) -> Result<Experiment, Error> {
     let body = kinds::body(&sc.body_kind)?.build(&sc.body, sc.seed())?;
+    check_against_body(sc, body.as_ref())?;
     let context = kinds::BrainContext {
         n_sensors: body.sensors().len(),
         n_motors: Some(body.motors().len()),

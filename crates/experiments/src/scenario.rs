@@ -381,6 +381,16 @@ fn section(
         given.insert(k.clone(), to_value(&full, v)?);
     }
     let params = reg.resolve(&given)?;
+    // A span must run forwards (`to` = 0 means the end of the run where a kind allows it).
+    if let (Ok(from), Ok(to)) = (params.get::<f64>("from"), params.get::<f64>("to")) {
+        if to > 0.0 && from >= to {
+            return Err(Error::BadValue {
+                key: format!("{what}.from"),
+                value: format!("{from} s with to = {to} s"),
+                expected: "a start before the end: from < to".into(),
+            });
+        }
+    }
     Ok(Section {
         kind,
         params,

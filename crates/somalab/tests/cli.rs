@@ -588,3 +588,55 @@ fn class_1_sizes_beyond_memory_are_refused_before_allocating() {
         assert!(err.contains(key), "{set}: {err}");
     }
 }
+
+/// Issue 18, class 4: what only the body can tell (channel names of analyses and figures, the
+/// part a push names) and spans that run backwards are refused by `check`, as by `run`,
+/// before anything runs.
+#[test]
+fn class_4_check_refuses_unknown_channels_parts_and_backward_spans() {
+    let d = tmp("class-4");
+    let base = "[scenario]\nname = \"c4\"\n[run]\nduration = 2.0\n\
+                [body]\nkind = \"oscillators\"\n[brain]\nkind = \"dep\"\n";
+    let cases = [
+        (
+            "[[analysis]]\nkind = \"frequency\"\nchannels = [\"x9\"]\n",
+            "analysis[0].channels",
+        ),
+        (
+            "[[figure]]\nkind = \"timeseries\"\nfile = \"ts\"\nchannels = [\"speed\"]\n",
+            "figure[0].channels",
+        ),
+        (
+            "[[event]]\nat = 0.5\naction = \"push\"\npart = \"elbow\"\nforce = [1.0, 0.0, 0.0]\nduration = 0.1\n",
+            "event[0].part",
+        ),
+        (
+            "[[analysis]]\nkind = \"window\"\nfrom = 1.5\nto = 1.0\n",
+            "analysis.from",
+        ),
+    ];
+    for (i, (extra, key)) in cases.iter().enumerate() {
+        let f = d.join(format!("c{i}.toml"));
+        std::fs::write(&f, format!("{base}{extra}")).unwrap();
+        for verb in ["check", "run"] {
+            let out = d.join(format!("run{i}"));
+            let mut args = vec![verb, f.to_str().unwrap()];
+            if verb == "run" {
+                args.extend(["--out", out.to_str().unwrap(), "--quiet"]);
+            }
+            let (code, _, err) = run(&args);
+            assert_eq!(code, 2, "{verb} {extra}: {err}");
+            assert!(err.contains(key), "{verb} must name {key}: {err}");
+            assert!(!out.exists(), "{verb} wrote a run for {extra}");
+        }
+    }
+    // The names that are there still pass: an exact name, and a numbered prefix.
+    let f = d.join("ok.toml");
+    std::fs::write(
+        &f,
+        format!("{base}[[analysis]]\nkind = \"frequency\"\nchannels = [\"x\", \"y1\"]\n"),
+    )
+    .unwrap();
+    let (code, _, err) = run(&["check", f.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+}
