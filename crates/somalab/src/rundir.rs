@@ -106,13 +106,37 @@ impl PendingDir {
     }
 
     fn move_into_place(&self) -> Result<(), Error> {
+        // Issue 18, class 6: a failed rename says where the finished run is, and an earlier
+        // run moved aside goes back in place.
+        let kept = |step: &str, e: std::io::Error| Error::Io {
+            path: self.target.display().to_string(),
+            message: format!(
+                "{step} failed ({e}); the finished run is kept in {}: move it there by hand",
+                self.tmp.display()
+            ),
+        };
         if self.target.exists() {
             let old = self.tmp.with_extension("old");
-            std::fs::rename(&self.target, &old).map_err(|e| io(&self.target, e))?;
-            std::fs::rename(&self.tmp, &self.target).map_err(|e| io(&self.target, e))?;
-            std::fs::remove_dir_all(&old).map_err(|e| io(&old, e))?;
+            std::fs::rename(&self.target, &old)
+                .map_err(|e| kept("moving the earlier run aside", e))?;
+            if let Err(e) = std::fs::rename(&self.tmp, &self.target) {
+                let back = std::fs::rename(&old, &self.target);
+                let mut err = kept("renaming the run into place", e);
+                if let (Err(b), Error::Io { message, .. }) = (back, &mut err) {
+                    message.push_str(&format!("; the earlier run is in {} ({b})", old.display()));
+                }
+                return Err(err);
+            }
+            std::fs::remove_dir_all(&old).map_err(|e| Error::Io {
+                path: old.display().to_string(),
+                message: format!(
+                    "the run is in place, but the earlier one could not be removed ({e}): \
+                     remove it by hand"
+                ),
+            })?;
         } else {
-            std::fs::rename(&self.tmp, &self.target).map_err(|e| io(&self.target, e))?;
+            std::fs::rename(&self.tmp, &self.target)
+                .map_err(|e| kept("renaming the run into place", e))?;
         }
         Ok(())
     }
@@ -215,4 +239,41 @@ pub fn timestamps() -> (String, String) {
         format!("{y:04}{m:02}{d:02}-{hh:02}{mm:02}{ss:02}"),
         format!("{y:04}-{m:02}-{d:02}T{hh:02}:{mm:02}:{ss:02}Z"),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("somalab-rundir-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    /// Issue 18, class 6: when the final rename fails, the error says where the run is, and an
+    /// earlier run that was moved aside is back in place.
+    #[test]
+    fn class_6_a_failed_final_rename_says_where_the_run_is_and_keeps_the_earlier_one() {
+        let d = scratch("rename");
+        let target = d.join("run");
+        let earlier = PendingDir::start(target.clone()).unwrap();
+        earlier
+            .write("manifest.json", br#"{"somalab_version": "0", "files": {}}"#)
+            .unwrap();
+        earlier.commit().unwrap();
+        let pending = PendingDir::start(target.clone()).unwrap();
+        pending.write("record.csv", b"t\n0\n").unwrap();
+        // The rename cannot work: where the run was written has gone (as on a failing disk).
+        let tmp = pending.tmp.clone();
+        std::fs::remove_dir_all(&tmp).unwrap();
+        let e = pending.commit().unwrap_err().to_string();
+        assert!(e.contains(&tmp.display().to_string()), "{e}");
+        assert!(
+            target.join("manifest.json").is_file(),
+            "the earlier run must be back"
+        );
+        let _ = std::fs::remove_dir_all(&d);
+    }
 }
