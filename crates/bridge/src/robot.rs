@@ -172,6 +172,7 @@ pub fn run_robot(
 ) -> Result<RobotOutcome, Error> {
     let p: BridgeParams = sc.bridge.clone();
     let mut body: Box<dyn Body> = kinds::body(&sc.body_kind)?.build(&sc.body, sc.seed())?;
+    somalab_experiments::closed_loop::check_against_body(sc, body.as_ref())?;
     let dt = sc.dt();
     let names = |c: &[somalab_core::Channel]| c.iter().map(|c| c.name.clone()).collect();
     let hello = Hello {

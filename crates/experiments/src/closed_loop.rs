@@ -1,6 +1,7 @@
 //! A `[body]` + `[brain]` scenario: the body and brain are built from the registry of kinds,
 //! wired by [`somalab_core::Experiment`], run, and their recording analysed and drawn.
 
+use somalab_core::experiment::fire_on_body;
 use somalab_core::experiment::RunOutcome;
 use somalab_core::{
     Action, Body, Error, Experiment, Metrics, Observer, Recording, Schedule, SimFailure, Sink,
@@ -35,9 +36,40 @@ fn names_a_column(wanted: &str, columns: &[&str]) -> bool {
 }
 
 /// What only the built body can tell, checked before the run (issue 18, class 4): the
-/// channels that analyses and figures name, and the parts that pushes name (tried on a
-/// separate copy of the body, so the run's own body is untouched).
-fn check_against_body(sc: &Scenario, body: &dyn Body) -> Result<(), Error> {
+/// events that act on the body (pushes and sets, tried on a separate copy of the body, so the
+/// run's own body is untouched), and the channels that analyses and figures name.
+pub fn check_against_body(sc: &Scenario, body: &dyn Body) -> Result<(), Error> {
+    // Pushes and run-time sets, tried in order on a separate copy of the body: what the body
+    // would refuse mid-run is refused now.
+    let body_events: Vec<(usize, &Action)> = sc
+        .events
+        .iter()
+        .enumerate()
+        .filter(|(_, e)| e.action.acts_on_body())
+        .map(|(i, e)| (i, &e.action))
+        .collect();
+    if !body_events.is_empty() {
+        let mut probe = kinds::body(&sc.body_kind)?.build(&sc.body, sc.seed())?;
+        for (i, action) in body_events {
+            let at = sc.events[i].at;
+            fire_on_body(action, at, probe.as_mut()).map_err(|e| match e {
+                Error::BadValue {
+                    key,
+                    value,
+                    expected,
+                } => Error::BadValue {
+                    key: if matches!(action, Action::Push { .. }) {
+                        format!("event[{i}].part")
+                    } else {
+                        key
+                    },
+                    value,
+                    expected,
+                },
+                other => other,
+            })?;
+        }
+    }
     let columns: Vec<&str> = body
         .sensors()
         .iter()
@@ -66,35 +98,6 @@ fn check_against_body(sc: &Scenario, body: &dyn Body) -> Result<(), Error> {
                         ),
                     });
                 }
-            }
-        }
-    }
-    let pushes: Vec<(usize, &Action)> = sc
-        .events
-        .iter()
-        .enumerate()
-        .filter(|(_, e)| matches!(e.action, Action::Push { .. }))
-        .map(|(i, e)| (i, &e.action))
-        .collect();
-    if !pushes.is_empty() {
-        let mut probe = kinds::body(&sc.body_kind)?.build(&sc.body, sc.seed())?;
-        for (i, action) in pushes {
-            if let Action::Push {
-                part,
-                force,
-                duration,
-            } = action
-            {
-                probe.push(part, *force, *duration).map_err(|e| match e {
-                    Error::BadValue {
-                        value, expected, ..
-                    } => Error::BadValue {
-                        key: format!("event[{i}].part"),
-                        value,
-                        expected,
-                    },
-                    other => other,
-                })?;
             }
         }
     }
