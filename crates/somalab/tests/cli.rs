@@ -398,7 +398,7 @@ fn report_reads_back_a_recording_with_absent_probes() {
 }
 
 #[test]
-fn out_replaces_an_earlier_run_but_never_a_directory_with_files_of_its_own() {
+fn class_2_out_replaces_an_earlier_run_but_never_a_directory_with_files_of_its_own() {
     let d = tmp("ownership");
     let out = d.join("run");
     let args = |o: &Path| {
@@ -445,7 +445,7 @@ fn out_replaces_an_earlier_run_but_never_a_directory_with_files_of_its_own() {
 }
 
 #[test]
-fn a_figure_file_outside_the_run_directory_is_refused_by_check() {
+fn class_5_a_figure_file_outside_the_run_directory_is_refused_by_check() {
     let d = tmp("escape");
     let file = d.join("escape.toml");
     write(
@@ -465,7 +465,7 @@ fn a_figure_file_outside_the_run_directory_is_refused_by_check() {
 }
 
 #[test]
-fn brain_run_writes_no_non_finite_result() {
+fn class_3_brain_run_writes_no_non_finite_result() {
     // Sensor values at the edge of f64 overflow the velocities DEP learns from; the motors go
     // NaN. Issue 18, class 3: an error (exit 1), and neither the motors nor a snapshot written.
     let d = tmp("brain-overflow");
@@ -496,7 +496,7 @@ fn brain_run_writes_no_non_finite_result() {
 }
 
 #[test]
-fn a_killed_run_s_partial_directory_is_reported_and_kept() {
+fn class_6_a_killed_run_s_partial_directory_is_reported_and_kept() {
     // Issue 18, class 6: a `.NAME.partial-PID` whose process is gone is named on stderr and
     // left in place (it may hold what the user wants).
     let d = tmp("stale");
