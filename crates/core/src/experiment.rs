@@ -305,7 +305,9 @@ impl Experiment {
                 body: self.body.as_ref(),
                 brain: self.brain.as_ref(),
             });
-            self.body.read_probes(&mut probes);
+            if recorder.row_due(k) {
+                self.body.read_probes(&mut probes);
+            }
             recorder.tick(k, t, &[&x, &y, &probes], self.brain.as_ref());
             if let Err(f) = self.body.step(self.control_dt) {
                 failure = Some(f);

@@ -65,10 +65,16 @@ impl Recorder {
         }
     }
 
+    /// Whether tick `k` records a row (so a caller reads what only rows need, such as probes,
+    /// only then).
+    pub fn row_due(&self, k: u64) -> bool {
+        k % self.decimate == 0
+    }
+
     /// Records tick `k` at time `t`: the row `t, parts…` when a row is due, the brain's
     /// inspectables when a snapshot is due. The parts must fill the row exactly.
     pub fn tick(&mut self, k: u64, t: f64, parts: &[&[f64]], brain: &dyn Brain) {
-        if k % self.decimate == 0 {
+        if self.row_due(k) {
             self.row[0] = t;
             let mut at = 1;
             for p in parts {
