@@ -113,4 +113,5 @@ fn open_loop_matches_independent_reference() {
         expect[1499].iter().any(|y| y.abs() > 0.1),
         "the test must exercise learning"
     );
+    let _ = std::fs::remove_dir_all(&d);
 }

@@ -13,8 +13,41 @@ pub fn somalab() -> Command {
     Command::new(env!("CARGO_BIN_EXE_somalab"))
 }
 
+/// A test's own scratch directory: removed when the test passes, kept (and named on stderr)
+/// when it fails, so a failure can be looked into and passing runs leave nothing behind.
+pub struct Scratch(PathBuf);
+
+impl std::ops::Deref for Scratch {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for Scratch {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<std::ffi::OsStr> for Scratch {
+    fn as_ref(&self) -> &std::ffi::OsStr {
+        self.0.as_os_str()
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            eprintln!("kept for inspection: {}", self.0.display());
+        } else {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
 /// An empty directory of its own for `name`, unique to this test binary and process.
-pub fn tmp(name: &str) -> PathBuf {
+pub fn tmp(name: &str) -> Scratch {
     let d = std::env::temp_dir().join(format!(
         "somalab-{}-{}-{name}",
         env!("CARGO_CRATE_NAME"),
@@ -22,7 +55,7 @@ pub fn tmp(name: &str) -> PathBuf {
     ));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
-    d
+    Scratch(d)
 }
 
 /// Runs `somalab ARGS`: (exit code, stdout, stderr).
