@@ -1,6 +1,7 @@
 //! Metrics: named numbers, each with its unit and the definition it implements, nested by
 //! dotted name (`arm.dominant_frequency_hz`) as `metrics.json` holds them. A non-finite value
-//! is kept as JSON `null`, never written as a number.
+//! is kept as JSON `null`, never written as a number, and says why in its `undefined` field
+//! (too little data, a flat signal, …).
 
 use std::collections::BTreeMap;
 
@@ -13,6 +14,9 @@ use serde_json::Value as Json;
 pub struct Metric {
     /// The definition it implements, in words (with the spec section).
     pub definition: String,
+    /// Why it has no value (or why some items of a list have none); absent when it has one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub undefined: Option<String>,
     /// Its unit (`"1"` if dimensionless).
     pub unit: String,
     /// Its value.
@@ -27,6 +31,16 @@ pub enum MetricValue {
     Number(Option<f64>),
     /// A sequence (e.g. stage numbers).
     List(Vec<Option<f64>>),
+}
+
+impl Metric {
+    /// Whether it lacks its value, or some items of its list.
+    pub fn has_gaps(&self) -> bool {
+        match &self.value {
+            MetricValue::Number(v) => v.is_none(),
+            MetricValue::List(v) => v.iter().any(Option::is_none),
+        }
+    }
 }
 
 /// A node of the tree: a metric, or the metrics under a name.
@@ -70,14 +84,29 @@ impl Metrics {
         node.insert(leaf, Node::Leaf(metric));
     }
 
-    /// Adds `name` (dotted) with its value, unit and definition.
+    /// Adds `name` (dotted) with its value, unit and definition. A non-finite value is kept
+    /// as no value; say why with [`Metrics::explain`] (or add it with [`Metrics::add_undefined`]).
     pub fn add(&mut self, name: &str, value: f64, unit: &str, definition: &str) {
         self.insert(
             name,
             Metric {
                 definition: definition.into(),
+                undefined: None,
                 unit: unit.into(),
                 value: MetricValue::Number(finite(value)),
+            },
+        );
+    }
+
+    /// Adds `name` with no value, and the reason it has none.
+    pub fn add_undefined(&mut self, name: &str, unit: &str, definition: &str, why: &str) {
+        self.insert(
+            name,
+            Metric {
+                definition: definition.into(),
+                undefined: Some(why.into()),
+                unit: unit.into(),
+                value: MetricValue::Number(None),
             },
         );
     }
@@ -88,10 +117,46 @@ impl Metrics {
             name,
             Metric {
                 definition: definition.into(),
+                undefined: None,
                 unit: unit.into(),
                 value: MetricValue::List(values.iter().map(|x| finite(*x)).collect()),
             },
         );
+    }
+
+    fn metric_mut(&mut self, name: &str) -> Option<&mut Metric> {
+        let mut parts = name.split('.').peekable();
+        let mut node = &mut self.root;
+        while let Some(p) = parts.next() {
+            match (node.get_mut(p)?, parts.peek().is_some()) {
+                (Node::Leaf(m), false) => return Some(m),
+                (Node::Branch(b), true) => node = b,
+                _ => return None,
+            }
+        }
+        None
+    }
+
+    /// Gives the metric `name` the reason it has no value (or list items without one), unless it
+    /// has a reason already; a metric with every value is left as it is.
+    pub fn explain(&mut self, name: &str, why: &str) {
+        if let Some(m) = self.metric_mut(name) {
+            if m.undefined.is_none() && m.has_gaps() {
+                m.undefined = Some(why.into());
+            }
+        }
+    }
+
+    /// Every metric without a value (or with list items without one): its name, and the
+    /// reason given, if any.
+    pub fn undefined(&self) -> Vec<(String, Option<String>)> {
+        self.names()
+            .into_iter()
+            .filter_map(|n| {
+                let m = self.metric(&n)?;
+                m.has_gaps().then(|| (n.clone(), m.undefined.clone()))
+            })
+            .collect()
     }
 
     /// The metric called `name` (dotted), if there is one.
@@ -175,5 +240,30 @@ mod tests {
         assert_eq!(get_metric(&m.to_json(), "arm.f_hz"), Some(0.8));
         assert!(m.to_json()["arm"]["bad"]["value"].is_null());
         assert_eq!(m.names(), vec!["arm.bad", "arm.f_hz", "stages"]);
+    }
+
+    #[test]
+    fn a_metric_without_a_value_carries_its_reason_into_json() {
+        let mut m = Metrics::default();
+        m.add("a.f_hz", f64::NAN, "Hz", "peak");
+        m.add("a.g_hz", 1.0, "Hz", "peak");
+        m.add_list("a.list", &[1.0, f64::INFINITY], "1", "items");
+        m.add_undefined("b", "1", "share", "no trial ended");
+        assert_eq!(
+            m.undefined(),
+            vec![
+                ("a.f_hz".to_string(), None),
+                ("a.list".to_string(), None),
+                ("b".to_string(), Some("no trial ended".to_string()))
+            ]
+        );
+        m.explain("a.f_hz", "flat signal");
+        m.explain("a.g_hz", "never shown");
+        m.explain("b", "not this one");
+        let j = m.to_json();
+        assert_eq!(j["a"]["f_hz"]["undefined"], "flat signal");
+        assert!(j["a"]["g_hz"].get("undefined").is_none());
+        assert_eq!(j["b"]["undefined"], "no trial ended");
+        assert!(j["b"]["value"].is_null());
     }
 }

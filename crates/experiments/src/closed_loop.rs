@@ -107,6 +107,7 @@ pub fn check_against_body(sc: &Scenario, body: &dyn Body) -> Result<(), Error> {
 /// Builds the scenario's experiment: body and brain from their kinds, sizes checked, and
 /// what the scenario names of the body (channels, parts) checked against it.
 pub fn build(sc: &Scenario) -> Result<Experiment, Error> {
+    analyses::schedule::check(sc)?;
     let body = kinds::body(&sc.body_kind)?.build(&sc.body, sc.seed())?;
     check_against_body(sc, body.as_ref())?;
     let context = kinds::BrainContext {

@@ -1,6 +1,7 @@
 //! The fuzz harness of the hardening issue (README, "Reliability"): mutated catalog scenarios
 //! and `--set` values through the parser, the closed loop's construction and a short run.
-//! Each case must end in a clean input error or a run whose metrics are finite: never a panic.
+//! Each case must end in a clean input error or a run whose metrics are finite or say why they
+//! have no value: never a panic.
 //! `cargo test` runs a bounded number of cases; `SOMALAB_FUZZ_CASES=100000 cargo test --release
 //! -p somalab-experiments --test fuzz` runs long.
 
@@ -122,14 +123,12 @@ fn exercise(text: &str, file: &str, sets: &[String]) -> Result<(), Error> {
     let sc = Scenario::parse(text, file, &short)?;
     let report = somalab_experiments::run(&sc, &mut NullSink, &mut Quiet)?;
     if let somalab_experiments::Report::Loop(r) = &report {
-        // Off by default: very short runs still give null metrics (the open part of class 3).
-        let strict = std::env::var("SOMALAB_FUZZ_FINITE").is_ok();
-        if strict && r.failure.is_none() && r.analysis_error.is_none() {
-            for name in r.metrics.names() {
-                let v = r.metrics.get(&name).unwrap_or(f64::NAN);
+        // A complete run's metric is a finite number, or has none and says why (class 3).
+        if r.failure.is_none() && r.analysis_error.is_none() {
+            for (name, why) in r.metrics.undefined() {
                 assert!(
-                    v.is_finite(),
-                    "{file}: metric {name} = {v} with the run complete"
+                    why.is_some(),
+                    "{file} with {sets:?}: metric {name} has no value and no reason, with the run complete"
                 );
             }
         }

@@ -320,7 +320,7 @@ fn main_inner(cli: Cli) -> Result<(), Error> {
             )?;
             if let Some(f) = &s.failure {
                 return Err(Error::Other(format!(
-                    "{f}; the record up to then is in {} (manifest says complete: false)",
+                    "{f}; what the run wrote up to then is in {} (manifest says complete: false)",
                     s.dir.display()
                 )));
             }
@@ -571,16 +571,22 @@ fn print_metrics(v: &serde_json::Value, prefix: &str) {
     if let Some(o) = v.as_object() {
         if let Some(val) = o.get("value") {
             let unit = o.get("unit").and_then(|u| u.as_str()).unwrap_or("");
+            let why = o
+                .get("undefined")
+                .and_then(|w| w.as_str())
+                .map(|w| format!("  (no value: {w})"))
+                .unwrap_or_default();
             match (val.as_f64(), val.as_array()) {
                 (Some(x), _) => println!("  {prefix} = {x:.4} {unit}"),
                 (None, Some(list)) => println!(
-                    "  {prefix} = [{}] {unit}",
+                    "  {prefix} = [{}] {unit}{why}",
                     list.iter()
                         .map(|v| v.to_string())
                         .collect::<Vec<_>>()
                         .join(", ")
                 ),
-                _ => println!("  {prefix} = (undefined)"),
+                _ if why.is_empty() => println!("  {prefix} = (undefined)"),
+                _ => println!("  {prefix} = —{why}"),
             }
             return;
         }

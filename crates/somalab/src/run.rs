@@ -97,6 +97,9 @@ struct Manifest<'a> {
     failure: Option<FailureEntry>,
     #[serde(skip_serializing_if = "Option::is_none")]
     analysis_error: Option<String>,
+    /// What stopped a run that did not finish, in words (a task's failure, a write that failed).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    error: Option<String>,
     timings: Timings,
     files: Files,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -170,6 +173,7 @@ fn loop_manifest<'a>(
             reason: f.reason.clone(),
         }),
         analysis_error: r.analysis_error.as_ref().map(|e| e.to_string()),
+        error: None,
         timings: Timings {
             wall_s,
             simulated_s: Some(sim_s),
@@ -185,6 +189,60 @@ fn loop_manifest<'a>(
             other: sink.files.clone(),
         },
         bridge,
+        config: resolved_config(sc),
+    }
+}
+
+/// The manifest of a run that stopped with error `e`: `complete: false`, the error in words,
+/// and for a simulation failure its time, channel and value.
+fn failed_manifest<'a>(
+    sc: &'a Scenario,
+    e: &Error,
+    sink: &DirSink<'_>,
+    wall_s: f64,
+    command_line: &'a str,
+    iso: String,
+) -> Manifest<'a> {
+    Manifest {
+        somalab_version: VERSION,
+        git_revision: GIT_REV,
+        scenario: &sc.name,
+        task: sc.task.as_ref().map(|t| t.kind.as_str()),
+        created_utc: iso,
+        command_line,
+        seed: sc.seed(),
+        rng: RNG_ALGORITHM,
+        complete: false,
+        failure: match e {
+            Error::Sim(f) => Some(FailureEntry {
+                time_s: f.time,
+                channel: f.channel.clone(),
+                value: if f.value.is_finite() {
+                    serde_json::json!(f.value)
+                } else {
+                    serde_json::json!(f.value.to_string())
+                },
+                reason: f.reason.clone(),
+            }),
+            _ => None,
+        },
+        analysis_error: None,
+        error: Some(e.to_string()),
+        timings: Timings {
+            wall_s,
+            simulated_s: None,
+            real_time_factor: None,
+            ticks: None,
+        },
+        files: Files {
+            record: None,
+            events: None,
+            metrics: "metrics.json",
+            figures: sink.figures.clone(),
+            matrices: sink.matrices.clone(),
+            other: sink.files.clone(),
+        },
+        bridge: None,
         config: resolved_config(sc),
     }
 }
@@ -275,11 +333,32 @@ pub fn run(sc: &Scenario, opts: &RunOptions, command_line: &str) -> Result<RunSu
         }
     });
     let mut sink = DirSink::new(&pending);
-    let report = somalab_experiments::run(sc, &mut sink, &mut observer)?;
+    let outcome = somalab_experiments::run(sc, &mut sink, &mut observer);
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
     let wall_s = started.elapsed().as_secs_f64();
+    let report = match outcome {
+        Ok(r) => r,
+        // Input is refused before anything is kept; a run that failed keeps what it wrote,
+        // with a manifest saying why (issue 18, class 6).
+        Err(e) if e.is_input_error() => return Err(e),
+        Err(e) => {
+            let manifest = failed_manifest(sc, &e, &sink, wall_s, command_line, iso);
+            pending.write("metrics.json", b"{}\n")?;
+            pending.write("manifest.json", &json_text("manifest.json", &manifest)?)?;
+            drop(sink);
+            let dir = pending.commit()?;
+            return Ok(RunSummary {
+                dir,
+                metrics: Metrics::default(),
+                complete: false,
+                failure: Some(e.to_string()),
+                wall_s,
+                sim_s: 0.0,
+            });
+        }
+    };
     pending.write(
         "metrics.json",
         &json_text("metrics.json", &report.metrics().to_json())?,
@@ -300,6 +379,7 @@ pub fn run(sc: &Scenario, opts: &RunOptions, command_line: &str) -> Result<RunSu
                 complete: true,
                 failure: None,
                 analysis_error: None,
+                error: None,
                 timings: Timings {
                     wall_s,
                     simulated_s: None,

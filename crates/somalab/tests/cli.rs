@@ -524,6 +524,49 @@ fn class_6_a_killed_run_s_partial_directory_is_reported_and_kept() {
 }
 
 #[test]
+fn class_6_a_failed_task_leaves_a_manifest_saying_why() {
+    // Issue 18, class 6: a [task] whose simulation fails keeps its directory, with a manifest
+    // that says complete: false and why, and report will not redraw it. The soft arm with the
+    // strongest volume coupling, ten times the pressure gain and the fewest substeps leaves its
+    // physical range in the first control period.
+    let d = tmp("task-fails");
+    let out = d.join("run");
+    let (code, _, err) = run(&[
+        "run",
+        "soft-circle",
+        "--set",
+        "task.seeds=[1]",
+        "--set",
+        "task.volume_coupling=100",
+        "--set",
+        "task.gain=10",
+        "--set",
+        "task.substeps=25",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("simulation failed"), "{err}");
+    assert!(err.contains(out.to_str().unwrap()), "says where: {err}");
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(manifest["complete"], false);
+    assert_eq!(manifest["task"], "soft-circle");
+    assert!(manifest["error"]
+        .as_str()
+        .unwrap()
+        .contains("left its physical range"));
+    assert!(manifest["failure"]["channel"]
+        .as_str()
+        .unwrap()
+        .contains("segment"));
+    assert!(out.join("scenario.toml").is_file());
+    let (code, _, err) = run(&["report", out.to_str().unwrap()]);
+    assert_ne!(code, 0, "report redraws no incomplete run: {err}");
+}
+
+#[test]
 fn check_refuses_what_run_would_refuse_before_it_starts() {
     // Issue 18, class 4 (in part): the closed loop is built by check too, so a brain that does
     // not fit its body, or an inspectable it does not have, is exit 2 from check as from run.

@@ -90,6 +90,10 @@ pub fn bottle(
         "Hz",
         "peak of the summed power spectra of the tip's coordinates",
     );
+    m.explain(
+        "tip.dominant_frequency_hz",
+        &super::why::no_peak(w, 0.1, 10.0),
+    );
     for (name, a, b) in [("y1_y3", "y0", "y2"), ("y6_y9", "y5", "y8")] {
         let (mean, sd) = phase_pair(w, a, b, dt)?;
         m.add(

@@ -44,8 +44,10 @@ pub fn camera(
             .sum();
         (vis / total.max(1e-300)).sqrt()
     };
+    // Rolls the run reached; one scheduled after its end never happened.
     let rolls: Vec<f64> = events
         .iter()
+        .filter(|e| e.at < end)
         .filter(|e| matches!(&e.action, Action::Set { key, .. } if key == "camera_roll"))
         .map(|e| e.at)
         .collect();
@@ -64,6 +66,10 @@ pub fn camera(
         "1",
         &format!("‖Ĉ over the vision columns (zero M columns)‖_F / ‖Ĉ‖_F, mean over {from} s to the first camera roll"),
     );
+    let no_snapshot = "no Ĉ snapshot in the window (it starts at analysis.camera.from, ends at \
+                       the next camera roll or the run's end): run longer or lower \
+                       record.matrix_every";
+    m.explain("vision.weight_share", no_snapshot);
     let mut phases = vec![from];
     phases.extend(&rolls);
     phases.push(end);
@@ -74,6 +80,7 @@ pub fn camera(
         "1",
         "the same share between consecutive camera rolls",
     );
+    m.explain("vision.weight_share_per_phase", no_snapshot);
     // ‖ΔC‖ per second; a roll's reorganisation ends once it stays below twice the level of
     // the 20 s before the roll for `settle` seconds.
     let dc = somalab_analysis::spectrum::delta_c(c, 1.0);
@@ -128,6 +135,10 @@ pub fn camera(
         "s",
         &format!("per camera roll: time from the end of the roll until ‖ΔC‖ per second stays for {settle} s below twice its median over the 20 s before the roll (null: not within the phase)"),
     );
+    m.explain(
+        "camera.reorganize_s",
+        &format!("after some rolls ‖ΔC‖ per second did not stay low for {settle} s (analysis.camera.settle) before the next roll or the run's end: no new consistent mode formed"),
+    );
     m.add(
         "camera.reorganized",
         times.iter().filter(|x| x.is_finite()).count() as f64,
@@ -181,6 +192,7 @@ pub fn dummy(
     let phases: Vec<(usize, &Event)> = events
         .iter()
         .enumerate()
+        .filter(|(_, e)| e.at < end)
         .filter(|(_, e)| matches!(&e.action, Action::Set { key, .. } if key == "dummy"))
         .collect();
     if phases.is_empty() {

@@ -114,5 +114,9 @@ pub fn handshake(
         "Hz",
         "dominant frequency of the channel after the release",
     );
+    m.explain(
+        "handshake.frequency_after_release_hz",
+        &super::why::no_peak(&after, 0.1, 10.0),
+    );
     Ok(())
 }

@@ -11,8 +11,10 @@ use crate::kinds::{SectionKind, SectionParams};
 pub mod bottle;
 pub mod camera;
 pub mod handshake;
+pub mod schedule;
 pub mod stream;
 pub mod wheel;
+pub mod why;
 pub mod wipe;
 
 /// Every analysis kind, for the registry of kinds.
@@ -294,18 +296,16 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
             "frequency" => {
                 let name = sec.word("name", "arm");
                 let chans: Vec<Vec<f64>> = select(&w, sec, "x").into_iter().map(|c| c.1).collect();
-                let f = frequency::dominant_frequency(
-                    &chans,
-                    dt,
-                    FrequencyAnalysis::from_params(&sec.params)?.f_min,
-                    FrequencyAnalysis::from_params(&sec.params)?.f_max,
-                );
+                let band = FrequencyAnalysis::from_params(&sec.params)?;
+                let f = frequency::dominant_frequency(&chans, dt, band.f_min, band.f_max);
+                let metric = format!("{name}.dominant_frequency_hz");
                 m.add(
-                    &format!("{name}.dominant_frequency_hz"),
+                    &metric,
                     f.unwrap_or(f64::NAN),
                     "Hz",
                     &format!("peak of the summed Hann-windowed power spectra of the selected channels over the last {last} s (docs/model/dep.md §8.6)"),
                 );
+                m.explain(&metric, &why::no_peak(&w, band.f_min, band.f_max));
             }
             "lag" => {
                 let fp = sec.word("force", "f");
@@ -321,14 +321,9 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
                         found: ys.len(),
                     });
                 }
-                let series = lag::force_motor_lag(
-                    &fs,
-                    &ys,
-                    dt,
-                    LagAnalysis::from_params(&sec.params)?.window,
-                    LagAnalysis::from_params(&sec.params)?.max_lag,
-                    (1.0 / dt) as usize,
-                );
+                let lp = LagAnalysis::from_params(&sec.params)?;
+                let series =
+                    lag::force_motor_lag(&fs, &ys, dt, lp.window, lp.max_lag, (1.0 / dt) as usize);
                 let lags: Vec<f64> = series.iter().map(|s| s.1).collect();
                 let rhos: Vec<f64> = series.iter().map(|s| s.2).collect();
                 let def = "lag(t) = Δt·argmax_ℓ mean_i corr(f_i[window], −y_i[window − ℓ]) over 2 s windows, once per second (docs/model/dep.md §8.5)";
@@ -345,6 +340,14 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
                     "1",
                     "mean of the peak correlation max_ℓ ρ(ℓ)",
                 );
+                let why = why::no_lag(&w, lp.window, lp.max_lag);
+                for k in [
+                    "force_motor_std_s",
+                    "force_motor_median_s",
+                    "peak_correlation",
+                ] {
+                    m.explain(&format!("lag.{k}"), &why);
+                }
             }
             "eigen" => eigen(sc, &w, sec, &mut m)?,
             "handshake" => handshake::handshake(sec, rec, dt, end, &mut m)?,
@@ -377,18 +380,16 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
                     "channel unit",
                     &format!("mean over the selected channels of their standard deviation over {from}–{to} s"),
                 );
-                let f = frequency::dominant_frequency(
-                    &chans,
-                    dt,
-                    WindowAnalysis::from_params(&sec.params)?.f_min,
-                    WindowAnalysis::from_params(&sec.params)?.f_max,
-                );
+                let band = WindowAnalysis::from_params(&sec.params)?;
+                let f = frequency::dominant_frequency(&chans, dt, band.f_min, band.f_max);
+                let metric = format!("{name}.dominant_frequency_hz");
                 m.add(
-                    &format!("{name}.dominant_frequency_hz"),
+                    &metric,
                     f.unwrap_or(f64::NAN),
                     "Hz",
                     &format!("peak of the summed Hann-windowed power spectra of the selected channels over {from}–{to} s"),
                 );
+                m.explain(&metric, &why::no_peak(&ww, band.f_min, band.f_max));
             }
             "activity" => {
                 let ys: Vec<f64> = select(&w, sec, "y").into_iter().flat_map(|c| c.1).collect();
@@ -422,6 +423,11 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
                 let trim = (2.0 / dt) as usize;
                 let d = hilbert::phase_difference(&ch[0].1, &ch[1].1, trim);
                 let (mean, sd) = stats::circular(&d);
+                let short = format!(
+                    "the Hilbert phase leaves out 2 s at each end of the window; it holds {:.2} s: \
+                     run longer or raise `last`",
+                    why::span(&w)
+                );
                 let def = format!(
                     "Hilbert phase of {} minus that of {} (docs/model/dep.md §8.4)",
                     ch[0].0, ch[1].0
@@ -438,6 +444,8 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
                     "deg",
                     &format!("circular standard deviation of the {def}"),
                 );
+                m.explain("phase.difference_deg", &short);
+                m.explain("phase.circular_std_deg", &short);
             }
             "delta_c" => {
                 let c = w.matrix("C_hat").ok_or_else(|| {
@@ -460,6 +468,9 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
                     "1",
                     "largest ‖Ĉ(t) − Ĉ(t − 1 s)‖_F",
                 );
+                let why = why::no_delta_c(c.len(), why::span(&w));
+                m.explain("delta_c.mean_per_s", &why);
+                m.explain("delta_c.max_per_s", &why);
             }
             "slack" => {
                 let s = need(&w, "slack", "slack")?;
@@ -480,6 +491,11 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
                 );
             }
             other => return Err(Error::Other(format!("unknown analysis kind `{other}`"))),
+        }
+        if let Some(why) = why::empty_window(&w, &format!("the last {last} s (`last`)")) {
+            for (name, _) in m.undefined() {
+                m.explain(&name, &why);
+            }
         }
     }
     Ok(m)
@@ -576,6 +592,7 @@ fn pendulum(
         "Hz",
         "dominant frequency of the string angle",
     );
+    m.explain("pendulum.frequency_hz", &why::no_peak(w, 0.1, 10.0));
     let d = hilbert::phase_difference(&ax, &ay, (2.0 / dt) as usize);
     if !d.is_empty() {
         let (mean, _) = stats::circular(&d);

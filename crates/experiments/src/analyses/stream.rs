@@ -75,6 +75,14 @@ pub fn means(rec: &Recording, sec: &Section, last: f64, m: &mut Metrics) -> Resu
         "",
         &format!("mean of the brain's `{key}` over the last {last} s"),
     );
+    let why = format!(
+        "the brain's `{key}` has no finite sample in the window ({} recorded over {:.2} s; a \
+         stream such as a trial's error has none before the first trial ends): run longer",
+        s.len(),
+        t1 - t0
+    );
+    m.explain(&format!("{name}.early"), &why);
+    m.explain(&format!("{name}.late"), &why);
     Ok(())
 }
 
@@ -122,6 +130,10 @@ pub fn tracking(w: &Recording, sec: &Section, last: f64, m: &mut Metrics) -> Res
         if norm > 0.0 { (err / norm).sqrt() } else { f64::NAN },
         "1",
         &format!("√Σ(y − y*)² / √Σy*² of the `{prefix}` channels against the brain's `{key}` over the last {last} s"),
+    );
+    m.explain(
+        &format!("{name}.nrmse"),
+        &format!("the brain's `{key}` is zero (or not recorded) at every row of the window: no scale to compare with"),
     );
     Ok(())
 }

@@ -67,6 +67,10 @@ pub fn wheel(sec: &Section, rec: &Recording, end: f64, m: &mut Metrics) -> Resul
         "rad/s",
         "mean crank speed over the rotation window",
     );
+    m.explain(
+        "wheel.mean_speed_rad_s",
+        &super::why::no_data_between(from, stop, end),
+    );
     // Local Lyapunov exponents of R over the rotation window.
     let w = rec.window(from, stop);
     if let (Some(c), Some(mm)) = (w.matrix("C_hat"), rec.constant("M")) {
@@ -92,6 +96,12 @@ pub fn wheel(sec: &Section, rec: &Recording, end: f64, m: &mut Metrics) -> Resul
             "1/tick",
             "mean of the third largest ln|λ(R)|, the largest of the rest (paper: below 0)",
         );
+        let why = format!(
+            "no Ĉ snapshot between {from:.1} and {stop:.1} s (the rotation window): run longer \
+             or lower record.matrix_every"
+        );
+        m.explain("lyapunov.top2_mean_during_rotation", &why);
+        m.explain("lyapunov.rest_max_during_rotation", &why);
     }
     if hint_at >= 0.0 {
         let before = speed_over(hint_at - 10.0, hint_at);
@@ -107,6 +117,14 @@ pub fn wheel(sec: &Section, rec: &Recording, end: f64, m: &mut Metrics) -> Resul
             after,
             "rad/s",
             "mean crank speed 5–25 s after the hint ends",
+        );
+        m.explain(
+            "wheel.speed_before_hint_rad_s",
+            &super::why::no_data_between(hint_at - 10.0, hint_at, end),
+        );
+        m.explain(
+            "wheel.speed_after_hint_rad_s",
+            &super::why::no_data_between(hint_end + 5.0, hint_end + 25.0, end),
         );
         m.add(
             "wheel.reversed_by_torque",

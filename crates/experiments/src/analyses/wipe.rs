@@ -108,7 +108,8 @@ pub fn recall(
     let tol = super::RecallAnalysis::from_params(&sec.params)?.tolerance_deg;
     let mut stored = std::collections::BTreeMap::new();
     let mut recalls = Vec::new();
-    for (i, e) in events.iter().enumerate() {
+    // Only what the run reached: an event scheduled after its end never happened.
+    for (i, e) in events.iter().enumerate().filter(|(_, e)| e.at < end) {
         let next = next_event_time(events, i, end);
         match &e.action {
             Action::Store { name } => {
@@ -170,6 +171,10 @@ pub fn recall(
             &sig.iter().map(|x| x.to_degrees()).collect::<Vec<f64>>(),
             "deg",
             "phase difference of each channel pair over the window before the store",
+        );
+        m.explain(
+            &format!("recall.stored_signature_deg.{name}"),
+            &format!("fewer than 17 recorded rows in the {window} s (analysis.recall.window) before the store, for some pair"),
         );
     }
     m.add(

@@ -97,10 +97,10 @@ pub(super) fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<
                 ));
             }
             Err(e) => {
-                m.add(
+                m.add_undefined(
                     &format!("path.length_ratio.{name}"),
-                    f64::NAN,
                     "1",
+                    "path length over the start–goal distance",
                     &format!("no path: {e}"),
                 );
                 m.add(

@@ -247,6 +247,10 @@ fn stages_metrics(m: &mut Metrics, rows: &[Row]) -> Vec<Vec<u8>> {
             "trial",
             "first trial at which the stage's rule holds",
         );
+        m.explain(
+            &format!("stages.first_trial_s{k}"),
+            "the stage's rule held at no trial of the run: more trials (task.trials) may reach it",
+        );
     }
     st
 }
@@ -372,6 +376,10 @@ fn dev_stages(
         "trial",
         "trial at whose end the growth plateau lifted contact sensing (paper: before 106)",
     );
+    m.explain(
+        "constraint.contact_enabled_trial",
+        "the growth plateau never lifted contact sensing within the run's trials (task.trials)",
+    );
     let before = rows
         .iter()
         .take_while(|r| !r.rec.contact_enabled)
@@ -443,6 +451,18 @@ fn dev_stages(
         "1",
         "new internal fields after C and D appear",
     );
+    for span in [
+        "boundary_growth_80_105",
+        "internal_growth_106_180",
+        "internal_growth_180_250",
+        "internal_growth_330_400",
+        "internal_growth_400_500",
+    ] {
+        m.explain(
+            &format!("fields.{span}"),
+            "the run has fewer trials than the span's last (task.trials)",
+        );
+    }
     let count = |c: u8| rows.iter().filter(|r| r.rec.action.code() == c).count() as f64;
     m.add("actions.reflex", count(0), "1", "reflex trials");
     m.add("actions.directed", count(1), "1", "directed trials");
@@ -496,6 +516,10 @@ fn dev_stages(
         if late.len() > 1 { switches as f64 / (late.len() - 1) as f64 } else { f64::NAN },
         "1",
         "share of consecutive directed contacts that move to another object (off-diagonal of the transition matrix)",
+    );
+    m.explain(
+        "attention.switch_share_after_400",
+        "fewer than two directed contacts after trial 400: no transition to count",
     );
     let st = stages_metrics(m, &rows);
     write_log(sink, &rows)?;

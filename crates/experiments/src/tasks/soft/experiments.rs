@@ -557,6 +557,7 @@ fn spiral(
         "1",
         "radius of the output's last cycle over its first",
     );
+    score::explain_cycles(m, "closed_loop");
     m.add(
         "closed_loop.cycles",
         cyc.len() as f64,
@@ -760,6 +761,10 @@ fn clamp(
         "N·s",
         "smallest push after which the E2 criterion holds (NaN: none did)",
     );
+    m.explain(
+        "push.smallest_working_impulse",
+        "after none of the pushes tried (task.impulses) did the closed loop meet the E2 criterion",
+    );
     let e = run(p.impulse)?;
     let r = score::score(
         &e,
@@ -819,6 +824,7 @@ fn add_trio(m: &mut Metrics, prefix: &str, t: &[score::Score; 3]) {
             "1",
             "last/first cycle radius",
         );
+        score::explain_cycles(m, &format!("{prefix}.{name}"));
         m.add(
             &k("chattering_index"),
             r.chattering,

@@ -199,6 +199,7 @@ pub fn add(m: &mut Metrics, prefix: &str, s: &Score) {
         "1",
         "distance of the last cycle's centre from the target's centre",
     );
+    explain_cycles(m, prefix);
     m.add(
         &k("phase_aligned_error"),
         s.phase_error.0,
@@ -241,4 +242,21 @@ pub fn add(m: &mut Metrics, prefix: &str, s: &Score) {
         "1",
         "1 when orbit error < 0.15, amplitude ratio in [0.8, 1.25], period within 10 % of 75 steps and ‖p‖ ≤ 3 (§6.3)",
     );
+}
+
+/// Why a closed loop's cycle metrics under `prefix` have no value: its output went round fewer
+/// than two whole cycles (it settled to a point, or stopped turning), so there is no cycle
+/// radius to compare, no decay to fit and no period.
+pub fn explain_cycles(m: &mut Metrics, prefix: &str) {
+    let why = "the closed-loop output went round fewer than two whole cycles (it settled to a \
+               point or stopped turning): no cycles to measure";
+    for name in [
+        "amplitude_ratio",
+        "period_steps",
+        "decay_rate",
+        "last_first_radius_ratio",
+        "centre_offset",
+    ] {
+        m.explain(&format!("{prefix}.{name}"), why);
+    }
 }
