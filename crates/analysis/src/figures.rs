@@ -8,7 +8,7 @@ use plotters::style::FontStyle;
 
 static FONT: Once = Once::new();
 
-fn ensure_font() {
+pub(crate) fn ensure_font() {
     FONT.call_once(|| {
         // The bundled font is valid TrueType; a failure here would only leave text out.
         let _ = plotters::style::register_font(
@@ -45,7 +45,7 @@ pub type Series = (String, Vec<(f64, f64)>);
 /// One panel of a stacked plot: y label and its series.
 pub type Panel = (String, Vec<Series>);
 
-const PALETTE: [RGBColor; 10] = [
+pub(crate) const PALETTE: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -59,7 +59,7 @@ const PALETTE: [RGBColor; 10] = [
 ];
 
 /// Encodes an RGB buffer drawn by the bitmap backend as PNG.
-fn encode_png(rgb: &[u8], size: (u32, u32)) -> Result<Vec<u8>, FigureError> {
+pub(crate) fn encode_png(rgb: &[u8], size: (u32, u32)) -> Result<Vec<u8>, FigureError> {
     use image::ImageEncoder;
     let mut png = Vec::new();
     image::codecs::png::PngEncoder::new(&mut png)
@@ -92,7 +92,7 @@ fn bounds(series: &[Series]) -> ((f64, f64), (f64, f64)) {
     (pad(x), pad(y))
 }
 
-fn err<E: std::fmt::Display>(e: E) -> FigureError {
+pub(crate) fn err<E: std::fmt::Display>(e: E) -> FigureError {
     FigureError::Draw(e.to_string())
 }
 

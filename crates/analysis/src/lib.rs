@@ -10,3 +10,4 @@ pub mod orbit;
 pub mod path;
 pub mod spectrum;
 pub mod stats;
+pub mod sweep_figures;

@@ -14,6 +14,7 @@ pub mod figs;
 pub mod kinds;
 mod out;
 pub mod scenario;
+pub mod sweep;
 pub mod tasks;
 
 pub use closed_loop::LoopReport;

@@ -10,3 +10,4 @@ pub mod dirsink;
 pub mod run;
 pub mod rundir;
 pub mod som_cmd;
+pub mod sweep;

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use somalab::run::{RunOptions, VERSION};
-use somalab::{bench, brain_cmd, bridge_cmd, run};
+use somalab::{bench, brain_cmd, bridge_cmd, run, sweep};
 use somalab_bridge::Pace;
 use somalab_core::Error;
 use somalab_experiments::catalog;
@@ -145,6 +145,79 @@ enum Command {
         /// Repetitions per measurement (the median is reported).
         #[arg(long, default_value_t = 5)]
         reps: usize,
+    },
+    /// Sweep a scenario over --grid values (or --random samples) times --seeds: one run
+    /// directory per point, in parallel, resumable; sweep.csv collects them.
+    #[command(args_conflicts_with_subcommands = true)]
+    Sweep {
+        #[command(subcommand)]
+        action: Option<SweepCommand>,
+        /// Catalog name or path to a scenario file.
+        scenario: Option<String>,
+        /// A swept key: KEY=V1,V2,… or KEY=START:STOP:STEP (repeatable; every combination runs).
+        #[arg(long = "grid", value_name = "KEY=VALUES")]
+        grid: Vec<String>,
+        /// Seeds of every point: A..B (inclusive) or A,B,… (default: the scenario's seed).
+        #[arg(long)]
+        seeds: Option<String>,
+        /// Draw N random points instead of a grid (each --range key uniform).
+        #[arg(long, value_name = "N")]
+        random: Option<usize>,
+        /// With --random: KEY=LO:HI (repeatable).
+        #[arg(long = "range", value_name = "KEY=LO:HI")]
+        range: Vec<String>,
+        /// With --random: the seed of the sampling (not of the runs).
+        #[arg(long, default_value_t = 1)]
+        sample_seed: u64,
+        /// A fixed override for every point (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Runs at a time (default: every core).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Sweep directory (default sweeps/NAME-TIMESTAMP); the same --out resumes a sweep.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Runs allowed without --yes.
+        #[arg(long, default_value_t = somalab_experiments::sweep::DEFAULT_MAX_POINTS)]
+        max_points: usize,
+        /// Accept more than --max-points runs.
+        #[arg(long)]
+        yes: bool,
+        /// No progress bar and no summary.
+        #[arg(long)]
+        quiet: bool,
+    },
+}
+
+#[derive(Subcommand)]
+enum SweepCommand {
+    /// Figures of a sweep: a map over two keys or a line over one, and the best points.
+    Report {
+        /// The sweep directory.
+        dir: PathBuf,
+        /// The metric (a column of sweep.csv), e.g. pendulum.swing_amplitude_deg.
+        #[arg(long)]
+        metric: String,
+        /// The key along x (default: the first swept key).
+        #[arg(long)]
+        x: Option<String>,
+        /// The key along y (default: the second swept key, unless --x is given alone).
+        #[arg(long)]
+        y: Option<String>,
+        /// Rank the best points by the smallest mean (default: the largest).
+        #[arg(long)]
+        smallest: bool,
+    },
+    /// How many runs of a sweep are finished, incomplete and in flight.
+    Status {
+        /// The sweep directory.
+        dir: PathBuf,
+    },
+    /// Rebuild sweep.csv from the run directories.
+    Collect {
+        /// The sweep directory.
+        dir: PathBuf,
     },
 }
 
@@ -544,6 +617,85 @@ fn main_inner(cli: Cli) -> Result<(), Error> {
             println!("{}", bridge_cmd::param(&addr, &assignment)?);
             Ok(())
         }
+        Command::Sweep {
+            action: Some(action),
+            ..
+        } => sweep_action(action),
+        Command::Sweep {
+            action: None,
+            scenario,
+            grid,
+            seeds,
+            random,
+            range,
+            sample_seed,
+            set,
+            jobs,
+            out,
+            max_points,
+            yes,
+            quiet,
+        } => {
+            let Some(target) = scenario else {
+                return Err(Error::BadValue {
+                    key: "sweep".into(),
+                    value: "no scenario".into(),
+                    expected: "somalab sweep NAME|FILE --grid KEY=V1,V2 … (or sweep report|status|collect DIR)".into(),
+                });
+            };
+            let out = out.unwrap_or_else(|| {
+                let (stamp, _) = somalab::rundir::timestamps();
+                let name = std::path::Path::new(&target)
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_else(|| target.clone());
+                PathBuf::from("sweeps").join(format!("{name}-{stamp}"))
+            });
+            let plan = sweep::plan(&sweep::SweepArgs {
+                target,
+                sets: set,
+                grid,
+                seeds,
+                random,
+                range,
+                sample_seed,
+                max_points,
+                yes,
+                out,
+            })?;
+            sweep::write_spec(&plan)?;
+            let jobs =
+                jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            let o = sweep::run_points(&plan, jobs, quiet)?;
+            let rows = sweep::collect(&plan)?;
+            if !quiet {
+                println!(
+                    "sweep: {} runs ({} now, {} already there), {} incomplete → {}",
+                    o.total,
+                    o.ran,
+                    o.skipped,
+                    o.incomplete,
+                    plan.dir.join("sweep.csv").display()
+                );
+            }
+            for (id, e) in &o.errors {
+                eprintln!("run {id} was not written: {e}");
+            }
+            if o.interrupted {
+                return Err(Error::Other(format!(
+                    "interrupted: {rows} of {} runs are done and in sweep.csv; the same command \
+                     goes on where it stopped",
+                    o.total
+                )));
+            }
+            if !o.errors.is_empty() {
+                return Err(Error::Other(format!(
+                    "{} runs could not be written (above); the same command tries them again",
+                    o.errors.len()
+                )));
+            }
+            Ok(())
+        }
         Command::Bench { what, reps } => {
             let reps = reps.max(1);
             match what.as_str() {
@@ -562,6 +714,58 @@ fn main_inner(cli: Cli) -> Result<(), Error> {
                     })
                 }
             }
+            Ok(())
+        }
+    }
+}
+
+fn sweep_action(action: SweepCommand) -> Result<(), Error> {
+    match action {
+        SweepCommand::Report {
+            dir,
+            metric,
+            x,
+            y,
+            smallest,
+        } => {
+            let plan = sweep::load(&dir)?;
+            let files = sweep::report(
+                &plan,
+                &sweep::ReportOptions {
+                    metric,
+                    x,
+                    y,
+                    smallest,
+                },
+            )?;
+            for f in files {
+                println!("wrote {}", dir.join(f).display());
+            }
+            Ok(())
+        }
+        SweepCommand::Status { dir } => {
+            let plan = sweep::load(&dir)?;
+            let s = sweep::status(&plan)?;
+            println!(
+                "{}: {} of {} runs finished ({} incomplete), {} in flight, {} to go",
+                dir.display(),
+                s.finished,
+                s.total,
+                s.incomplete,
+                s.in_flight,
+                s.total - s.finished - s.in_flight.min(s.total - s.finished)
+            );
+            Ok(())
+        }
+        SweepCommand::Collect { dir } => {
+            let plan = sweep::load(&dir)?;
+            let rows = sweep::collect(&plan)?;
+            println!(
+                "{}: {rows} of {} runs → {}",
+                dir.display(),
+                plan.points.len(),
+                dir.join("sweep.csv").display()
+            );
             Ok(())
         }
     }

@@ -44,6 +44,28 @@ fn stale_partials(parent: &Path, name: &str) -> Vec<PathBuf> {
     out
 }
 
+/// Removes the `.NAME.partial-PID` directories in `parent` whose process is gone, and returns
+/// them. Only for directories somalab owns whole (a sweep's `runs/`): there every partial
+/// directory is a run of the sweep that was killed, and it will be run again.
+pub fn remove_dead_partials(parent: &Path) -> Vec<PathBuf> {
+    let mut out: Vec<PathBuf> = std::fs::read_dir(parent)
+        .map(|r| {
+            r.filter_map(Result::ok)
+                .filter_map(|e| {
+                    let file = e.file_name().to_string_lossy().into_owned();
+                    let (_, pid) = file.strip_prefix('.')?.rsplit_once(".partial-")?;
+                    let pid: u32 = pid.parse().ok()?;
+                    (pid != std::process::id() && !alive(pid) && e.path().is_dir())
+                        .then(|| e.path())
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    out.sort();
+    out.retain(|p| std::fs::remove_dir_all(p).is_ok());
+    out
+}
+
 fn io(path: &Path, e: std::io::Error) -> Error {
     Error::io(path, e)
 }
