@@ -187,6 +187,24 @@ enum Command {
         /// No progress bar and no summary.
         #[arg(long)]
         quiet: bool,
+        /// Submit the sweep to Slurm as a job array instead of running it here.
+        #[arg(long)]
+        slurm: bool,
+        /// With --slurm: the partition.
+        #[arg(long, requires = "slurm")]
+        partition: Option<String>,
+        /// With --slurm: the time limit of each array task (e.g. 2:00:00).
+        #[arg(long, requires = "slurm")]
+        time: Option<String>,
+        /// With --slurm: the memory of each array task (e.g. 4G).
+        #[arg(long, requires = "slurm")]
+        mem: Option<String>,
+        /// With --slurm: array tasks running at once.
+        #[arg(long, requires = "slurm")]
+        array_parallelism: Option<usize>,
+        /// With --slurm: write the sbatch script, do not submit it.
+        #[arg(long, requires = "slurm")]
+        dry_run: bool,
     },
 }
 
@@ -218,6 +236,18 @@ enum SweepCommand {
     Collect {
         /// The sweep directory.
         dir: PathBuf,
+    },
+    /// Run one chunk of a sweep's points (what each Slurm array task does).
+    #[command(hide = true)]
+    Chunk {
+        /// The sweep directory.
+        dir: PathBuf,
+        /// The chunk ($SLURM_ARRAY_TASK_ID).
+        #[arg(long)]
+        index: usize,
+        /// The number of chunks.
+        #[arg(long)]
+        of: usize,
     },
 }
 
@@ -635,6 +665,12 @@ fn main_inner(cli: Cli) -> Result<(), Error> {
             max_points,
             yes,
             quiet,
+            slurm,
+            partition,
+            time,
+            mem,
+            array_parallelism,
+            dry_run,
         } => {
             let Some(target) = scenario else {
                 return Err(Error::BadValue {
@@ -663,7 +699,36 @@ fn main_inner(cli: Cli) -> Result<(), Error> {
                 yes,
                 out,
             })?;
+            let slurm_options = sweep::SlurmOptions {
+                partition,
+                time,
+                mem,
+                parallelism: array_parallelism,
+                dry_run,
+            };
+            if slurm {
+                sweep::slurm::check(&slurm_options)?;
+            }
             sweep::write_spec(&plan)?;
+            if slurm {
+                let (script, job) = sweep::slurm::submit(&plan, &slurm_options)?;
+                let tasks = sweep::slurm::chunks(plan.points.len());
+                match job {
+                    Some(id) => println!(
+                        "submitted job {id}: {} runs in {tasks} array tasks ({}); follow it with \
+                         `somalab sweep status {d}`, then `somalab sweep collect {d}`",
+                        plan.points.len(),
+                        script.display(),
+                        d = plan.dir.display()
+                    ),
+                    None => println!(
+                        "wrote {} ({} runs in {tasks} array tasks); submit it with sbatch",
+                        script.display(),
+                        plan.points.len()
+                    ),
+                }
+                return Ok(());
+            }
             let jobs =
                 jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
             let o = sweep::run_points(&plan, jobs, quiet)?;
@@ -746,6 +811,17 @@ fn sweep_action(action: SweepCommand) -> Result<(), Error> {
         SweepCommand::Status { dir } => {
             let plan = sweep::load(&dir)?;
             let s = sweep::status(&plan)?;
+            if let Some(states) = sweep::slurm::queue_states(&dir) {
+                let q: Vec<String> = states.iter().map(|(k, n)| format!("{n} {k}")).collect();
+                println!(
+                    "slurm: {}",
+                    if q.is_empty() {
+                        "no array task in the queue".to_string()
+                    } else {
+                        q.join(", ")
+                    }
+                );
+            }
             println!(
                 "{}: {} of {} runs finished ({} incomplete), {} in flight, {} to go",
                 dir.display(),
@@ -755,6 +831,12 @@ fn sweep_action(action: SweepCommand) -> Result<(), Error> {
                 s.in_flight,
                 s.total - s.finished - s.in_flight.min(s.total - s.finished)
             );
+            Ok(())
+        }
+        SweepCommand::Chunk { dir, index, of } => {
+            let plan = sweep::load(&dir)?;
+            let (ran, incomplete) = sweep::slurm::run_chunk(&plan, index, of)?;
+            println!("chunk {index} of {of}: {ran} runs ({incomplete} incomplete)");
             Ok(())
         }
         SweepCommand::Collect { dir } => {

@@ -241,3 +241,66 @@ fn bad_sweep_specs_are_clear_errors_before_any_run() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("another sweep"), "{err}");
 }
+
+#[test]
+fn slurm_dry_run_writes_a_job_array_within_the_default_max_array_size() {
+    // 31 κ values × 40 seeds = 1240 runs: more than Slurm's default MaxArraySize (1001), so
+    // the array has 1000 tasks, each running a contiguous chunk of one or two points.
+    let d = tmp("sweep-slurm");
+    let out = d.join("s");
+    let (code, stdout, err) = run(&[
+        "sweep",
+        "dep-oscillators",
+        "--grid",
+        "brain.kappa=0.2:0.5:0.01",
+        "--seeds",
+        "1..40",
+        "--set",
+        "run.duration=2",
+        "--yes",
+        "--slurm",
+        "--dry-run",
+        "--array-parallelism",
+        "8",
+        "--time",
+        "0:10:00",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("1240 runs in 1000 array tasks"), "{stdout}");
+    let script = std::fs::read_to_string(out.join("slurm/sweep.sbatch")).unwrap();
+    assert!(script.contains("#SBATCH --array=0-999%8"), "{script}");
+    assert!(script.contains("#SBATCH --time=0:10:00"), "{script}");
+    assert!(script.contains("sweep chunk"), "{script}");
+    assert_eq!(finished_runs(&out), 0, "a dry run runs nothing");
+    // What array task 999 runs: the last point alone.
+    let (code, stdout, err) = run(&[
+        "sweep",
+        "chunk",
+        out.to_str().unwrap(),
+        "--index",
+        "999",
+        "--of",
+        "1000",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("1 runs"), "{stdout}");
+    assert!(out.join("runs/p00030-s40/manifest.json").is_file());
+    // A shell word that Slurm would misread is refused.
+    let (code, _, err) = run(&[
+        "sweep",
+        "dep-oscillators",
+        "--grid",
+        "brain.kappa=0.2,0.4",
+        "--slurm",
+        "--dry-run",
+        "--partition",
+        "a b",
+        "--out",
+        d.join("t").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--partition"), "{err}");
+    assert!(!d.join("t").exists(), "refused before anything is written");
+}

@@ -9,10 +9,12 @@
 
 mod exec;
 mod report;
+pub mod slurm;
 mod table;
 
 pub use exec::{run_points, SweepOutcome};
 pub use report::{report, ReportOptions};
+pub use slurm::SlurmOptions;
 pub use table::{collect, status, SweepStatus};
 
 use std::path::{Path, PathBuf};
