@@ -52,10 +52,6 @@ fn short(v: f64) -> String {
 pub fn grid_map(m: &GridMap<'_>) -> Result<Vec<u8>, FigureError> {
     ensure_font();
     let (nx, ny) = (m.x.1.len().max(1), m.y.1.len().max(1));
-    let size = (
-        (140 + 70 * nx as u32).clamp(500, 2400),
-        (160 + 40 * ny as u32).clamp(360, 1800),
-    );
     let (lo, hi) = m
         .values
         .iter()
@@ -64,16 +60,24 @@ pub fn grid_map(m: &GridMap<'_>) -> Result<Vec<u8>, FigureError> {
             (a.min(*v), b.max(*v))
         });
     let span = if hi > lo { hi - lo } else { 1.0 };
+    let caption = format!(
+        "{}  (seed means; colour {} … {}; cell: mean, runs)",
+        m.title,
+        short(lo),
+        short(hi)
+    );
+    // Wide enough for the caption (about 8 px a character at 16 px) and 70 px a cell.
+    let size = (
+        (140 + 70 * nx as u32)
+            .max(60 + 8 * caption.chars().count() as u32)
+            .clamp(500, 2400),
+        (160 + 40 * ny as u32).clamp(360, 1800),
+    );
     let mut buf = vec![0u8; 3 * size.0 as usize * size.1 as usize];
     {
         let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
-        let caption = format!(
-            "{}  (seed means; colour {} … {}; cell: mean, runs)",
-            m.title,
-            short(lo),
-            short(hi)
-        );
+
         let mut chart = ChartBuilder::on(&root)
             .caption(caption, ("sans-serif", 16))
             .margin(12)

@@ -58,7 +58,7 @@ pub const CATALOG: &[(&str, &str)] = &[
     entry!("soft-spiral"),
     entry!("soft-tip-path"),
     entry!("soft-ablation"),
-    entry!("soft-sweep"),
+    entry!("soft-trio"),
     entry!("soft-return-map"),
     entry!("soft-online"),
     entry!("dev-stages"),

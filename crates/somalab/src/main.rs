@@ -152,7 +152,7 @@ enum Command {
     Sweep {
         #[command(subcommand)]
         action: Option<SweepCommand>,
-        /// Catalog name or path to a scenario file.
+        /// Catalog name, path to a scenario file, or a sweep file (a [sweep] table).
         scenario: Option<String>,
         /// A swept key: KEY=V1,V2,… or KEY=START:STOP:STEP (repeatable; every combination runs).
         #[arg(long = "grid", value_name = "KEY=VALUES")]
@@ -175,7 +175,7 @@ enum Command {
         /// Runs at a time (default: every core).
         #[arg(long)]
         jobs: Option<usize>,
-        /// Sweep directory (default sweeps/NAME-TIMESTAMP); the same --out resumes a sweep.
+        /// Sweep directory (default runs/sweep-NAME-TIMESTAMP); the same --out resumes a sweep.
         #[arg(long)]
         out: Option<PathBuf>,
         /// Runs allowed without --yes.
@@ -685,7 +685,7 @@ fn main_inner(cli: Cli) -> Result<(), Error> {
                     .file_stem()
                     .map(|s| s.to_string_lossy().into_owned())
                     .unwrap_or_else(|| target.clone());
-                PathBuf::from("sweeps").join(format!("{name}-{stamp}"))
+                PathBuf::from("runs").join(format!("sweep-{name}-{stamp}"))
             });
             let plan = sweep::plan(&sweep::SweepArgs {
                 target,
@@ -909,7 +909,27 @@ fn hint(e: &Error) -> Option<String> {
     }
 }
 
+/// A closed pipe on stdout (`somalab … | head`) ends the program quietly, as it ends any shell
+/// tool, instead of panicking in `println!`; every other panic keeps the default report.
+fn quiet_on_closed_pipe() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let text = info
+            .payload()
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| info.payload().downcast_ref::<&str>().copied())
+            .unwrap_or_default();
+        if text.starts_with("failed printing to stdout") && text.contains("Broken pipe") {
+            // 128 + SIGPIPE, what a shell reports for a tool stopped by a closed pipe.
+            std::process::exit(141);
+        }
+        default(info);
+    }));
+}
+
 fn main() -> ExitCode {
+    quiet_on_closed_pipe();
     let cli = Cli::parse();
     match main_inner(cli) {
         Ok(()) => ExitCode::SUCCESS,

@@ -683,3 +683,23 @@ fn class_4_check_refuses_unknown_channels_parts_and_backward_spans() {
     let (code, _, err) = run(&["check", f.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
 }
+
+#[test]
+fn a_closed_pipe_on_stdout_ends_quietly() {
+    // `somalab list | head -1`: the reader goes away before somalab writes; no panic report.
+    let mut child = somalab()
+        .arg("list")
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        matches!(out.status.code(), Some(0) | Some(141)),
+        "{:?}",
+        out.status
+    );
+}

@@ -108,12 +108,9 @@ fn every_soft_experiment_runs_to_its_metrics() {
             ],
         ),
         (
-            "soft-sweep",
-            &["task.tau_ps=[0.1]", "task.heterogeneities=[0.0]"],
-            &[
-                "sweep.tau_0_1.het_0.circle.orbit_error",
-                "sweep.tau_0_1.het_0.axial.chattering_index",
-            ],
+            "soft-trio",
+            &["task.tau_p=0.1", "task.heterogeneity=0"],
+            &["trio.circle.orbit_error", "trio.axial.chattering_index"],
         ),
         (
             "soft-return-map",

@@ -167,7 +167,7 @@ fn a_200_run_sweep_survives_ctrl_c_and_a_kill_and_matches_a_fresh_one() {
     assert!(fresh
         .join("figures/map_activity_rms__brain_kappa_brain_tau.png")
         .is_file());
-    let best = std::fs::read_to_string(fresh.join("best.csv")).unwrap();
+    let best = std::fs::read_to_string(fresh.join("best_activity_rms.csv")).unwrap();
     let top: Vec<&str> = best.lines().nth(1).unwrap().split(',').collect();
     // Above κ_c = 0.315 the mode grows with κ: the largest κ swept wins.
     assert_eq!(top[0], "0.47", "{best}");
@@ -303,4 +303,56 @@ fn slurm_dry_run_writes_a_job_array_within_the_default_max_array_size() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("--partition"), "{err}");
     assert!(!d.join("t").exists(), "refused before anything is written");
+}
+
+#[test]
+fn a_sweep_file_is_the_same_sweep_as_its_flags() {
+    let d = tmp("sweep-file");
+    let file = d.join("osc.toml");
+    std::fs::write(
+        &file,
+        "[sweep]\ntarget = \"dep-oscillators\"\nsets = [\"run.duration=2\"]\nseeds = [1, 2]\n\
+         [[sweep.grid]]\nkey = \"brain.kappa\"\nvalues = [0.2, 0.4]\n",
+    )
+    .unwrap();
+    let out = d.join("s");
+    let (code, stdout, err) = run(&[
+        "sweep",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains("4 runs (4 now, 0 already there)"),
+        "{stdout}"
+    );
+    // The same sweep given by flags resumes it: nothing is run again.
+    let (code, stdout, err) = run(&[
+        "sweep",
+        "dep-oscillators",
+        "--set",
+        "run.duration=2",
+        "--seeds",
+        "1..2",
+        "--grid",
+        "brain.kappa=0.2,0.4",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains("4 runs (0 now, 4 already there)"),
+        "{stdout}"
+    );
+    // A sweep file without a target says what it needs.
+    std::fs::write(&file, "[sweep]\nseeds = [1]\n").unwrap();
+    let (code, _, err) = run(&[
+        "sweep",
+        file.to_str().unwrap(),
+        "--out",
+        d.join("t").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("sweep.target"), "{err}");
 }

@@ -137,8 +137,8 @@ pub const KINDS: &[TaskKind] = &[
         run: soft::run,
     },
     TaskKind {
-        name: "soft-sweep",
-        about: "soft arm: pressure lag × muscle heterogeneity",
+        name: "soft-trio",
+        about: "soft arm: E2, E4 and E7 of one set-up (one cell of the τ_p × heterogeneity sweep)",
         params: soft::params,
         run: soft::run,
     },

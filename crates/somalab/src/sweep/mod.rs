@@ -181,9 +181,130 @@ fn spec_text(args: &SweepArgs, s: &Sampling, seeds: &[u64], n: usize, file: &str
     toml::to_string(&t).unwrap_or_default()
 }
 
+/// A sweep file (`scenarios/sweeps/*.toml`): a `[sweep]` table in the form `sweep.toml` is
+/// written in, with `target`, and any of `sets`, `seeds`, `grid` and `random`. Its values come
+/// first; the command line's are added to them.
+fn from_file(args: &SweepArgs) -> Result<Option<SweepArgs>, Error> {
+    let path = Path::new(&args.target);
+    if path.extension().is_none_or(|e| e != "toml") || !path.is_file() {
+        return Ok(None);
+    }
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let Ok(doc) = text.parse::<toml::Table>() else {
+        return Ok(None);
+    };
+    let Some(sw) = doc.get("sweep").and_then(|v| v.as_table()) else {
+        return Ok(None);
+    };
+    let file = args.target.clone();
+    let bad = |key: &str, expected: &str| Error::BadValue {
+        key: format!("sweep.{key}"),
+        value: format!("in {file}"),
+        expected: expected.into(),
+    };
+    let words = |v: &toml::Value| -> Option<String> {
+        match v {
+            toml::Value::String(s) => Some(s.clone()),
+            toml::Value::Integer(i) => Some(i.to_string()),
+            toml::Value::Float(f) => Some(f.to_string()),
+            toml::Value::Boolean(b) => Some(b.to_string()),
+            _ => None,
+        }
+    };
+    let target = sw.get("target").and_then(|v| v.as_str()).ok_or_else(|| {
+        bad(
+            "target",
+            "the scenario to sweep, e.g. target = \"dep-pendulum\"",
+        )
+    })?;
+    let mut out = SweepArgs {
+        target: target.to_string(),
+        sets: Vec::new(),
+        grid: Vec::new(),
+        seeds: args.seeds.clone(),
+        random: args.random,
+        range: Vec::new(),
+        sample_seed: args.sample_seed,
+        max_points: args.max_points,
+        yes: args.yes,
+        out: args.out.clone(),
+    };
+    for v in sw
+        .get("sets")
+        .and_then(|v| v.as_array())
+        .into_iter()
+        .flatten()
+    {
+        out.sets.push(
+            v.as_str()
+                .ok_or_else(|| bad("sets", "a list of \"KEY=VALUE\" texts"))?
+                .into(),
+        );
+    }
+    out.sets.extend(args.sets.iter().cloned());
+    if let (Some(seeds), None) = (sw.get("seeds"), &args.seeds) {
+        let list: Vec<String> = seeds
+            .as_array()
+            .ok_or_else(|| bad("seeds", "a list of whole numbers"))?
+            .iter()
+            .map(|v| v.as_integer().map(|i| i.to_string()))
+            .collect::<Option<_>>()
+            .ok_or_else(|| bad("seeds", "a list of whole numbers"))?;
+        out.seeds = Some(list.join(","));
+    }
+    for a in sw
+        .get("grid")
+        .and_then(|v| v.as_array())
+        .into_iter()
+        .flatten()
+    {
+        let key = a.get("key").and_then(|v| v.as_str());
+        let values: Option<Vec<String>> = a
+            .get("values")
+            .and_then(|v| v.as_array())
+            .map(|v| v.iter().filter_map(words).collect());
+        match (key, values) {
+            (Some(k), Some(v)) if !v.iter().any(|x| x.contains(',')) => {
+                out.grid.push(format!("{k}={}", v.join(",")))
+            }
+            _ => {
+                return Err(bad(
+                    "grid",
+                    "[[sweep.grid]] tables with key = \"…\" and values = [ … ] (no commas inside a value)",
+                ))
+            }
+        }
+    }
+    out.grid.extend(args.grid.iter().cloned());
+    if let Some(r) = sw.get("random").and_then(|v| v.as_table()) {
+        out.random = r
+            .get("n")
+            .and_then(|v| v.as_integer())
+            .map(|n| n.max(0) as usize);
+        if let Some(seed) = r.get("seed").and_then(|v| v.as_integer()) {
+            out.sample_seed = seed.max(0) as u64;
+        }
+        for (k, v) in r.iter().filter(|(k, _)| *k != "n" && *k != "seed") {
+            let lh: Option<Vec<f64>> = v.as_array().map(|a| {
+                a.iter()
+                    .filter_map(|x| x.as_float().or(x.as_integer().map(|i| i as f64)))
+                    .collect()
+            });
+            match lh.as_deref() {
+                Some([lo, hi]) => out.range.push(format!("{k}={lo}:{hi}")),
+                _ => return Err(bad(&format!("random.{k}"), "[LO, HI]")),
+            }
+        }
+    }
+    out.range.extend(args.range.iter().cloned());
+    Ok(Some(out))
+}
+
 /// Parses and checks a sweep: the axes, the seeds, the number of points, every point's
 /// scenario (and for closed loops its build), and the sweep directory. Nothing is written.
 pub fn plan(args: &SweepArgs) -> Result<Plan, Error> {
+    let merged = from_file(args)?;
+    let args = merged.as_ref().unwrap_or(args);
     let s = sampling(args)?;
     let (text, file) = catalog::load(&args.target)?;
     let base = Scenario::parse(&text, &file, &args.sets)?;

@@ -1,6 +1,6 @@
 //! `somalab sweep report DIR --metric M`: the metric over the swept keys, from `sweep.csv`.
 //! Two keys give a map of seed means with the runs per cell; one key a line of seed means with
-//! a ± s.d. band; either way a table of the best points (`best.csv`). Runs that did not
+//! a ± s.d. band; either way a table of the best points (`best_METRIC.csv`). Runs that did not
 //! complete, or have no value for the metric, are left out and the counts say so.
 
 use std::collections::BTreeMap;
@@ -258,8 +258,9 @@ pub fn report(plan: &Plan, o: &ReportOptions) -> Result<Vec<PathBuf>, Error> {
     let bytes = w
         .into_inner()
         .map_err(|e| Error::Other(format!("best.csv: {e}")))?;
-    write_atomic(&plan.dir.join("best.csv"), &bytes)?;
-    written.push(PathBuf::from("best.csv"));
+    let best_file = PathBuf::from(format!("best_{}.csv", file_safe(&o.metric)));
+    write_atomic(&plan.dir.join(&best_file), &bytes)?;
+    written.push(best_file);
     println!(
         "best points by {} ({} seed mean):",
         o.metric,

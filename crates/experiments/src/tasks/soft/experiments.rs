@@ -786,6 +786,16 @@ fn clamp(
 
 /// E2, E4 and E7 of one set-up: (circle, weight after, axial) scores.
 fn trio(sc: &Scenario, task: &Section, s: &Setup) -> Result<[score::Score; 3], Error> {
+    let [c, w, a] = trio_runs(sc, task, s)?;
+    Ok([c.0, w.0, a.0])
+}
+
+/// E2, E4 and E7 of one set-up: each closed loop's score and samples.
+fn trio_runs(
+    sc: &Scenario,
+    task: &Section,
+    s: &Setup,
+) -> Result<[(score::Score, Vec<Sample>); 3], Error> {
     let from = super::SoftTask::from_params(&task.params)?.window_from as usize;
     let payload = super::SoftTask::from_params(&task.params)?.payload;
     let mut c = s.clone();
@@ -794,9 +804,9 @@ fn trio(sc: &Scenario, task: &Section, s: &Setup) -> Result<[score::Score; 3], E
     w.payload_eval = payload;
     let mut a = c.clone();
     a.trajectory = somalab_brains::reservoir::Trajectory::Axial;
-    let one = |x: &Setup| -> Result<score::Score, Error> {
+    let one = |x: &Setup| -> Result<(score::Score, Vec<Sample>), Error> {
         let (_, _, e) = protocol::standard(x, sc.seed(), &mut no_perturbation)?;
-        Ok(score::score(&e, &x.trajectory, from, x.collect))
+        Ok((score::score(&e, &x.trajectory, from, x.collect), e))
     };
     Ok([one(&c)?, one(&w)?, one(&a)?])
 }
@@ -894,68 +904,26 @@ fn ablation(
     Ok(())
 }
 
-fn sweep(
+/// One cell of the E12 sensitivity map (docs/model/reservoir.md §9): E2, E4 and E7 (circle,
+/// weight after, axial) of the set-up at `task.tau_p` and `task.heterogeneity`.
+/// `scenarios/sweeps/soft-sweep.toml` sweeps it over τ_p × heterogeneity with `somalab sweep`.
+fn trio_cell(
     sc: &Scenario,
     task: &Section,
     s: &Setup,
     out: &mut Out,
     m: &mut Metrics,
 ) -> Result<(), Error> {
-    let taus = list(task, "tau_ps", &[0.02, 0.1, 0.3, 0.5]);
-    let hets = list(task, "heterogeneities", &[0.0, 0.03, 0.1]);
-    if taus.is_empty() || hets.is_empty() {
-        return Err(Error::BadValue {
-            key: "task.tau_ps / task.heterogeneities".into(),
-            value: "[]".into(),
-            expected: "at least one value in each list".into(),
-        });
-    }
-    let mut grids: [Vec<f64>; 3] = Default::default();
-    for &tau in &taus {
-        for &het in &hets {
-            let mut x = s.clone();
-            x.arm.tau_p = tau;
-            x.arm.heterogeneity = het;
-            x.arm.validate()?;
-            let t = trio(sc, task, &x)?;
-            add_trio(m, &format!("sweep.tau_{}.het_{}", tag(tau), tag(het)), &t);
-            grids[0].push(t[0].orbit.min(2.0));
-            grids[1].push(t[1].last_first_radius_ratio.min(2.0));
-            grids[2].push(t[2].orbit.min(2.0));
-        }
-    }
-    headline(sc, task, s, out, m)?;
-    let file = "sweep";
-    fn heat<'a>(
-        label: &str,
-        data: &'a [f64],
-        rows: usize,
-        cols: usize,
-    ) -> somalab_analysis::figures::Heat<'a> {
-        somalab_analysis::figures::Heat {
-            label: label.into(),
-            rows,
-            cols,
-            data,
-            axes: ("heterogeneity (columns as listed)", "τ_p (rows as listed)"),
-        }
-    }
-    let (nr, nc) = (taus.len(), hets.len());
-    crate::out::figure(
-        out.sink,
-        format!("{file}.png"),
-        somalab_analysis::figures::heatmaps(
-            &format!(
-                "{}: rows (top down) τ_p {:?} s, columns heterogeneity {:?}",
-                out.title, taus, hets
-            ),
-            &[
-                heat("circle: orbit error", &grids[0], nr, nc),
-                heat("weight after: last/first radius", &grids[1], nr, nc),
-                heat("axial: orbit error", &grids[2], nr, nc),
-            ],
-        ),
+    s.arm.validate()?;
+    let [c, w, a] = trio_runs(sc, task, s)?;
+    add_trio(m, "trio", &[c.0.clone(), w.0.clone(), a.0.clone()]);
+    out.three_panel("circle", "E2: circle, closed loop", &c.1)?;
+    out.three_panel(
+        "weight_after",
+        "E4: 250 g after learning, closed loop",
+        &w.1,
     )?;
+    out.three_panel("axial", "E7: axial, closed loop", &a.1)?;
     Ok(())
 }
 
@@ -1303,7 +1271,7 @@ pub fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<Metrics
         "soft-tip-path" => tip_path(sc, task, &s, &mut out, &mut m)?,
         "soft-clamp" => clamp(sc, task, &s, &mut out, &mut m)?,
         "soft-ablation" => ablation(sc, task, &s, &mut out, &mut m)?,
-        "soft-sweep" => sweep(sc, task, &s, &mut out, &mut m)?,
+        "soft-trio" => trio_cell(sc, task, &s, &mut out, &mut m)?,
         "soft-return-map" => return_map(sc, task, &s, &mut out, &mut m)?,
         "soft-online" => online(sc, task, &s, &mut out, &mut m)?,
         other => return Err(Error::Other(format!("unknown soft-arm task `{other}`"))),

@@ -84,7 +84,7 @@ pub fn params(kind: &str) -> (Registry, &'static [&'static str]) {
             (r, &["impulses"])
         }
         "soft-oval" => (r, &["ratios"]),
-        "soft-sweep" => (r, &["tau_ps", "heterogeneities"]),
+        "soft-trio" => (r, &[]),
         "soft-return-map" => (r, &["amplitudes"]),
         "soft-online" => {
             r.specs.extend(SoftOnlineTask::specs());
