@@ -356,3 +356,59 @@ fn a_sweep_file_is_the_same_sweep_as_its_flags() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("sweep.target"), "{err}");
 }
+
+#[test]
+fn random_sweeps_draw_the_same_points_for_the_same_sample_seed() {
+    let d = tmp("sweep-random");
+    let points = |name: &str, sample_seed: &str| {
+        let out = d.join(name);
+        let (code, stdout, err) = run(&[
+            "sweep",
+            "dep-oscillators",
+            "--random",
+            "6",
+            "--range",
+            "brain.kappa=0.2:0.4",
+            "--range",
+            "brain.tau=0.5:2",
+            "--sample-seed",
+            sample_seed,
+            "--set",
+            "run.duration=2",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{err}");
+        assert!(stdout.contains("6 runs (6 now"), "{stdout}");
+        std::fs::read_to_string(out.join("points.csv")).unwrap()
+    };
+    let (a, b, c) = (points("a", "7"), points("b", "7"), points("c", "8"));
+    assert_eq!(a, b, "one sample seed, one set of points");
+    assert_ne!(a, c);
+    for line in a.lines().skip(1) {
+        let f: Vec<f64> = line
+            .split(',')
+            .skip(3)
+            .map(|v| v.parse().unwrap())
+            .collect();
+        assert!(
+            (0.2..=0.4).contains(&f[0]) && (0.5..=2.0).contains(&f[1]),
+            "{line}"
+        );
+    }
+    // A grid and random sampling together are refused.
+    let (code, _, err) = run(&[
+        "sweep",
+        "dep-oscillators",
+        "--random",
+        "3",
+        "--range",
+        "brain.kappa=0.2:0.4",
+        "--grid",
+        "brain.tau=1,2",
+        "--out",
+        d.join("x").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--random"), "{err}");
+}
