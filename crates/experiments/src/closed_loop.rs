@@ -85,6 +85,14 @@ pub fn check_against_body(sc: &Scenario, body: &dyn Body) -> Result<(), Error> {
         .chain(sc.figures.iter().enumerate().map(|(i, s)| ("figure", i, s)));
     for (what, i, sec) in sections {
         for key in ["channels", "force", "motor"] {
+            // An empty list selects nothing: refused rather than analysed into no value.
+            if sec.lists.get(key).is_some_and(Vec::is_empty) {
+                return Err(Error::BadValue {
+                    key: format!("{what}[{i}].{key}"),
+                    value: "[]".into(),
+                    expected: "at least one channel name, or no key for the kind's default".into(),
+                });
+            }
             for wanted in sec.lists.get(key).into_iter().flatten() {
                 if !names_a_column(wanted, &columns) {
                     return Err(Error::BadValue {

@@ -56,6 +56,21 @@ struct FailureEntry {
     reason: String,
 }
 
+impl FailureEntry {
+    fn of(f: &somalab_core::SimFailure) -> Self {
+        FailureEntry {
+            time_s: f.time,
+            channel: f.channel.clone(),
+            value: if f.value.is_finite() {
+                serde_json::json!(f.value)
+            } else {
+                serde_json::json!(f.value.to_string())
+            },
+            reason: f.reason.clone(),
+        }
+    }
+}
+
 #[derive(Serialize)]
 struct Timings {
     wall_s: f64,
@@ -162,16 +177,7 @@ fn loop_manifest<'a>(
         seed: sc.seed(),
         rng: RNG_ALGORITHM,
         complete: r.failure.is_none() && r.analysis_error.is_none(),
-        failure: r.failure.as_ref().map(|f| FailureEntry {
-            time_s: f.time,
-            channel: f.channel.clone(),
-            value: if f.value.is_finite() {
-                serde_json::json!(f.value)
-            } else {
-                serde_json::json!(f.value.to_string())
-            },
-            reason: f.reason.clone(),
-        }),
+        failure: r.failure.as_ref().map(FailureEntry::of),
         analysis_error: r.analysis_error.as_ref().map(|e| e.to_string()),
         error: None,
         timings: Timings {
@@ -214,16 +220,7 @@ fn failed_manifest<'a>(
         rng: RNG_ALGORITHM,
         complete: false,
         failure: match e {
-            Error::Sim(f) => Some(FailureEntry {
-                time_s: f.time,
-                channel: f.channel.clone(),
-                value: if f.value.is_finite() {
-                    serde_json::json!(f.value)
-                } else {
-                    serde_json::json!(f.value.to_string())
-                },
-                reason: f.reason.clone(),
-            }),
+            Error::Sim(f) => Some(FailureEntry::of(f)),
             _ => None,
         },
         analysis_error: None,

@@ -657,6 +657,10 @@ fn class_4_check_refuses_unknown_channels_parts_and_backward_spans() {
             "[[analysis]]\nkind = \"window\"\nfrom = 1.5\nto = 1.0\n",
             "analysis.from",
         ),
+        (
+            "[[analysis]]\nkind = \"activity\"\nchannels = []\n",
+            "analysis[0].channels",
+        ),
     ];
     for (i, (extra, key)) in cases.iter().enumerate() {
         let f = d.join(format!("c{i}.toml"));
