@@ -199,11 +199,12 @@ fn loop_manifest<'a>(
     }
 }
 
-/// The manifest of a run that stopped with error `e`: `complete: false`, the error in words,
-/// and for a simulation failure its time, channel and value.
-fn failed_manifest<'a>(
+/// The manifest of a `[task]`, or of any run that stopped with error `error` before it had a
+/// report: then `complete: false`, the error in words, and for a simulation failure its time,
+/// channel and value.
+fn task_manifest<'a>(
     sc: &'a Scenario,
-    e: &Error,
+    error: Option<&Error>,
     sink: &DirSink<'_>,
     wall_s: f64,
     command_line: &'a str,
@@ -218,13 +219,13 @@ fn failed_manifest<'a>(
         command_line,
         seed: sc.seed(),
         rng: RNG_ALGORITHM,
-        complete: false,
-        failure: match e {
-            Error::Sim(f) => Some(FailureEntry::of(f)),
+        complete: error.is_none(),
+        failure: match error {
+            Some(Error::Sim(f)) => Some(FailureEntry::of(f)),
             _ => None,
         },
         analysis_error: None,
-        error: Some(e.to_string()),
+        error: error.map(|e| e.to_string()),
         timings: Timings {
             wall_s,
             simulated_s: None,
@@ -341,7 +342,7 @@ pub fn run(sc: &Scenario, opts: &RunOptions, command_line: &str) -> Result<RunSu
         // with a manifest saying why (issue 18, class 6).
         Err(e) if e.is_input_error() => return Err(e),
         Err(e) => {
-            let manifest = failed_manifest(sc, &e, &sink, wall_s, command_line, iso);
+            let manifest = task_manifest(sc, Some(&e), &sink, wall_s, command_line, iso);
             pending.write("metrics.json", b"{}\n")?;
             pending.write("manifest.json", &json_text("manifest.json", &manifest)?)?;
             drop(sink);
@@ -361,39 +362,9 @@ pub fn run(sc: &Scenario, opts: &RunOptions, command_line: &str) -> Result<RunSu
         &json_text("metrics.json", &report.metrics().to_json())?,
     )?;
 
-    let config = resolved_config(sc);
     let (manifest, summary) = match &report {
         Report::Task(metrics) => (
-            Manifest {
-                somalab_version: VERSION,
-                git_revision: GIT_REV,
-                scenario: &sc.name,
-                task: sc.task.as_ref().map(|t| t.kind.as_str()),
-                created_utc: iso,
-                command_line,
-                seed: sc.seed(),
-                rng: RNG_ALGORITHM,
-                complete: true,
-                failure: None,
-                analysis_error: None,
-                error: None,
-                timings: Timings {
-                    wall_s,
-                    simulated_s: None,
-                    real_time_factor: None,
-                    ticks: None,
-                },
-                files: Files {
-                    record: None,
-                    events: None,
-                    metrics: "metrics.json",
-                    figures: sink.figures.clone(),
-                    matrices: Vec::new(),
-                    other: sink.files.clone(),
-                },
-                bridge: None,
-                config,
-            },
+            task_manifest(sc, None, &sink, wall_s, command_line, iso),
             (metrics.clone(), true, None, 0.0),
         ),
         Report::Loop(r) => (
