@@ -68,7 +68,7 @@ pub(crate) fn encode_png(rgb: &[u8], size: (u32, u32)) -> Result<Vec<u8>, Figure
     Ok(png)
 }
 
-fn bounds(series: &[Series]) -> ((f64, f64), (f64, f64)) {
+pub(crate) fn bounds(series: &[Series]) -> ((f64, f64), (f64, f64)) {
     let mut x = (f64::INFINITY, f64::NEG_INFINITY);
     let mut y = (f64::INFINITY, f64::NEG_INFINITY);
     for (_, s) in series {

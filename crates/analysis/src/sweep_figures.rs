@@ -4,7 +4,7 @@
 
 use plotters::prelude::*;
 
-use crate::figures::{encode_png, ensure_font, err, FigureError, PALETTE};
+use crate::figures::{bounds, encode_png, ensure_font, err, FigureError, PALETTE};
 
 /// A metric over two swept keys: `values[r * x.len() + c]` is the seed mean at `(x[c], y[r])`
 /// (NaN: no finite value there) and `counts` the runs it averages.
@@ -161,29 +161,12 @@ pub fn band(
         .filter(|p| p.0.is_finite() && p.1.is_finite())
         .map(|p| (p.0, p.1, if p.2.is_finite() { p.2 } else { 0.0 }))
         .collect();
-    let (mut x0, mut x1, mut y0, mut y1) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
-    for &(x, m, s) in &ok {
-        x0 = x0.min(x);
-        x1 = x1.max(x);
-        y0 = y0.min(m - s);
-        y1 = y1.max(m + s);
-    }
-    if !x0.is_finite() {
-        (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
-    }
-    let pad = |a: f64, b: f64| {
-        if b - a < 1e-12 {
-            (a - 0.5, b + 0.5)
-        } else {
-            (a - 0.05 * (b - a), b + 0.05 * (b - a))
-        }
-    };
-    let ((x0, x1), (y0, y1)) = (pad(x0, x1), pad(y0, y1));
+    // The band's edges set the axes, padded as every other figure's.
+    let edges: Vec<(f64, f64)> = ok
+        .iter()
+        .flat_map(|&(x, m, sd)| [(x, m - sd), (x, m + sd)])
+        .collect();
+    let ((x0, x1), (y0, y1)) = bounds(&[(String::new(), edges)]);
     let mut buf = vec![0u8; 3 * size.0 as usize * size.1 as usize];
     {
         let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
