@@ -57,6 +57,7 @@ pub const CATALOG: &[(&str, &str)] = &[
     entry!("soft-oval"),
     entry!("soft-spiral"),
     entry!("soft-tip-path"),
+    entry!("soft-inverse-model"),
     entry!("soft-ablation"),
     entry!("soft-trio"),
     entry!("soft-return-map"),

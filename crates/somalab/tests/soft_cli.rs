@@ -11,13 +11,13 @@ const SHORT: &[&str] = &[
     "task.washout=150",
     "task.eval=450",
     "task.window_from=150",
+    "task.seeds=[2]",
 ];
 
 #[test]
 fn soft_circle_is_tracked_in_closed_loop_and_deterministic() {
     let d = tmp("circle");
-    let mut sets = SHORT.to_vec();
-    sets.push("task.seeds=[2]");
+    let sets = SHORT.to_vec();
     let m = scenario("soft-circle", &d.join("a"), &sets);
     // E1: offline fit; E2: the limit-cycle criterion of docs/model/reservoir.md §6.3.
     assert!(metric(&m, "offline.nrmse_2d") < 0.1);
@@ -68,31 +68,41 @@ fn every_soft_experiment_runs_to_its_metrics() {
     let cases: &[(&str, &[&str], &[&str])] = &[
         (
             "soft-axial",
-            &[],
-            &["axial.closed_loop_fails", "offline.nrmse_x"],
+            &["task.seeds=[3]"],
+            &[
+                "axial.closed_loop_fails",
+                "offline.nrmse_x",
+                "seeds.chattering_index_median",
+            ],
         ),
         (
             "soft-oval",
-            &["task.ratios=[1.0, 0.0]"],
+            &["task.ratios=[1.0, 0.0]", "task.seeds=[3]"],
             &[
                 "oval.d_min",
                 "oval.d_1.orbit_error",
                 "oval.d_0.chattering_index",
+                "seeds.successes",
             ],
         ),
         (
             "soft-spiral",
-            &[],
+            &["task.seeds=[3]"],
             &[
                 "spiral.scale",
                 "spiral.residual_after",
                 "spiral.criterion_met",
+                "seeds.scale_median",
             ],
         ),
         (
             "soft-tip-path",
-            &[],
-            &["tip.axis_ratio", "tip.procrustes_error"],
+            &["task.seeds=[3]"],
+            &[
+                "tip.axis_ratio",
+                "tip.procrustes_error",
+                "seeds.procrustes_error_median",
+            ],
         ),
         (
             "soft-clamp",
@@ -100,11 +110,13 @@ fn every_soft_experiment_runs_to_its_metrics() {
                 "task.clamp_steps=100",
                 "task.impulse_at=110",
                 "task.impulses=[1.0]",
+                "task.seeds=[3]",
             ],
             &[
                 "clamp.mean_radius_during",
                 "no_push.recovered",
                 "push.recovered",
+                "seeds.radius_during_median",
             ],
         ),
         (
@@ -153,6 +165,53 @@ fn every_soft_experiment_runs_to_its_metrics() {
             );
         }
     }
+}
+
+#[test]
+fn an_inverse_model_learned_in_hindsight_draws_a_rounder_physical_circle() {
+    let d = tmp("inverse");
+    let mut sets = SHORT.to_vec();
+    sets.pop();
+    sets.push("task.seeds=[2, 3]");
+    let m = scenario("soft-inverse-model", &d.join("a"), &sets);
+    // The forward readout's tip path carries the mapping's systematic distortion (Procrustes
+    // error ≈ 0.042 over all ten seeds of the full protocol); the inverse model's floor is the
+    // tracker's noise (0.5 mm over a 0.22 m radius ≈ 0.002) plus its own residual. Full runs
+    // improve 2.7–3.7×; 1.5× leaves room for the shortened protocol.
+    assert!(metric(&m, "inverse.improvement") > 1.5);
+    assert_eq!(metric(&m, "seeds.successes"), 2.0);
+    assert!(metric(&m, "seeds.improvement_min") > 1.5);
+    // The desired circle is the forward loop's own size, and the inverse loop keeps it (5 %).
+    let (r, want) = (
+        metric(&m, "inverse.radius_mm"),
+        metric(&m, "inverse.desired_radius_mm"),
+    );
+    assert!(
+        (r / want - 1.0).abs() < 0.05,
+        "radius {r} mm, desired {want} mm"
+    );
+    // Tracking without any fit: under a tenth of the 2π·R/75 ≈ 18 mm the tip moves per step.
+    assert!(metric(&m, "inverse.tracking_rms_mm") < 10.0);
+    for f in ["tip_paths", "inverse_loop"] {
+        assert!(d.join(format!("a/figures/{f}.png")).is_file(), "{f}");
+    }
+    // The seed table's row for seed 2 is the headline of a run with seed 2: seeds run in
+    // parallel but each is the serial computation.
+    let mut one = SHORT.to_vec();
+    one.pop();
+    one.push("run.seed=2");
+    let single = scenario("soft-inverse-model", &d.join("b"), &one);
+    let table = std::fs::read_to_string(d.join("a/seeds.csv")).unwrap();
+    let row: Vec<f64> = table
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert_eq!(row[0], 2.0);
+    assert_eq!(row[2], metric(&single, "inverse.improvement"));
+    assert_eq!(row[3], metric(&single, "inverse.procrustes_error"));
 }
 
 #[test]

@@ -143,6 +143,12 @@ pub const KINDS: &[TaskKind] = &[
         run: soft::run,
     },
     TaskKind {
+        name: "soft-inverse-model",
+        about: "soft arm: an inverse model learned online in hindsight corrects the tip path to a physical circle",
+        params: soft::params,
+        run: soft::run,
+    },
+    TaskKind {
         name: "soft-return-map",
         about: "soft arm: the cycle-radius return map of the closed loop",
         params: soft::params,

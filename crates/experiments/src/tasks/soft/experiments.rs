@@ -282,6 +282,24 @@ fn weight(
     Ok(())
 }
 
+/// E7's ways for the closed loop of a line to fail: chattering (index > 3), shape (orbit error
+/// > 0.3), saturation (over 25 % clipped or ‖p‖ > 3), decay (amplitude ratio < 0.8).
+fn axial_failures(score: &score::Score) -> [bool; 4] {
+    [
+        score.chattering > 3.0,
+        score.orbit > 0.3,
+        score.saturation > 0.25 || score.max_radius > 3.0,
+        score.amplitude_ratio < 0.8,
+    ]
+}
+
+/// E9's criterion on the fit of the output onto the restarted spiral: the residual halves and
+/// the copy is scaled (|s − 1| > 0.1) or shifted (‖c‖ > 0.1).
+fn spiral_reproduces(f: &somalab_analysis::orbit::Similarity) -> bool {
+    let offset = f.offset[0].hypot(f.offset[1]);
+    f.residual_after < 0.5 * f.residual_before && ((f.scale - 1.0).abs() > 0.1 || offset > 0.1)
+}
+
 fn axial(
     sc: &Scenario,
     task: &Section,
@@ -291,9 +309,7 @@ fn axial(
 ) -> Result<(), Error> {
     let (train, _, _, score) = headline(sc, task, s, out, m)?;
     let offline_ok = score::offline_nrmse(&train, s.washout) < 0.1;
-    let chatter = score.chattering > 3.0;
-    let shape = score.orbit > 0.3;
-    let saturated = score.saturation > 0.25 || score.max_radius > 3.0;
+    let [chatter, shape, saturated, decays] = axial_failures(&score);
     m.add(
         "axial.offline_ok",
         flag(offline_ok),
@@ -318,7 +334,6 @@ fn axial(
         "1",
         "over 25 % of commands clipped, or ‖p‖ > 3",
     );
-    let decays = score.amplitude_ratio < 0.8;
     m.add(
         "axial.fails_by_decay",
         flag(decays),
@@ -334,23 +349,24 @@ fn axial(
     Ok(())
 }
 
-fn oval(
-    sc: &Scenario,
-    task: &Section,
-    s: &mut Setup,
-    out: &mut Out,
-    m: &mut Metrics,
-) -> Result<(), Error> {
-    headline(sc, task, s, out, m)?;
-    let from = super::SoftTask::from_params(&task.params)?.window_from as usize;
-    let ratios = list(task, "ratios", &[1.0, 0.5, 0.3, 0.2, 0.1, 0.05, 0.02, 0.0]);
-    let mut orbit = Vec::new();
-    let mut amp = Vec::new();
-    let mut d_min = f64::NAN;
-    let mut contiguous = true;
-    let mut d_min_contiguous = f64::NAN;
-    let mut sorted = ratios.clone();
+/// E8 over a list of axis ratios for one seed, largest ratio first.
+struct OvalScan {
+    scores: Vec<(f64, score::Score)>,
+    /// Smallest ratio meeting the E2 criterion.
+    d_min: f64,
+    /// Smallest ratio down to which every larger one meets it.
+    d_min_contiguous: f64,
+}
+
+fn oval_scan(s: &Setup, seed: u64, from: usize, ratios: &[f64]) -> Result<OvalScan, Error> {
+    let mut sorted = ratios.to_vec();
     sorted.sort_by(|a, b| b.total_cmp(a));
+    let mut out = OvalScan {
+        scores: Vec::new(),
+        d_min: f64::NAN,
+        d_min_contiguous: f64::NAN,
+    };
+    let mut contiguous = true;
     for &d in &sorted {
         if !(0.0..=1.0).contains(&d) {
             return Err(Error::BadValue {
@@ -361,20 +377,40 @@ fn oval(
         }
         let mut sd = s.clone();
         sd.trajectory = somalab_brains::reservoir::Trajectory::Oval { ratio: d };
-        let (_, _, eval) = protocol::standard(&sd, sc.seed(), &mut no_perturbation)?;
+        let (_, _, eval) = protocol::standard(&sd, seed, &mut no_perturbation)?;
         let r = score::score(&eval, &sd.trajectory, from, sd.collect);
-        score::add(m, &format!("oval.d_{}", tag(d)), &r);
         if r.success {
-            d_min = d;
+            out.d_min = d;
             if contiguous {
-                d_min_contiguous = d;
+                out.d_min_contiguous = d;
             }
         } else {
             contiguous = false;
         }
-        orbit.push((d, r.orbit));
-        amp.push((d, r.amplitude_ratio));
+        out.scores.push((d, r));
     }
+    Ok(out)
+}
+
+fn oval(
+    sc: &Scenario,
+    task: &Section,
+    s: &mut Setup,
+    out: &mut Out,
+    m: &mut Metrics,
+) -> Result<(), Error> {
+    headline(sc, task, s, out, m)?;
+    let from = super::SoftTask::from_params(&task.params)?.window_from as usize;
+    let ratios = list(task, "ratios", &[1.0, 0.5, 0.3, 0.2, 0.1, 0.05, 0.02, 0.0]);
+    let scan = oval_scan(s, sc.seed(), from, &ratios)?;
+    let mut orbit = Vec::new();
+    let mut amp = Vec::new();
+    for (d, r) in &scan.scores {
+        score::add(m, &format!("oval.d_{}", tag(*d)), r);
+        orbit.push((*d, r.orbit));
+        amp.push((*d, r.amplitude_ratio));
+    }
+    let (d_min, d_min_contiguous) = (scan.d_min, scan.d_min_contiguous);
     m.add(
         "oval.d_min",
         d_min,
@@ -468,9 +504,7 @@ fn spiral(
                 "RMS ‖p − (s R p̂ + c)‖ after it",
             );
             if rot && name == "spiral" {
-                let offset = f.offset[0].hypot(f.offset[1]);
-                let reproduces = f.residual_after < 0.5 * f.residual_before
-                    && ((f.scale - 1.0).abs() > 0.1 || offset > 0.1);
+                let reproduces = spiral_reproduces(&f);
                 m.add(
                     "spiral.criterion_met",
                     flag(reproduces),
@@ -623,6 +657,58 @@ fn tip_path(
     Ok(())
 }
 
+/// E3's closed loop: the tip held at rest for the first `hold` steps, then released, and pushed
+/// tangentially with `impulse` at step `at` (none when 0).
+fn clamp_loop(
+    s: &Setup,
+    seed: u64,
+    readout: &Readout,
+    hold: usize,
+    at: usize,
+    impulse: f64,
+) -> Result<Vec<Sample>, Error> {
+    use somalab_bodies::soft_arm::Clamp;
+    let mass = s.arm.plate_mass;
+    let mut lp = protocol::Loop::start(s, seed)?;
+    let _ = protocol::teacher_force(s, &mut lp)?;
+    let rest = lp.rest_tip;
+    let stiffness = 2000.0;
+    lp.arm.set_clamp(Some(Clamp {
+        target: rest,
+        stiffness,
+        damping: 2.0 * (stiffness * mass).sqrt(),
+    }));
+    let mut policy = |_: usize, f: &[f64]| readout.predict(f);
+    let mut perturb = |tau: usize, arm: &mut somalab_bodies::soft_arm::SoftArm| {
+        if tau + 1 == hold {
+            arm.set_clamp(None);
+        }
+        if impulse > 0.0 && tau == at {
+            // Tangent to the learned circle at the tip's angle, counter-clockwise like the
+            // target (commands along (x, y) move the tip along (x, y)).
+            let t = arm.tip();
+            let (dx, dy) = (t.x - rest[0], t.y - rest[1]);
+            let psi = if dx.hypot(dy) > 1e-3 {
+                dy.atan2(dx)
+            } else {
+                0.0
+            };
+            arm.impulse([-impulse * psi.sin(), impulse * psi.cos(), 0.0])?;
+        }
+        Ok(())
+    };
+    protocol::closed_loop(s, &mut lp, s.eval, false, &mut policy, &mut perturb)
+}
+
+/// Mean output radius over the steps `a .. b` (clipped to the run).
+fn mean_radius(e: &[Sample], a: usize, b: usize) -> f64 {
+    let w = &e[a.min(e.len())..b.min(e.len())];
+    w.iter()
+        .map(|x| x.output[0].hypot(x.output[1]))
+        .sum::<f64>()
+        / w.len().max(1) as f64
+}
+
 fn clamp(
     sc: &Scenario,
     task: &Section,
@@ -630,7 +716,6 @@ fn clamp(
     out: &mut Out,
     m: &mut Metrics,
 ) -> Result<(), Error> {
-    use somalab_bodies::soft_arm::Clamp;
     let p = &super::SoftClampTask::from_params(&task.params)?;
     let common = &super::SoftTask::from_params(&task.params)?;
     let hold = p.clamp_steps as usize;
@@ -648,45 +733,8 @@ fn clamp(
     let readout = protocol::fit(s, &mut train)?;
     offline(m, s, &train);
     diagnostics(m, &readout);
-    let mass = s.arm.plate_mass;
-    let run = |impulse: f64| -> Result<Vec<Sample>, Error> {
-        let mut lp = protocol::Loop::start(s, sc.seed())?;
-        let _ = protocol::teacher_force(s, &mut lp)?;
-        let rest = lp.rest_tip;
-        let stiffness = 2000.0;
-        lp.arm.set_clamp(Some(Clamp {
-            target: rest,
-            stiffness,
-            damping: 2.0 * (stiffness * mass).sqrt(),
-        }));
-        let mut policy = |_: usize, f: &[f64]| readout.predict(f);
-        let mut perturb = |tau: usize, arm: &mut somalab_bodies::soft_arm::SoftArm| {
-            if tau + 1 == hold {
-                arm.set_clamp(None);
-            }
-            if impulse > 0.0 && tau == at {
-                // Tangent to the learned circle at the tip's angle, counter-clockwise like the
-                // target (commands along (x, y) move the tip along (x, y)).
-                let t = arm.tip();
-                let (dx, dy) = (t.x - rest[0], t.y - rest[1]);
-                let psi = if dx.hypot(dy) > 1e-3 {
-                    dy.atan2(dx)
-                } else {
-                    0.0
-                };
-                arm.impulse([-impulse * psi.sin(), impulse * psi.cos(), 0.0])?;
-            }
-            Ok(())
-        };
-        protocol::closed_loop(s, &mut lp, s.eval, false, &mut policy, &mut perturb)
-    };
-    let radius = |e: &[Sample], a: usize, b: usize| {
-        let w = &e[a.min(e.len())..b.min(e.len())];
-        w.iter()
-            .map(|x| x.output[0].hypot(x.output[1]))
-            .sum::<f64>()
-            / w.len().max(1) as f64
-    };
+    let run = |impulse: f64| clamp_loop(s, sc.seed(), &readout, hold, at, impulse);
+    let radius = mean_radius;
     let free = run(0.0)?;
     let during = radius(&free, 0, hold);
     let clipped = free[..hold].iter().filter(|x| x.clipped).count() as f64 / hold as f64;
@@ -1191,56 +1239,197 @@ fn online(
     Ok(())
 }
 
-/// The headline scores over a list of seeds (`seeds`), as success count and medians.
-fn seeds(sc: &Scenario, task: &Section, s: &Setup, m: &mut Metrics) -> Result<(), Error> {
-    let Some(list) = task.numbers.get("seeds") else {
+/// The seed table of the experiment of `task.kind` (docs/model/reservoir.md §5, ten seeds), when
+/// the task has a `seeds` list: each seed reruns the whole experiment.
+fn seed_table(
+    task: &Section,
+    s: &Setup,
+    sink: &mut dyn Sink,
+    m: &mut Metrics,
+) -> Result<(), Error> {
+    use super::seeds::{table, Outcome, Spec};
+    let Some(given) = task.numbers.get("seeds") else {
         return Ok(());
     };
-    if list.is_empty() {
-        return Err(Error::BadValue {
-            key: "task.seeds".into(),
-            value: "[]".into(),
-            expected: "at least one seed, or no `seeds` key".into(),
-        });
-    }
-    let _ = sc;
-    let from = super::SoftTask::from_params(&task.params)?.window_from as usize;
-    let mut orbit = Vec::new();
-    let mut wins = 0;
-    for &seed in list {
-        if !(seed >= 0.0 && seed.fract() == 0.0) {
-            return Err(Error::BadValue {
-                key: "task.seeds".into(),
-                value: seed.to_string(),
-                expected: "whole numbers ≥ 0".into(),
-            });
+    let seeds = super::seed_list(given)?;
+    let common = super::SoftTask::from_params(&task.params)?;
+    let from = common.window_from as usize;
+    let closed = |seed: u64| -> Result<score::Score, Error> {
+        let (_, _, e) = protocol::standard(s, seed, &mut no_perturbation)?;
+        Ok(score::score(&e, &s.trajectory, from, s.collect))
+    };
+    let orbit = ("orbit_error", "1", "the closed loop's orbit error (§6.3)");
+    let amplitude = (
+        "amplitude_ratio",
+        "1",
+        "the closed loop's amplitude ratio (§6.4)",
+    );
+    match task.kind.as_str() {
+        "soft-circle" | "soft-weight-both" | "soft-weight-removed" => table(
+            &seeds,
+            &Spec {
+                counts: "the E2 criterion in closed loop",
+                columns: &[orbit, amplitude],
+            },
+            sink,
+            m,
+            &|seed| {
+                let r = closed(seed)?;
+                Ok(Outcome {
+                    success: r.success,
+                    values: vec![r.orbit, r.amplitude_ratio],
+                })
+            },
+        ),
+        "soft-weight-after" => table(
+            &seeds,
+            &Spec {
+                counts: "E4's spiral-in (radius falls every cycle, decay < 0, last/first < 0.7, centre within 0.2)",
+                columns: &[
+                    ("last_first_radius_ratio", "1", "radius of the last cycle over the first"),
+                    ("decay_rate", "1/step", "slope of ln(cycle radius)"),
+                ],
+            },
+            sink,
+            m,
+            &|seed| {
+                let r = closed(seed)?;
+                Ok(Outcome {
+                    success: spirals_in(&r),
+                    values: vec![r.last_first_radius_ratio, r.decay_rate],
+                })
+            },
+        ),
+        "soft-axial" => table(
+            &seeds,
+            &Spec {
+                counts: "E7's failure of the closed loop (chattering, shape, saturation or decay)",
+                columns: &[
+                    ("chattering_index", "1", "sign changes of ΔMᵢ per period (§6.5)"),
+                    orbit,
+                    amplitude,
+                ],
+            },
+            sink,
+            m,
+            &|seed| {
+                let r = closed(seed)?;
+                Ok(Outcome {
+                    success: axial_failures(&r).iter().any(|&f| f),
+                    values: vec![r.chattering, r.orbit, r.amplitude_ratio],
+                })
+            },
+        ),
+        "soft-spiral" => table(
+            &seeds,
+            &Spec {
+                counts: "E9's criterion (the residual halves under a similarity fit and the copy is scaled or shifted)",
+                columns: &[
+                    ("scale", "1", "s of the fit of the output onto the restarted spiral"),
+                    ("residual_after", "1", "RMS residual after the fit"),
+                    ("collapsed", "1", "1 when the fitted copy is under a fifth of the target's size"),
+                ],
+            },
+            sink,
+            m,
+            &|seed| {
+                let (_, _, e) = protocol::standard(s, seed, &mut no_perturbation)?;
+                let p: Vec<[f64; 2]> = e.iter().map(|x| x.output).collect();
+                let reference: Vec<[f64; 2]> = e.iter().map(|x| x.target).collect();
+                let f = somalab_analysis::orbit::similarity_fit(&p, &reference, true);
+                Ok(Outcome {
+                    success: spiral_reproduces(&f),
+                    values: vec![f.scale, f.residual_after, flag(f.scale < 0.2)],
+                })
+            },
+        ),
+        "soft-oval" => {
+            let ratios = list(task, "ratios", &[1.0, 0.5, 0.3, 0.2, 0.1, 0.05, 0.02, 0.0]);
+            table(
+                &seeds,
+                &Spec {
+                    counts: "E8's limit: every axis ratio down to the paper's 0.1 meets the E2 criterion",
+                    columns: &[
+                        ("d_min_contiguous", "1", "smallest axis ratio down to which every larger one succeeds"),
+                        ("d_min", "1", "smallest axis ratio that succeeds"),
+                    ],
+                },
+                sink,
+                m,
+                &|seed| {
+                    let scan = oval_scan(s, seed, from, &ratios)?;
+                    Ok(Outcome {
+                        success: scan.d_min_contiguous <= 0.1 + 1e-12,
+                        values: vec![scan.d_min_contiguous, scan.d_min],
+                    })
+                },
+            )
         }
-        let (_, _, e) = protocol::standard(s, seed as u64, &mut no_perturbation)?;
-        let r = score::score(&e, &s.trajectory, from, s.collect);
-        wins += usize::from(r.success);
-        orbit.push(r.orbit);
+        "soft-tip-path" => table(
+            &seeds,
+            &Spec {
+                counts: "E10's distortion: a Procrustes error over ten times the tracker's noise floor (0.5 mm over the path's mean radius)",
+                columns: &[
+                    ("procrustes_error", "1", "the tip path's Procrustes error against the commanded circle"),
+                    ("axis_ratio", "1", "minor/major axis of the tip ellipse"),
+                ],
+            },
+            sink,
+            m,
+            &|seed| {
+                let (_, _, e) = protocol::standard(s, seed, &mut no_perturbation)?;
+                let tip: Vec<[f64; 2]> = e[from..].iter().map(|x| x.tip).collect();
+                let f = super::inverse::tip_fit(&tip, 75, &|k| {
+                    s.trajectory.at((s.collect + from + k) as f64)
+                });
+                Ok(Outcome {
+                    success: f.procrustes > 10.0 * 0.5e-3 / f.mean_radius,
+                    values: vec![f.procrustes, f.axis_ratio],
+                })
+            },
+        ),
+        "soft-clamp" => {
+            let p = super::SoftClampTask::from_params(&task.params)?;
+            let (hold, at) = (p.clamp_steps as usize, p.impulse_at as usize);
+            table(
+                &seeds,
+                &Spec {
+                    counts: "E3's outcome in the paper: quiet while held, no recovery without a push, recovery after the push",
+                    columns: &[
+                        ("radius_during", "1", "mean output radius while the tip is held"),
+                        ("radius_second_period", "1", "mean output radius in the second period after release, no push"),
+                        ("push_orbit_error", "1", "orbit error after the push of task.impulse"),
+                        ("push_success", "1", "1 when the closed loop meets the E2 criterion after the push"),
+                    ],
+                },
+                sink,
+                m,
+                &|seed| {
+                    let mut lp = protocol::Loop::start(s, seed)?;
+                    let mut train = protocol::teacher_force(s, &mut lp)?;
+                    let readout = protocol::fit(s, &mut train)?;
+                    let free = clamp_loop(s, seed, &readout, hold, at, 0.0)?;
+                    let during = mean_radius(&free, 0, hold);
+                    let clipped =
+                        free[..hold].iter().filter(|x| x.clipped).count() as f64 / hold as f64;
+                    let after = mean_radius(&free, hold + 75, hold + 150);
+                    let pushed = clamp_loop(s, seed, &readout, hold, at, p.impulse)?;
+                    let r = score::score(
+                        &pushed,
+                        &s.trajectory,
+                        from.max(at + 90).min(s.eval - 20),
+                        s.collect,
+                    );
+                    let quiet = during < 0.3 && clipped < 0.05;
+                    Ok(Outcome {
+                        success: quiet && after <= 0.8 && r.success,
+                        values: vec![during, after, r.orbit, flag(r.success)],
+                    })
+                },
+            )
+        }
+        _ => Ok(()),
     }
-    orbit.sort_by(f64::total_cmp);
-    m.add("seeds.count", list.len() as f64, "1", "seeds run");
-    m.add(
-        "seeds.successes",
-        wins as f64,
-        "1",
-        "seeds whose closed loop meets the E2 criterion",
-    );
-    m.add(
-        "seeds.orbit_error_median",
-        orbit[orbit.len() / 2],
-        "1",
-        "median orbit error over the seeds",
-    );
-    m.add(
-        "seeds.orbit_error_max",
-        orbit[orbit.len() - 1],
-        "1",
-        "largest orbit error over the seeds",
-    );
-    Ok(())
 }
 
 /// Runs the experiment of `task.kind`.
@@ -1254,7 +1443,6 @@ pub fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<Metrics
     match task.kind.as_str() {
         "soft-circle" => {
             headline(sc, task, &s, &mut out, &mut m)?;
-            seeds(sc, task, &s, &mut m)?;
         }
         "soft-weight-after" | "soft-weight-both" | "soft-weight-removed" => {
             weight(sc, task, &mut s, &mut out, &mut m)?
@@ -1274,7 +1462,11 @@ pub fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<Metrics
         "soft-trio" => trio_cell(sc, task, &s, &mut out, &mut m)?,
         "soft-return-map" => return_map(sc, task, &s, &mut out, &mut m)?,
         "soft-online" => online(sc, task, &s, &mut out, &mut m)?,
+        "soft-inverse-model" => super::inverse::run(sc, task, &s, out.sink, &mut m)?,
         other => return Err(Error::Other(format!("unknown soft-arm task `{other}`"))),
+    }
+    if task.kind != "soft-inverse-model" {
+        seed_table(task, &s, out.sink, &mut m)?;
     }
     Ok(m)
 }

@@ -4,9 +4,11 @@
 //! `somalab_brains::reservoir`, and reports the scores of [`score`].
 
 mod experiments;
+mod inverse;
 mod plots;
 pub mod protocol;
 pub mod score;
+mod seeds;
 
 use somalab_bodies::soft_arm::{Mount, SoftArmConfig};
 use somalab_brains::reservoir::{CommandMap, MapKind, ReadoutFit, Trajectory};
@@ -81,14 +83,18 @@ pub fn params(kind: &str) -> (Registry, &'static [&'static str]) {
     match kind {
         "soft-clamp" => {
             r.specs.extend(SoftClampTask::specs());
-            (r, &["impulses"])
+            (r, &["impulses", "seeds"])
         }
-        "soft-oval" => (r, &["ratios"]),
-        "soft-trio" => (r, &[]),
+        "soft-oval" => (r, &["ratios", "seeds"]),
+        "soft-trio" | "soft-ablation" => (r, &[]),
         "soft-return-map" => (r, &["amplitudes"]),
         "soft-online" => {
             r.specs.extend(SoftOnlineTask::specs());
             (r, &[])
+        }
+        "soft-inverse-model" => {
+            r.specs.extend(inverse::SoftInverseTask::specs());
+            (r, &["seeds"])
         }
         _ => (r, &["seeds"]),
     }
@@ -154,6 +160,46 @@ pub fn setup(task: &Section) -> Result<Setup, Error> {
     }
     s.arm.validate()?;
     Ok(s)
+}
+
+/// The seeds of a `seeds` list, checked: at least one, each a whole number ≥ 0.
+pub fn seed_list(list: &[f64]) -> Result<Vec<u64>, Error> {
+    if list.is_empty() {
+        return Err(Error::BadValue {
+            key: "task.seeds".into(),
+            value: "[]".into(),
+            expected: "at least one seed, or no `seeds` key".into(),
+        });
+    }
+    list.iter()
+        .map(|&seed| {
+            if seed >= 0.0 && seed.fract() == 0.0 && seed < 2f64.powi(53) {
+                Ok(seed as u64)
+            } else {
+                Err(Error::BadValue {
+                    key: "task.seeds".into(),
+                    value: seed.to_string(),
+                    expected: "whole numbers ≥ 0".into(),
+                })
+            }
+        })
+        .collect()
+}
+
+/// The median of finite values (the mean of the middle two for an even count); NaN when none is
+/// finite.
+pub fn median(values: &[f64]) -> f64 {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
 }
 
 /// Runs a `soft-*` task.
