@@ -8,6 +8,7 @@ pub mod camera;
 pub mod dev_arm;
 pub mod kinematic_arm;
 pub mod kinematics;
+pub mod mass_spring;
 pub mod muscle_arm;
 pub mod nnls;
 pub mod oscillators;

@@ -62,6 +62,8 @@ pub const CATALOG: &[(&str, &str)] = &[
     entry!("soft-trio"),
     entry!("soft-return-map"),
     entry!("soft-online"),
+    entry!("mass-spring-filter"),
+    entry!("mass-spring-limit-cycle"),
     entry!("dev-stages"),
     entry!("dev-scales"),
     entry!("dev-encodings"),

@@ -7,7 +7,9 @@
 
 use std::collections::BTreeMap;
 
-use somalab_bodies::{dev_arm, kinematic_arm, muscle_arm, oscillators, pulse_arm, soft_arm};
+use somalab_bodies::{
+    dev_arm, kinematic_arm, mass_spring, muscle_arm, oscillators, pulse_arm, soft_arm,
+};
 use somalab_brains::{dep, develop, reservoir, som};
 use somalab_core::suggest::nearest;
 use somalab_core::{Body, Brain, Error, Metrics, Params, Registry, Sink, Value};
@@ -142,6 +144,12 @@ pub const BODIES: &[BodyKind] = &[
         about: "horizontal planar 3R arm in rapier (docs/som.md): 3 joint torque motors, angle and rate sensors, the tip's (x, y, φ) as probes",
         params: pulse_arm::body::registry,
         make: |p, seed| Ok(Box::new(pulse_arm::body::PulseArmBody::new(p, seed)?)),
+    },
+    BodyKind {
+        name: "mass_spring",
+        about: "a planar network of nonlinear mass-spring-dampers on a Delaunay triangulation (Hauser et al. 2011): input forces, spring lengths as sensors",
+        params: mass_spring::registry,
+        make: |p, seed| Ok(Box::new(mass_spring::MassSpring::new(p, seed)?)),
     },
     BodyKind {
         name: "kinematic_arm",

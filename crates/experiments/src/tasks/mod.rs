@@ -7,6 +7,7 @@
 mod contact;
 mod dev;
 mod dynamics;
+mod mass_spring;
 mod path;
 mod psom_ik;
 mod redundant;
@@ -147,6 +148,18 @@ pub const KINDS: &[TaskKind] = &[
         about: "soft arm: an inverse model learned online in hindsight corrects the tip path to a physical circle",
         params: soft::params,
         run: soft::run,
+    },
+    TaskKind {
+        name: "mass-spring-filter",
+        about: "a mass-spring network as reservoir: NARMA-2 and NARMA-10 from a linear readout of its spring lengths",
+        params: mass_spring::params,
+        run: mass_spring::run,
+    },
+    TaskKind {
+        name: "mass-spring-limit-cycle",
+        about: "a mass-spring network with its readout fed back: a stable Van der Pol limit cycle",
+        params: mass_spring::params,
+        run: mass_spring::run,
     },
     TaskKind {
         name: "soft-return-map",
