@@ -67,6 +67,7 @@ pub const CATALOG: &[(&str, &str)] = &[
     entry!("dev-stages"),
     entry!("dev-scales"),
     entry!("dev-encodings"),
+    entry!("dev-tall-objects"),
     entry!("dev-spindle"),
 ];
 

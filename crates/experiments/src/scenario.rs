@@ -46,6 +46,9 @@ const NUMBER_LISTS: &[&str] = &[
     "tau_ps",
     "heterogeneities",
     "amplitudes",
+    "objects",
+    "tall",
+    "low",
 ];
 
 fn to_value(key: &str, v: &toml::Value) -> Result<Value, Error> {

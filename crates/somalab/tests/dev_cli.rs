@@ -82,6 +82,39 @@ fn dev_encodings_maps_all_four_continuously() {
 }
 
 #[test]
+fn dev_tall_objects_pushes_the_tall_ones_off_and_never_touches_the_low_ones() {
+    // Stage 3 with §1.5's pushing rule: contact sensing stays off for the whole run, so every
+    // object the hand meets is pushed, never felt. Tall objects (twice the clearance) are met
+    // and leave the table; low ones (half the clearance) are passed over. Seeds 1–5 remove all
+    // three tall objects by trial 77 of 150 and leave both low ones where they were.
+    let d = tmp("tall");
+    for seed in ["1", "2"] {
+        let set = format!("run.seed={seed}");
+        let m = scenario("dev-tall-objects", &d.join(seed), &[&set]);
+        assert_eq!(
+            metric(&m, "tall.removed"),
+            metric(&m, "tall.count"),
+            "seed {seed}"
+        );
+        assert_eq!(
+            metric(&m, "low.untouched"),
+            metric(&m, "low.count"),
+            "seed {seed}"
+        );
+        assert_eq!(metric(&m, "low.largest_move"), 0.0);
+        assert!(
+            metric(&m, "stages.s3_trials") >= 3.0,
+            "one stage-3 trial per removal at least"
+        );
+        // Blind, nothing the objects do reaches the maps: boundary fields only.
+        assert_eq!(metric(&m, "fields.internal_final"), 0.0);
+        assert!(m["constraint"]["contact_enabled_trial"]["value"].is_null());
+        let objects = std::fs::read_to_string(d.join(seed).join("objects.csv")).unwrap();
+        assert_eq!(objects.lines().count(), 1 + 5);
+    }
+}
+
+#[test]
 fn bad_developmental_values_are_named() {
     let d = tmp("bad");
     for (sets, key) in [

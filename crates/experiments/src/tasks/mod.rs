@@ -192,6 +192,12 @@ pub const KINDS: &[TaskKind] = &[
         run: dev::run,
     },
     TaskKind {
+        name: "dev-tall-objects",
+        about: "developmental arm: tall objects present from trial 1 are pushed off blind, low ones never touched (stage 3)",
+        params: dev::params,
+        run: dev::run,
+    },
+    TaskKind {
         name: "dev-spindle",
         about: "developmental arm: spindle length as a linear signal of hand distance",
         params: dev::params,

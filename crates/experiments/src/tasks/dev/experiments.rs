@@ -14,12 +14,12 @@ use crate::config::{Scenario, Section};
 use somalab_core::Metrics;
 
 /// One logged trial.
-struct Row {
-    rec: TrialRecord,
-    ex: Executed,
+pub(super) struct Row {
+    pub(super) rec: TrialRecord,
+    pub(super) ex: Executed,
 }
 
-fn agent_config(
+pub(super) fn agent_config(
     task: &Section,
     seed: u64,
     encoding: Encoding,
@@ -33,8 +33,8 @@ fn agent_config(
     })
 }
 
-fn arm(task: &Section) -> Result<DevArm, Error> {
-    let p = &super::DevWorld::from_params(&task.params)?;
+pub(super) fn arm(task: &Section) -> Result<DevArm, Error> {
+    let p = &super::DevTable::from_params(&task.params)?;
     DevArm::new(DevArmConfig {
         gap: p.gap,
         table_margin: p.table_margin,
@@ -71,7 +71,8 @@ fn run_trials(
     cfg: AgentConfig,
     objects: bool,
 ) -> Result<(Vec<Row>, DevAgent, DevArm), Error> {
-    let p = &super::DevWorld::from_params(&task.params)?;
+    let p = &super::DevTable::from_params(&task.params)?;
+    let s = &super::DevSchedule::from_params(&task.params)?;
     let trials = super::DevTrials::from_params(&task.params)?.trials as u32;
     let mut agent = DevAgent::new(cfg)?;
     let mut body = arm(task)?;
@@ -87,18 +88,18 @@ fn run_trials(
             ),
         });
     }
-    let tall_at = p.tall_object_trial as u32;
+    let tall_at = s.tall_object_trial as u32;
     // Validate every position now, so a bad one fails before the run.
     for q in &pos {
         let mut probe = arm(task)?;
         probe.place(*q, r, h)?;
     }
-    let paper = p.schedule.as_str() == "paper";
+    let paper = s.schedule.as_str() == "paper";
     let mut lift: Option<u32> = None;
     let mut ids: Vec<usize> = Vec::new();
     let mut rows = Vec::with_capacity(trials as usize);
     for n in 1..=trials {
-        if objects && p.tall_object && n == tall_at {
+        if objects && s.tall_object && n == tall_at {
             body.place([75.0, 20.0], r, 2.0 * p.gap)?;
         }
         if objects {
@@ -132,7 +133,7 @@ fn run_trials(
     Ok((rows, agent, body))
 }
 
-fn summaries(rows: &[Row]) -> Vec<TrialSummary> {
+pub(super) fn summaries(rows: &[Row]) -> Vec<TrialSummary> {
     rows.iter()
         .map(|r| {
             let a = &r.rec.action;
@@ -272,7 +273,7 @@ fn stages_figure(title: &str, st: &[Vec<u8>]) -> Result<Vec<u8>, figures::Figure
 }
 
 /// The trial log as a table (`trials`): one row per trial.
-fn write_log(sink: &mut dyn Sink, rows: &[Row]) -> Result<(), Error> {
+pub(super) fn write_log(sink: &mut dyn Sink, rows: &[Row]) -> Result<(), Error> {
     let mut t = Table::new([
         "trial",
         "action",
@@ -1048,6 +1049,7 @@ pub fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<Metrics
         "dev-scales" => dev_scales(sc, task, sink, &mut m)?,
         "dev-encodings" => dev_encodings(sc, task, sink, &mut m)?,
         "dev-spindle" => dev_spindle(sc, task, sink, &mut m)?,
+        "dev-tall-objects" => super::tall::run(sc, task, sink, &mut m)?,
         other => {
             return Err(Error::Other(format!(
                 "unknown developmental task `{other}`"

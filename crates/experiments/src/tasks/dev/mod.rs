@@ -3,6 +3,7 @@
 //! `dev-stages` (D1–D5), `dev-scales` (D9), `dev-encodings` (D7) and `dev-spindle` (D10–D11).
 
 mod experiments;
+mod tall;
 mod trial;
 
 use somalab_brains::develop::params::with_agent_params;
@@ -27,15 +28,21 @@ somalab_core::typed_params! {
 }
 
 somalab_core::typed_params! {
-    /// The world of the trial experiments: objects, table and their schedule.
-    pub struct DevWorld in "task" {
-        tall_object: bool = flag(true), "a tall object (pushed when met blind) placed on the table during the blind phase";
-        tall_object_trial: i64 = int(30, 1, 1_000_000, "trial"), "trial at which the tall object is placed";
+    /// The table and its objects' size.
+    pub struct DevTable in "task" {
         object_radius: f64 = num(1.5, 0.1, 20.0, "unit"), "radius of the objects";
         object_height: f64 = num(0.5, 0.01, 100.0, "unit"), "height of the low objects (below the gap)";
         gap: f64 = num(1.0, 0.01, 100.0, "unit"), "arm–table gap";
         table: String = choice("rapier", &["rapier", "geometric"]), "table physics: rapier (slab, friction, gravity, a fingertip rod) or geometric (a pushed object stays touching the probe)";
         table_margin: f64 = num(1.0, 0.0, 100.0, "unit"), "how far the table reaches beyond the reachable hand area";
+    }
+}
+
+somalab_core::typed_params! {
+    /// When the trial experiments put their objects on the table.
+    pub struct DevSchedule in "task" {
+        tall_object: bool = flag(true), "a tall object (pushed when met blind) placed on the table during the blind phase";
+        tall_object_trial: i64 = int(30, 1, 1_000_000, "trial"), "trial at which the tall object is placed";
         schedule: String = choice("paper", &["paper", "plateau"]), "objects at trials 106, 180 and 400 (paper), or 6, 80 and 300 trials after contact is lifted (plateau)";
     }
 }
@@ -55,7 +62,11 @@ pub fn params(kind: &str) -> (Registry, &'static [&'static str]) {
     };
     r.specs[0].default = Value::Num(trials);
     let mut r = with_agent_params(r);
-    r.specs.extend(DevWorld::specs());
+    r.specs.extend(DevTable::specs());
+    if kind == "dev-tall-objects" {
+        return (r, &["tall", "low"]);
+    }
+    r.specs.extend(DevSchedule::specs());
     (r, &["objects"])
 }
 

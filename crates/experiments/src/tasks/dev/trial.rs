@@ -17,6 +17,8 @@ pub struct Executed {
     pub touched: Option<usize>,
     /// An object was pushed while contact sensing was off.
     pub blind_push: bool,
+    /// Objects pushed during the trial (each once, in the order first pushed).
+    pub pushed: Vec<usize>,
     /// Objects that left the table during the trial.
     pub removed: Vec<usize>,
 }
@@ -39,6 +41,7 @@ pub fn execute(arm: &mut DevArm, action: &Action, sensing: bool) -> Executed {
     let mut touched = None;
     let mut blind_push = false;
     let mut removed = Vec::new();
+    let mut pushed: Vec<usize> = Vec::new();
     let steps = (TIMEOUT_S / arm.cfg.dt).round() as usize;
     if norm == 0.0 {
         stop = StopReason::Target;
@@ -46,6 +49,7 @@ pub fn execute(arm: &mut DevArm, action: &Action, sensing: bool) -> Executed {
         for _ in 0..steps {
             let ev = arm.step(m, sensing);
             blind_push |= ev.pushed.is_some() && !sensing;
+            pushed.extend(ev.pushed.filter(|id| !pushed.contains(id)));
             removed.extend(ev.removed);
             if let Some(id) = ev.touched {
                 stop = StopReason::Contact;
@@ -83,6 +87,7 @@ pub fn execute(arm: &mut DevArm, action: &Action, sensing: bool) -> Executed {
         }
         let ev = arm.step([-1.0, -1.0], false);
         blind_push |= ev.pushed.is_some() && !sensing;
+        pushed.extend(ev.pushed.filter(|id| !pushed.contains(id)));
         removed.extend(ev.removed);
     }
     Executed {
@@ -90,6 +95,7 @@ pub fn execute(arm: &mut DevArm, action: &Action, sensing: bool) -> Executed {
         hand,
         touched,
         blind_push,
+        pushed,
         removed,
     }
 }
