@@ -68,6 +68,7 @@ pub const CATALOG: &[(&str, &str)] = &[
     entry!("dev-scales"),
     entry!("dev-encodings"),
     entry!("dev-tall-objects"),
+    entry!("dev-field-size"),
     entry!("dev-spindle"),
 ];
 

@@ -115,6 +115,27 @@ fn dev_tall_objects_pushes_the_tall_ones_off_and_never_touches_the_low_ones() {
 }
 
 #[test]
+fn dev_field_size_trades_trials_to_saturation_for_reach_accuracy() {
+    let d = tmp("field-size");
+    let m = scenario("dev-field-size", &d, &[]);
+    // D8: larger fields saturate sooner and replay less accurately. Over seeds 1–5 both orders
+    // hold strictly; the reach error roughly doubles with the diameter (0.15–0.17, 0.28–0.32,
+    // 0.54–0.63 units for d = 10, 20, 40), so each step is asked to be at least 1.3×.
+    assert_eq!(metric(&m, "tradeoff.faster_with_larger_fields"), 1.0);
+    assert_eq!(metric(&m, "tradeoff.less_accurate_with_larger_fields"), 1.0);
+    let e = |s: &str| metric(&m, &format!("size.{s}.reach_error"));
+    assert!(e("medium") > 1.3 * e("small") && e("large") > 1.3 * e("medium"));
+    // Every field of each map was replayed.
+    for s in ["small", "medium", "large"] {
+        assert_eq!(
+            metric(&m, &format!("size.{s}.replayed_fields")),
+            metric(&m, &format!("size.{s}.fields_final"))
+        );
+    }
+    assert!(d.join("figures/tradeoff.png").is_file());
+}
+
+#[test]
 fn bad_developmental_values_are_named() {
     let d = tmp("bad");
     for (sets, key) in [

@@ -13,7 +13,7 @@ pub mod params;
 pub mod plateau;
 pub mod stages;
 
-pub use agent::{Action, AgentConfig, DevAgent, Outcome, StopReason, TrialRecord};
+pub use agent::{Action, AgentConfig, DevAgent, Outcome, Replay, StopReason, TrialRecord};
 pub use brain::DevAgentBrain;
 pub use encoding::{ArmGeometry, Calibration, Encoding};
 pub use field_map::{Field, FieldKind, FieldMap};

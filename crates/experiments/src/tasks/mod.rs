@@ -198,6 +198,12 @@ pub const KINDS: &[TaskKind] = &[
         run: dev::run,
     },
     TaskKind {
+        name: "dev-field-size",
+        about: "developmental arm driven from one map at a time: trials to saturation against reach accuracy, small to large fields",
+        params: dev::params,
+        run: dev::run,
+    },
+    TaskKind {
         name: "dev-spindle",
         about: "developmental arm: spindle length as a linear signal of hand distance",
         params: dev::params,

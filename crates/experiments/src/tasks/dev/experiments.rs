@@ -66,7 +66,7 @@ fn object_positions(task: &Section) -> Result<Vec<[f64; 2]>, Error> {
 }
 
 /// Runs `trials` trials; objects follow the schedule when `objects` is true.
-fn run_trials(
+pub(super) fn run_trials(
     task: &Section,
     cfg: AgentConfig,
     objects: bool,
@@ -1050,6 +1050,7 @@ pub fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<Metrics
         "dev-encodings" => dev_encodings(sc, task, sink, &mut m)?,
         "dev-spindle" => dev_spindle(sc, task, sink, &mut m)?,
         "dev-tall-objects" => super::tall::run(sc, task, sink, &mut m)?,
+        "dev-field-size" => super::field_size::run(sc, task, sink, &mut m)?,
         other => {
             return Err(Error::Other(format!(
                 "unknown developmental task `{other}`"

@@ -3,6 +3,7 @@
 //! `dev-stages` (D1–D5), `dev-scales` (D9), `dev-encodings` (D7) and `dev-spindle` (D10–D11).
 
 mod experiments;
+mod field_size;
 mod tall;
 mod trial;
 
@@ -58,6 +59,7 @@ pub fn params(kind: &str) -> (Registry, &'static [&'static str]) {
     r.specs = DevTrials::specs();
     let trials = match kind {
         "dev-scales" | "dev-encodings" => 150.0,
+        "dev-field-size" => 300.0,
         _ => 500.0,
     };
     r.specs[0].default = Value::Num(trials);
