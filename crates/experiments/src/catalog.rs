@@ -69,6 +69,7 @@ pub const CATALOG: &[(&str, &str)] = &[
     entry!("dev-encodings"),
     entry!("dev-tall-objects"),
     entry!("dev-field-size"),
+    entry!("dev-robustness"),
     entry!("dev-spindle"),
 ];
 

@@ -49,6 +49,7 @@ const NUMBER_LISTS: &[&str] = &[
     "objects",
     "tall",
     "low",
+    "factors",
 ];
 
 fn to_value(key: &str, v: &toml::Value) -> Result<Value, Error> {

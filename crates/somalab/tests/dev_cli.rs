@@ -136,24 +136,87 @@ fn dev_field_size_trades_trials_to_saturation_for_reach_accuracy() {
 }
 
 #[test]
+fn dev_robustness_reports_spreads_that_contain_the_single_runs() {
+    let d = tmp("robustness");
+    let m = scenario(
+        "dev-robustness",
+        &d.join("r"),
+        &["task.vary=[\"eta\"]", "task.factors=[1.5]"],
+    );
+    assert_eq!(metric(&m, "seeds.count"), 20.0);
+    // The medians over 20 seeds lie in docs/model/developmental.md's accepted ranges (D1:
+    // boundary share at trial 100 in [0.70, 0.90]; D9: switches in [20, 60] and [45, 110]);
+    // single seeds may leave them, and the spread says how far.
+    let b = metric(&m, "base.boundary_fraction_100_median");
+    assert!((0.70..=0.90).contains(&b), "{b}");
+    assert!((20.0..=60.0).contains(&metric(&m, "base.first_switch_median")));
+    assert!((45.0..=110.0).contains(&metric(&m, "base.second_switch_median")));
+    // D4 over seeds: 16 of 20 show the six stages in order; most seeds is the claim.
+    assert!(metric(&m, "base.stages_in_order") >= 14.0);
+    assert!(metric(&m, "base.boundary_fraction_100_min") <= b);
+    assert!(b <= metric(&m, "base.boundary_fraction_100_max"));
+    // Seed 1's row is dev-stages' and dev-scales' seed 1 on the same table.
+    let single = scenario("dev-stages", &d.join("s"), &["task.table=\"geometric\""]);
+    let table = std::fs::read_to_string(d.join("r/robustness.csv")).unwrap();
+    let row: Vec<&str> = table.lines().nth(1).unwrap().split(',').collect();
+    assert_eq!((row[0], row[1]), ("base", "1"));
+    let num = |k: usize| row[k].parse::<f64>().unwrap();
+    assert_eq!(
+        num(3),
+        metric(&single, "fields.boundary_fraction_at_trial_100")
+    );
+    assert_eq!(num(4), metric(&single, "constraint.contact_enabled_trial"));
+    assert_eq!(num(5), metric(&single, "fields.internal_final"));
+    // 20 seeds × (base + η × 1.5) rows.
+    assert_eq!(table.lines().count(), 1 + 40);
+    assert!(metric(&m, "eta_x1_5.stages_in_order") >= 0.0);
+}
+
+#[test]
 fn bad_developmental_values_are_named() {
     let d = tmp("bad");
-    for (sets, key) in [
-        (vec!["task.medium=-20"], "task.medium"),
-        (vec!["task.spacing_ratio=5"], "task.spacing_ratio"),
+    for (name, sets, key) in [
+        ("dev-stages", vec!["task.medium=-20"], "task.medium"),
         (
+            "dev-stages",
+            vec!["task.spacing_ratio=5"],
+            "task.spacing_ratio",
+        ),
+        (
+            "dev-stages",
             vec!["task.objects=[55, 40, 30, 170, 70, 25, 20, 50, 45, 60, 80, 60]"],
             "task.objects",
         ),
-        (vec!["task.encoding=\"polar\""], "task.encoding"),
+        (
+            "dev-stages",
+            vec!["task.encoding=\"polar\""],
+            "task.encoding",
+        ),
+        (
+            "dev-tall-objects",
+            vec!["task.tall=[5, 5, 10]"],
+            "task.tall",
+        ),
+        ("dev-tall-objects", vec!["task.low=[5, 95]"], "task.objects"),
+        (
+            "dev-tall-objects",
+            vec!["task.schedule=\"paper\""],
+            "unknown key `schedule`",
+        ),
+        (
+            "dev-robustness",
+            vec!["task.vary=[\"encoding\"]"],
+            "task.vary",
+        ),
+        ("dev-robustness", vec!["task.factors=[3]"], "task.factors"),
     ] {
-        let mut args = vec!["run", "dev-stages", "--out", d.to_str().unwrap(), "--quiet"];
+        let mut args = vec!["run", name, "--out", d.to_str().unwrap(), "--quiet"];
         for s in &sets {
             args.push("--set");
             args.push(s);
         }
         let (code, _, err) = run(&args);
-        assert_eq!(code, 2, "{sets:?}: {err}");
-        assert!(err.contains(key), "{sets:?}: {err}");
+        assert_eq!(code, 2, "{name} {sets:?}: {err}");
+        assert!(err.contains(key), "{name} {sets:?}: {err}");
     }
 }

@@ -204,6 +204,12 @@ pub const KINDS: &[TaskKind] = &[
         run: dev::run,
     },
     TaskKind {
+        name: "dev-robustness",
+        about: "developmental arm: the stage and growth numbers of dev-stages and dev-scales over 20 seeds and scaled constants",
+        params: dev::params,
+        run: dev::run,
+    },
+    TaskKind {
         name: "dev-spindle",
         about: "developmental arm: spindle length as a linear signal of hand distance",
         params: dev::params,

@@ -1051,6 +1051,7 @@ pub fn run(sc: &Scenario, task: &Section, sink: &mut dyn Sink) -> Result<Metrics
         "dev-spindle" => dev_spindle(sc, task, sink, &mut m)?,
         "dev-tall-objects" => super::tall::run(sc, task, sink, &mut m)?,
         "dev-field-size" => super::field_size::run(sc, task, sink, &mut m)?,
+        "dev-robustness" => super::robustness::run(sc, task, sink, &mut m)?,
         other => {
             return Err(Error::Other(format!(
                 "unknown developmental task `{other}`"

@@ -4,6 +4,7 @@
 
 mod experiments;
 mod field_size;
+mod robustness;
 mod tall;
 mod trial;
 
@@ -69,6 +70,9 @@ pub fn params(kind: &str) -> (Registry, &'static [&'static str]) {
         return (r, &["tall", "low"]);
     }
     r.specs.extend(DevSchedule::specs());
+    if kind == "dev-robustness" {
+        return (r, &["objects", "seeds", "vary", "factors"]);
+    }
     (r, &["objects"])
 }
 
