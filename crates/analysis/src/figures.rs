@@ -349,6 +349,30 @@ pub fn heatmaps(title: &str, mats: &[Heat<'_>]) -> Result<Vec<u8>, FigureError> 
     encode_png(&buf, size)
 }
 
+/// PNG figures placed side by side on one white canvas, top-aligned (a figure of panels drawn
+/// by different functions, e.g. a sensory and a motor map of the same experience).
+pub fn side_by_side(pngs: &[Vec<u8>]) -> Result<Vec<u8>, FigureError> {
+    let decoded = pngs
+        .iter()
+        .map(|p| {
+            image::load_from_memory_with_format(p, image::ImageFormat::Png)
+                .map(|i| i.to_rgb8())
+                .map_err(|e| FigureError::Encode(e.to_string()))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let width: u32 = decoded.iter().map(|i| i.width()).sum();
+    let height = decoded.iter().map(|i| i.height()).max().unwrap_or(1);
+    let mut canvas = image::RgbImage::from_pixel(width.max(1), height, image::Rgb([255, 255, 255]));
+    let mut x0 = 0;
+    for img in &decoded {
+        for (x, y, p) in img.enumerate_pixels() {
+            canvas.put_pixel(x0 + x, y, *p);
+        }
+        x0 += img.width();
+    }
+    encode_png(canvas.as_raw(), (canvas.width(), canvas.height()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

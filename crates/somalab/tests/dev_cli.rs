@@ -79,6 +79,32 @@ fn dev_encodings_maps_all_four_continuously() {
         assert_eq!(metric(&m, &format!("encodings.{e}.continuity")), 1.0, "{e}");
         assert!(d.join(format!("figures/map_{e}.png")).is_file());
     }
+    // The paper: the body-centred and Cartesian maps are the most alike. Field by field, the
+    // body–Cartesian map between sheets is locally the closest to a similarity of the six
+    // pairs (local Procrustes median 0.12; the next, joint–shoulder, 0.35). The lattice of
+    // postures is fixed, so these numbers do not depend on the trials.
+    let pairs = [
+        "joint_shoulder",
+        "joint_body",
+        "joint_cartesian",
+        "shoulder_body",
+        "shoulder_cartesian",
+        "body_cartesian",
+    ];
+    let local = |p: &str| metric(&m, &format!("distortion.{p}.local_procrustes_median"));
+    for p in &pairs[..5] {
+        assert!(local("body_cartesian") < 0.5 * local(p), "{p}");
+    }
+    for p in pairs {
+        assert!(metric(&m, &format!("distortion.{p}.sigma_ratio_median")) >= 1.0);
+        assert!(
+            metric(&m, &format!("distortion.{p}.sigma_ratio_p90"))
+                >= metric(&m, &format!("distortion.{p}.sigma_ratio_median"))
+        );
+    }
+    for f in ["sensory_motor", "distortion"] {
+        assert!(d.join(format!("figures/{f}.png")).is_file(), "{f}");
+    }
 }
 
 #[test]

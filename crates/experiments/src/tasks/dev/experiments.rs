@@ -827,6 +827,9 @@ fn dev_encodings(
         if enc == Encoding::Joint {
             boundary_q = ends.clone();
         }
+        if enc == Encoding::Cartesian {
+            sensory_motor_figure(sc, &agent, d, &ends, sink)?;
+        }
         points.push((enc, Vec::new()));
     }
     // Procrustes residual between every pair of encodings, on the same postures.
@@ -847,9 +850,128 @@ fn dev_encodings(
                 "1",
                 "RMS residual of the best similarity map between the two encodings' boundary fields, over the target's RMS radius",
             );
+            let dist = super::distortion::between(&ca, &cb, &geometry);
+            let key = |k: &str| format!("distortion.{}_{}.{k}", a.name(), b.name());
+            for (name, values, what) in [
+                ("sigma_ratio", &dist.sigma_ratio, "σ_max/σ_min of the Jacobian of the map between the sheets (1: shapes kept)"),
+                ("area_log", &dist.area_log, "|ln| of the local area ratio |det J| over its mean (0: areas scaled as on average)"),
+                ("local_procrustes", &dist.local_procrustes, "RMS residual of a similarity fit of each field's 3 × 3 neighbourhood, over its RMS radius"),
+            ] {
+                let (med, p90) = super::distortion::median_p90(values);
+                m.add(&key(&format!("{name}_median")), med, "1", &format!("median over the fields: {what}"));
+                m.add(&key(&format!("{name}_p90")), p90, "1", &format!("90th percentile over the fields: {what}"));
+            }
         }
     }
+    distortion_figure(sc, &geometry, sink)?;
     Ok(())
+}
+
+/// Fig. 3: the Cartesian encoding's sensory map and the motor map of the same experience, side
+/// by side; the boundary fields joined in their order along the edge in both.
+fn sensory_motor_figure(
+    sc: &Scenario,
+    agent: &DevAgent,
+    d: usize,
+    ends: &[[f64; 2]],
+    sink: &mut dyn Sink,
+) -> Result<(), Error> {
+    let map = &agent.maps[d];
+    let sensory: Vec<(f64, f64)> = map
+        .sensory
+        .keys()
+        .map(|s| map.centre(*s))
+        .map(|c| (c[0], c[1]))
+        .collect();
+    let motor: Vec<(f64, f64)> = map
+        .sensory
+        .values()
+        .map(|f| (f.extent[0], f.extent[1]))
+        .collect();
+    // The boundary fields in edge order, as sites, then as their two points.
+    let mut order: Vec<(u32, u32)> = Vec::new();
+    for q in ends {
+        let s = map.winner(agent.point(*q));
+        if map.sensory.contains_key(&s) && order.last() != Some(&s) {
+            order.push(s);
+        }
+    }
+    let chain = |f: &dyn Fn((u32, u32)) -> (f64, f64)| -> Vec<Segment> {
+        order.windows(2).map(|w| (f(w[0]), f(w[1]))).collect()
+    };
+    let s_chain = chain(&|s| {
+        let c = map.centre(s);
+        (c[0], c[1])
+    });
+    let m_chain = chain(&|s| {
+        let e = map.sensory[&s].extent;
+        (e[0], e[1])
+    });
+    let left = figures::points_and_segments(
+        &format!("{} — sensory map (Cartesian encoding)", sc.name),
+        "S₁ (sheet units)",
+        "S₂ (sheet units)",
+        &sensory,
+        &[],
+        &s_chain,
+    )?;
+    let right = figures::points_and_segments(
+        "motor map of the same fields (Fig. 3)",
+        "motor extent d₁ (s)",
+        "motor extent d₂ (s)",
+        &motor,
+        &[],
+        &m_chain,
+    )?;
+    crate::out::figure(
+        sink,
+        "sensory_motor.png",
+        figures::side_by_side(&[left, right]),
+    )
+}
+
+/// The singular-value ratio of each encoding against the joint encoding, field by field.
+fn distortion_figure(sc: &Scenario, g: &ArmGeometry, sink: &mut dyn Sink) -> Result<(), Error> {
+    use super::distortion::{between, CELLS};
+    let joint = somalab_brains::develop::Calibration::new(Encoding::Joint, g, 320.0);
+    let data: Vec<(String, Vec<f64>)> = [Encoding::Shoulder, Encoding::Body, Encoding::Cartesian]
+        .iter()
+        .map(|e| {
+            let c = somalab_brains::develop::Calibration::new(*e, g, 320.0);
+            let d = between(&joint, &c, g);
+            // Heat maps draw their first row on top: put the largest q₂ there.
+            let flipped = (0..CELLS)
+                .rev()
+                .flat_map(|r| d.sigma_ratio[r * CELLS..(r + 1) * CELLS].to_vec())
+                .map(|v| v.log10())
+                .collect();
+            (
+                format!("{} against joint: log10 σ_max/σ_min", e.name()),
+                flipped,
+            )
+        })
+        .collect();
+    let heats: Vec<figures::Heat> = data
+        .iter()
+        .map(|(label, v)| figures::Heat {
+            label: label.clone(),
+            rows: CELLS,
+            cols: CELLS,
+            data: v,
+            axes: ("q₁ cell", "q₂ cell"),
+        })
+        .collect();
+    crate::out::figure(
+        sink,
+        "distortion.png",
+        figures::heatmaps(
+            &format!(
+                "{} — per-field distortion against the joint encoding",
+                sc.name
+            ),
+            &heats,
+        ),
+    )
 }
 
 fn line_fit(x: &[f64], y: &[f64]) -> (f64, f64) {

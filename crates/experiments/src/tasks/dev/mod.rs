@@ -2,6 +2,7 @@
 //! agent of `somalab_brains::develop` on the arm and table of `somalab_bodies::dev_arm`.
 //! `dev-stages` (D1–D5), `dev-scales` (D9), `dev-encodings` (D7) and `dev-spindle` (D10–D11).
 
+mod distortion;
 mod experiments;
 mod field_size;
 mod robustness;
