@@ -29,8 +29,20 @@ cleanup() {
   local rc=$?
   scontrol -f "$T/slurm.conf" shutdown >/dev/null 2>&1 || true
   for p in "${pids[@]}"; do kill "$p" >/dev/null 2>&1 || true; done
-  [ -f "$T/munged.pid" ] && kill "$(cat "$T/munged.pid")" >/dev/null 2>&1 || true
-  if [ $rc -eq 0 ]; then rm -rf "$T"; else echo "kept for inspection: $T" >&2; fi
+  # slurmctld writes its state files on the way out: wait for the daemons before removing them.
+  for p in "${pids[@]}"; do wait "$p" 2>/dev/null || true; done
+  if [ -f "$T/munged.pid" ]; then
+    local m
+    m=$(cat "$T/munged.pid")
+    kill "$m" >/dev/null 2>&1 || true
+    for _ in $(seq 1 50); do kill -0 "$m" 2>/dev/null || break; sleep 0.1; done
+  fi
+  if [ $rc -eq 0 ]; then
+    rm -rf "$T" 2>/dev/null || { sleep 1; rm -rf "$T"; } || echo "slurm-local-test: could not remove $T" >&2
+  else
+    echo "kept for inspection: $T" >&2
+  fi
+  exit $rc
 }
 trap cleanup EXIT
 

@@ -110,20 +110,6 @@ fn one(task: &Section, p: &Params, seed: u64) -> Result<Outcome, Error> {
     })
 }
 
-fn median(v: &mut Vec<f64>) -> f64 {
-    v.retain(|x| x.is_finite());
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
-
 fn tag(v: f64) -> String {
     format!("{v}").replace(['.', '-'], "_")
 }
@@ -244,7 +230,7 @@ pub(super) fn run(
             "seeds whose scale switches lie in D9's accepted [20, 60] and [45, 110]",
         );
         for (k, (col, unit, what)) in COLUMNS.iter().enumerate() {
-            let mut v: Vec<f64> = of.iter().map(|o| o.values()[k]).collect();
+            let v: Vec<f64> = of.iter().map(|o| o.values()[k]).collect();
             let lo = v
                 .iter()
                 .copied()
@@ -255,7 +241,7 @@ pub(super) fn run(
                 .copied()
                 .filter(|x| x.is_finite())
                 .fold(f64::NAN, f64::max);
-            let med = median(&mut v);
+            let med = crate::tasks::soft::median(&v);
             for (stat, value) in [("median", med), ("min", lo), ("max", hi)] {
                 let key = format!("{name}.{col}_{stat}");
                 m.add(&key, value, unit, &format!("{stat} over the seeds: {what}"));

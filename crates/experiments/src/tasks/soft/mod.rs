@@ -186,20 +186,11 @@ pub fn seed_list(list: &[f64]) -> Result<Vec<u64>, Error> {
         .collect()
 }
 
-/// The median of finite values (the mean of the middle two for an even count); NaN when none is
-/// finite.
+/// The median of the finite values (the mean of the middle two for an even count); NaN when
+/// none is finite.
 pub fn median(values: &[f64]) -> f64 {
-    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
+    let finite: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    somalab_analysis::stats::median(&finite)
 }
 
 /// Runs a `soft-*` task.
