@@ -246,6 +246,12 @@ struct Work {
     mass: DMatrix<f64>,
     tmp: DMatrix<f64>,
     q: Vec<f64>,
+    segments: Vec<(Matrix3<f64>, Vector3<f64>)>,
+    /// Each segment's pose with q_j raised and lowered by the difference step, and the q they
+    /// were made at: the next substep's line forces difference the same poses.
+    up: Vec<(Matrix3<f64>, Vector3<f64>)>,
+    down: Vec<(Matrix3<f64>, Vector3<f64>)>,
+    at: Vec<f64>,
     plus: Vec<(Vector3<f64>, Matrix3<f64>)>,
     minus: Vec<(Vector3<f64>, Matrix3<f64>)>,
 }
@@ -259,6 +265,10 @@ impl Work {
             mass: DMatrix::zeros(dof, dof),
             tmp: DMatrix::zeros(3, dof),
             q: vec![0.0; dof],
+            segments: Vec::with_capacity(segments),
+            up: Vec::with_capacity(dof),
+            down: Vec::with_capacity(dof),
+            at: Vec::with_capacity(dof),
             plus: Vec::with_capacity(segments),
             minus: Vec::with_capacity(segments),
         }
@@ -290,6 +300,8 @@ pub struct SoftArm {
     gyro_mean: Vec<Vector3<f64>>,
     acc_bias: Vec<Vector3<f64>>,
     muscle_rate: Vec<f64>,
+    /// Where the three muscles, then the three springs, meet each plate (plate frame).
+    line_points: [Vector3<f64>; 6],
     noise: Noise,
     work: Work,
     rng_stretch: Rng,
@@ -299,6 +311,35 @@ pub struct SoftArm {
 }
 
 const FD_STEP: f64 = 1e-7;
+
+/// Plate poses from segment `from` on into `out` (indices as [`forward`]'s), with segment
+/// `from`'s own pose replaced by `first` when given. The chain starts at the base for `from` = 0,
+/// otherwise at `before[from − 1]`; entries of `out` before `from` are copied from `before`.
+fn compose(
+    segs: &[(Matrix3<f64>, Vector3<f64>)],
+    from: usize,
+    first: Option<(Matrix3<f64>, Vector3<f64>)>,
+    base: &Matrix3<f64>,
+    before: &[(Vector3<f64>, Matrix3<f64>)],
+    out: &mut Vec<(Vector3<f64>, Matrix3<f64>)>,
+) {
+    out.clear();
+    out.extend_from_slice(&before[..from]);
+    let (mut p, mut r) = if from == 0 {
+        (Vector3::zeros(), *base)
+    } else {
+        before[from - 1]
+    };
+    for (b, seg) in segs.iter().enumerate().skip(from) {
+        let (rot, d) = match first {
+            Some(f) if b == from => f,
+            _ => *seg,
+        };
+        p += r * d;
+        r *= rot;
+        out.push((p, r));
+    }
+}
 const BEND_LIMIT_STIFFNESS: f64 = 500.0;
 const EXTENSION_LIMIT_STIFFNESS: f64 = 1e5;
 
@@ -359,6 +400,14 @@ impl SoftArm {
             gyro_mean: vec![Vector3::zeros(); n],
             acc_bias,
             muscle_rate: vec![0.0; muscles],
+            line_points: [
+                on_plate(cfg.muscle_radius, MUSCLE_ANGLES_DEG[0].to_radians()),
+                on_plate(cfg.muscle_radius, MUSCLE_ANGLES_DEG[1].to_radians()),
+                on_plate(cfg.muscle_radius, MUSCLE_ANGLES_DEG[2].to_radians()),
+                on_plate(cfg.spring_radius, SPRING_ANGLES_DEG[0].to_radians()),
+                on_plate(cfg.spring_radius, SPRING_ANGLES_DEG[1].to_radians()),
+                on_plate(cfg.spring_radius, SPRING_ANGLES_DEG[2].to_radians()),
+            ],
             noise,
             work: Work::new(n),
             rng_stretch: Rng::derive(cfg.seed, 102),
@@ -605,24 +654,43 @@ impl SoftArm {
     }
 
     /// Plate poses and their Jacobians by central differences of the forward kinematics.
+    ///
+    /// Perturbing q_j moves only segment s = j/3 and the plates after it, so each difference
+    /// recomputes that one segment's pose and composes it with the cached poses of the others,
+    /// starting from the unperturbed plate before it. The composition is the one [`forward`]
+    /// performs, operation for operation, so the result is bit for bit that of differencing
+    /// the whole chain.
     fn kinematics(&mut self) {
         let n = self.cfg.segments;
         let mut q = std::mem::take(&mut self.work.q);
+        let mut segs = std::mem::take(&mut self.work.segments);
         let mut plus = std::mem::take(&mut self.work.plus);
         let mut minus = std::mem::take(&mut self.work.minus);
         q.clear();
         q.extend_from_slice(self.q.as_slice());
-        forward(&q, self.chord, &self.base, &mut self.poses);
+        segs.clear();
+        segs.extend(
+            q.chunks(3)
+                .map(|s| segment_pose(s[0], s[1], s[2], self.chord)),
+        );
+        compose(&segs, 0, None, &self.base, &[], &mut self.poses);
+        self.work.up.clear();
+        self.work.down.clear();
         for j in 0..3 * n {
+            let s = j / 3;
             let q0 = q[j];
             q[j] = q0 + FD_STEP;
-            forward(&q, self.chord, &self.base, &mut plus);
+            let up = segment_pose(q[3 * s], q[3 * s + 1], q[3 * s + 2], self.chord);
             q[j] = q0 - FD_STEP;
-            forward(&q, self.chord, &self.base, &mut minus);
+            let down = segment_pose(q[3 * s], q[3 * s + 1], q[3 * s + 2], self.chord);
             q[j] = q0;
-            // Plates before segment j/3 do not move with q_j.
+            self.work.up.push(up);
+            self.work.down.push(down);
+            compose(&segs, s, Some(up), &self.base, &self.poses, &mut plus);
+            compose(&segs, s, Some(down), &self.base, &self.poses, &mut minus);
+            // Plates before segment s do not move with q_j.
             for b in 0..n {
-                if b < j / 3 {
+                if b < s {
                     for k in 0..3 {
                         self.jv[b][(k, j)] = 0.0;
                         self.jw[b][(k, j)] = 0.0;
@@ -643,7 +711,10 @@ impl SoftArm {
                 }
             }
         }
+        self.work.at.clear();
+        self.work.at.extend_from_slice(&q);
         self.work.q = q;
+        self.work.segments = segs;
         self.work.plus = plus;
         self.work.minus = minus;
     }
@@ -680,32 +751,41 @@ impl SoftArm {
     fn line_forces(&mut self, s: usize, tau: &mut DVector<f64>) {
         let q = [self.q[3 * s], self.q[3 * s + 1], self.q[3 * s + 2]];
         let qd = [self.qd[3 * s], self.qd[3 * s + 1], self.qd[3 * s + 2]];
-        let cfg = &self.cfg;
-        let lines: [(f64, f64); 6] = [
-            (cfg.muscle_radius, MUSCLE_ANGLES_DEG[0].to_radians()),
-            (cfg.muscle_radius, MUSCLE_ANGLES_DEG[1].to_radians()),
-            (cfg.muscle_radius, MUSCLE_ANGLES_DEG[2].to_radians()),
-            (cfg.spring_radius, SPRING_ANGLES_DEG[0].to_radians()),
-            (cfg.spring_radius, SPRING_ANGLES_DEG[1].to_radians()),
-            (cfg.spring_radius, SPRING_ANGLES_DEG[2].to_radians()),
-        ];
-        let lengths = |q: [f64; 3]| -> [f64; 6] {
-            let (rot, p) = segment_pose(q[0], q[1], q[2], self.chord);
+        let points = &self.line_points;
+        let lengths = |(rot, p): (Matrix3<f64>, Vector3<f64>)| -> [f64; 6] {
             let mut out = [0.0; 6];
-            for (o, &(r, phi)) in out.iter_mut().zip(&lines) {
-                let x = on_plate(r, phi);
+            for (o, x) in out.iter_mut().zip(points) {
                 *o = (p + rot * x - x).norm();
             }
             out
         };
-        let centre = lengths(q);
+        // The poses the last kinematics differenced, when they were made at this q (they are
+        // after every substep); otherwise made here, by the same function.
+        let cached = self
+            .work
+            .at
+            .get(3 * s..3 * s + 3)
+            .is_some_and(|a| a.iter().zip(&q).all(|(x, y)| x.to_bits() == y.to_bits()));
+        let pose = |j: Option<(usize, f64)>| {
+            let mut v = q;
+            if let Some((k, h)) = j {
+                v[k] += h;
+            }
+            segment_pose(v[0], v[1], v[2], self.chord)
+        };
+        let centre = lengths(if cached {
+            self.work.segments[s]
+        } else {
+            pose(None)
+        });
         let mut grad = [[0.0; 3]; 6];
         for j in 0..3 {
-            let mut qp = q;
-            let mut qm = q;
-            qp[j] += FD_STEP;
-            qm[j] -= FD_STEP;
-            let (lp, lm) = (lengths(qp), lengths(qm));
+            let (up, down) = if cached {
+                (self.work.up[3 * s + j], self.work.down[3 * s + j])
+            } else {
+                (pose(Some((j, FD_STEP))), pose(Some((j, -FD_STEP))))
+            };
+            let (lp, lm) = (lengths(up), lengths(down));
             for l in 0..6 {
                 grad[l][j] = (lp[l] - lm[l]) / (2.0 * FD_STEP);
             }
