@@ -81,6 +81,13 @@ pub struct Dep {
     h: Vec<f64>,
     /// Inverse model M, `n_m × n_s`.
     m: Vec<f64>,
+    /// M's non-zero entries, row by row in column order: M χ and (C Mᵀ)ᵢ touch only these.
+    m_rows: Vec<Vec<(usize, f64)>>,
+    /// The weight of each column of Ĉ before the normalisation: `extra_gain` for sensors
+    /// without a motor (and their delay copies), 1 otherwise.
+    col_w: Vec<f64>,
+    /// One sum per row, reused by the normalisation.
+    row_acc: Vec<f64>,
     /// Smoothed input.
     xs: Vec<f64>,
     /// Raw input with delay copies.
@@ -133,6 +140,17 @@ impl Dep {
             c: vec![0.0; n_m * n_s],
             c_hat: vec![0.0; n_m * n_s],
             h: vec![0.0; n_m],
+            m_rows: sparse_rows(&m, n_m, n_s),
+            row_acc: vec![0.0; n_m],
+            col_w: (0..n_s)
+                .map(|j| {
+                    if j % cfg.n_raw >= n_m {
+                        cfg.extra_gain
+                    } else {
+                        1.0
+                    }
+                })
+                .collect(),
             m,
             xs: vec![0.0; n_s],
             x_raw: vec![0.0; n_s],
@@ -211,30 +229,30 @@ impl Dep {
         let eps = self.cfg.epsilon;
         // Columns of sensors without a motor (vision, and their delay copies) weigh
         // `extra_gain` before the normalisation (paper §3.8: ×3).
-        let (raw, gain) = (self.cfg.n_raw, self.cfg.extra_gain);
-        let w = |j: usize| if j % raw >= n_m { gain } else { 1.0 };
+        let w = &self.col_w;
         match self.cfg.normalization {
             Normalization::PerNeuron => {
+                let mut norms = std::mem::take(&mut self.row_acc);
+                row_sums(&self.c, n_s, &mut norms, |j, x| (w[j] * x).powi(2));
                 for i in 0..n_m {
                     let row = &self.c[i * n_s..(i + 1) * n_s];
-                    let norm = row
-                        .iter()
-                        .enumerate()
-                        .map(|(j, x)| (w(j) * x).powi(2))
-                        .sum::<f64>()
-                        .sqrt();
+                    let norm = norms[i].sqrt();
                     let g = kappa / (norm + eps);
-                    for j in 0..n_s {
-                        self.c_hat[i * n_s + j] = g * w(j) * self.c[i * n_s + j];
+                    let out = &mut self.c_hat[i * n_s..(i + 1) * n_s];
+                    for ((ch, c), wj) in out.iter_mut().zip(row).zip(w) {
+                        *ch = g * wj * c;
                     }
                 }
+                self.row_acc = norms;
             }
             Normalization::PerNeuronLpz => {
                 for i in 0..n_m {
                     let norm = self.row_response_norm(i);
                     let g = kappa / (norm + eps);
-                    for j in 0..n_s {
-                        self.c_hat[i * n_s + j] = g * w(j) * self.c[i * n_s + j];
+                    let row = &self.c[i * n_s..(i + 1) * n_s];
+                    let out = &mut self.c_hat[i * n_s..(i + 1) * n_s];
+                    for ((ch, c), wj) in out.iter_mut().zip(row).zip(w) {
+                        *ch = g * wj * c;
                     }
                 }
             }
@@ -246,12 +264,12 @@ impl Dep {
                 }
                 let g = kappa / (f2.sqrt() + eps);
                 for (k, (ch, c)) in self.c_hat.iter_mut().zip(&self.c).enumerate() {
-                    *ch = g * w(k % n_s) * c;
+                    *ch = g * w[k % n_s] * c;
                 }
             }
             Normalization::None => {
                 for (k, (ch, c)) in self.c_hat.iter_mut().zip(&self.c).enumerate() {
-                    *ch = kappa * w(k % n_s) * c;
+                    *ch = kappa * w[k % n_s] * c;
                 }
             }
         }
@@ -262,9 +280,8 @@ impl Dep {
         let n_s = self.n_s;
         let row = &self.c[i * n_s..(i + 1) * n_s];
         let mut s = 0.0;
-        for k in 0..self.n_m {
-            let mk = &self.m[k * n_s..(k + 1) * n_s];
-            let r: f64 = row.iter().zip(mk).map(|(a, b)| a * b).sum();
+        for mk in &self.m_rows {
+            let r: f64 = mk.iter().map(|&(j, b)| row[j] * b).sum();
             s += r * r;
         }
         s.sqrt()
@@ -273,9 +290,14 @@ impl Dep {
     /// Velocities of the pair that ends `back` ticks before now: χ into `self.chi`, v into `self.v`.
     fn velocities(&mut self, back: usize) {
         let theta = self.cfg.theta;
+        let (a, b) = (self.xhist.get(back), self.xhist.get(back + 1));
+        let (c, d) = (
+            self.xhist.get(back + theta),
+            self.xhist.get(back + theta + 1),
+        );
         for j in 0..self.n_s {
-            self.chi[j] = self.xhist.get(back)[j] - self.xhist.get(back + 1)[j];
-            self.v[j] = self.xhist.get(back + theta)[j] - self.xhist.get(back + theta + 1)[j];
+            self.chi[j] = a[j] - b[j];
+            self.v[j] = c[j] - d[j];
         }
         match self.cfg.velocity_norm {
             VelocityNorm::None => {}
@@ -294,12 +316,10 @@ impl Dep {
 
     /// μ from the current χ (DEP) or from the last two outputs (DHL).
     fn virtual_motor_velocity(&mut self) {
-        let n_s = self.n_s;
         match self.cfg.rule {
             Rule::Dep => {
-                for i in 0..self.n_m {
-                    let mi = &self.m[i * n_s..(i + 1) * n_s];
-                    self.mu[i] = mi.iter().zip(&self.chi).map(|(a, b)| a * b).sum();
+                for (mu, mi) in self.mu.iter_mut().zip(&self.m_rows) {
+                    *mu = mi.iter().map(|&(j, a)| a * self.chi[j]).sum();
                 }
             }
             Rule::Dhl => {
@@ -387,11 +407,8 @@ impl Dep {
         if self.learning {
             self.learn();
         }
-        let n_s = self.n_s;
-        for i in 0..self.n_m {
-            let row = &self.c_hat[i * n_s..(i + 1) * n_s];
-            self.mu[i] = row.iter().zip(&self.xs).map(|(a, b)| a * b).sum();
-        }
+        let xs = &self.xs;
+        row_sums(&self.c_hat, self.n_s, &mut self.mu, |j, a| a * xs[j]);
         if self.cfg.output_l2 {
             // DEP-RL: q̂ = q/(‖q‖+ε), y = tanh(κ q̂ + h); κ is applied a second time.
             let n: f64 = self.mu.iter().map(|q| q * q).sum::<f64>().sqrt();
@@ -410,6 +427,53 @@ impl Dep {
         }
         self.t += 1;
     }
+}
+
+/// `out[i] = Σ_j f(j, a[i, j])` for every row of the row-major matrix `a` with `n` columns
+/// (`out.len()` rows). Each row is summed from −0.0 in column order, as `Iterator::sum` does, so
+/// the sums are bit for bit the plain loop's; four rows go side by side so that their
+/// independent additions overlap instead of waiting on one another.
+fn row_sums(a: &[f64], n: usize, out: &mut [f64], f: impl Fn(usize, f64) -> f64) {
+    let rows = out.len();
+    let mut i = 0;
+    while i + 4 <= rows {
+        let r = [
+            &a[i * n..(i + 1) * n],
+            &a[(i + 1) * n..(i + 2) * n],
+            &a[(i + 2) * n..(i + 3) * n],
+            &a[(i + 3) * n..(i + 4) * n],
+        ];
+        let mut s = [-0.0f64; 4];
+        for j in 0..n {
+            s[0] += f(j, r[0][j]);
+            s[1] += f(j, r[1][j]);
+            s[2] += f(j, r[2][j]);
+            s[3] += f(j, r[3][j]);
+        }
+        out[i..i + 4].copy_from_slice(&s);
+        i += 4;
+    }
+    for (k, o) in out.iter_mut().enumerate().skip(i) {
+        *o = a[k * n..(k + 1) * n]
+            .iter()
+            .enumerate()
+            .map(|(j, x)| f(j, *x))
+            .sum();
+    }
+}
+
+/// The non-zero entries of each row of the row-major `n_m × n_s` matrix `m`, in column order.
+fn sparse_rows(m: &[f64], n_m: usize, n_s: usize) -> Vec<Vec<(usize, f64)>> {
+    (0..n_m)
+        .map(|i| {
+            (0..n_s)
+                .filter_map(|j| {
+                    let v = m[i * n_s + j];
+                    (v != 0.0).then_some((j, v))
+                })
+                .collect()
+        })
+        .collect()
 }
 
 /// `R = Ĉ Mᵀ` for row-major `Ĉ` and `M` of shape `n_m × n_s`.
@@ -542,6 +606,7 @@ impl Brain for Dep {
         let h = s.array("h", self.n_m, 1)?.to_vec();
         self.c = c;
         self.c_hat = c_hat;
+        self.m_rows = sparse_rows(&m, self.n_m, self.n_s);
         self.m = m;
         self.h = h;
         // LpzRobots restarts the tick count so the histories refill before learning resumes.

@@ -309,3 +309,36 @@ fn extra_gain_weighs_sensors_without_motors() {
         "{ch:?}"
     );
 }
+
+#[test]
+fn blocked_row_sums_are_bit_for_bit_the_plain_sums() {
+    // Seven rows (a block of four and three left over), with signed zeros, tiny and large
+    // values: each row's sum must equal `Iterator::sum` in column order exactly.
+    let n = 5;
+    let a: Vec<f64> = (0..7 * n)
+        .map(|k| match k % 6 {
+            0 => -0.0,
+            1 => 1e-300 * k as f64,
+            2 => -(k as f64).sqrt(),
+            3 => 1e16,
+            4 => 0.1 * k as f64,
+            _ => -1e16,
+        })
+        .collect();
+    let w: Vec<f64> = (0..n).map(|j| 1.0 + 0.5 * j as f64).collect();
+    let mut out = vec![0.0; 7];
+    super::row_sums(&a, n, &mut out, |j, x| w[j] * x);
+    for (i, o) in out.iter().enumerate() {
+        let plain: f64 = a[i * n..(i + 1) * n]
+            .iter()
+            .zip(&w)
+            .map(|(x, wj)| wj * x)
+            .sum();
+        assert_eq!(o.to_bits(), plain.to_bits(), "row {i}");
+    }
+    // A row of negative zeros sums to −0.0, as the plain sum does.
+    let zeros = vec![-0.0; 4 * n];
+    let mut out = vec![1.0; 4];
+    super::row_sums(&zeros, n, &mut out, |_, x| x);
+    assert!(out.iter().all(|v| v.to_bits() == (-0.0f64).to_bits()));
+}
