@@ -39,7 +39,7 @@ somalab_core::typed_params! {
         d3_min: f64 = num(0.0, 0.0, 1e6, "N·s³/m³"), "cubic damping d₃, lower end";
         d3_max: f64 = num(10.0, 0.0, 1e6, "N·s³/m³"), "cubic damping d₃, upper end";
         inputs: i64 = int(1, 1, 100, "1"), "motor channels (independent input signals)";
-        input_fraction: f64 = num(1.0, 0.0, 1.0, "1"), "share of the free nodes that receive an input force (at least one per input)";
+        input_fraction: f64 = num(0.5, 0.0, 1.0, "1"), "share of the free nodes, drawn at random, that receive an input force (at least one per input)";
         input_gain: f64 = num(5.0, 0.0, 1e6, "N"), "force on an input node of weight 1 at command 1";
         max_step: f64 = num(1e-3, 1e-6, 0.1, "s"), "largest integration step";
     }
