@@ -11,6 +11,7 @@
 //! `M = [m_sign·I, −I]` on the channels that have a motor, zero columns elsewhere.
 
 mod config;
+pub mod deprl;
 
 pub use config::{
     registry, DepConfig, Memory, Normalization, Rule, VelocityNorm, MODES, NORMALIZATIONS,
