@@ -55,9 +55,11 @@ impl PyDepRl {
             "independent" => DepRlNorm::Independent,
             "global" => DepRlNorm::Global,
             "none" => DepRlNorm::None,
-            other => return Err(bad(format!(
+            other => {
+                return Err(bad(format!(
                 "bad value for `normalization`: \"{other}\"; expected independent, global or none"
-            ))),
+            )))
+            }
         };
         let q_norm = match q_norm_selector {
             "l2" => QNorm::L2,
