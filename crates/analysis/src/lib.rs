@@ -8,6 +8,7 @@ pub mod hilbert;
 pub mod lag;
 pub mod orbit;
 pub mod path;
+pub mod render;
 pub mod spectrum;
 pub mod stats;
 pub mod sweep_figures;

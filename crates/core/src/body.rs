@@ -4,6 +4,7 @@ use crate::channel::Channel;
 use crate::error::{Error, SimFailure};
 use crate::inspect::Inspect;
 use crate::param::Value;
+use crate::scene::Scene;
 
 /// A robot body. Controllers never see what is behind it (a physics engine or a real robot).
 pub trait Body: Inspect + Send {
@@ -38,6 +39,10 @@ pub trait Body: Inspect + Send {
             reason: "this body cannot be pushed".into(),
         })
     }
+    /// Draws the body as it was when its probes read `probes` (a row in [`Body::probes`]
+    /// order, live or recorded) into `out`, in world coordinates. Bodies that cannot draw
+    /// themselves leave `out` empty.
+    fn scene(&self, _probes: &[f64], _out: &mut Scene) {}
     /// Changes a parameter while running.
     fn set_param(&mut self, key: &str, _value: &Value) -> Result<(), Error> {
         Err(Error::Unsupported {

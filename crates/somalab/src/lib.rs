@@ -7,6 +7,7 @@ pub mod brain_cmd;
 pub mod bridge_cmd;
 pub mod csvio;
 pub mod dirsink;
+pub mod render_cmd;
 pub mod run;
 pub mod rundir;
 pub mod som_cmd;

@@ -54,6 +54,35 @@ enum Command {
         /// The run directory.
         dir: PathBuf,
     },
+    /// Draw a video of a closed-loop run from its recording (MP4 through ffmpeg, else GIF).
+    Render {
+        /// The run directory.
+        dir: PathBuf,
+        /// Output file, .mp4 or .gif (default DIR/render.mp4, or .gif without ffmpeg).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Frames per second.
+        #[arg(long, default_value_t = 25.0)]
+        fps: f64,
+        /// First shown time, s (default: the recording's start).
+        #[arg(long)]
+        from: Option<f64>,
+        /// Last shown time, s (default: the recording's end).
+        #[arg(long)]
+        to: Option<f64>,
+        /// Frame width in pixels.
+        #[arg(long, default_value_t = 640)]
+        width: u32,
+        /// Frame height in pixels.
+        #[arg(long, default_value_t = 480)]
+        height: u32,
+        /// Up to two recorded channels plotted beside the body, e.g. --channels y0,bob_x.
+        #[arg(long, value_delimiter = ',')]
+        channels: Vec<String>,
+        /// Show the brain's recorded matrix (Ĉ) beside the body.
+        #[arg(long)]
+        matrix: bool,
+    },
     /// Parameters of a kind (body, brain, task, analysis or figure).
     Params {
         /// body, brain, task, analysis or figure.
@@ -455,6 +484,39 @@ fn main_inner(cli: Cli) -> Result<(), Error> {
                 "{} figures redrawn in {}",
                 figs.len(),
                 dir.join("figures").display()
+            );
+            Ok(())
+        }
+        Command::Render {
+            dir,
+            out,
+            fps,
+            from,
+            to,
+            width,
+            height,
+            channels,
+            matrix,
+        } => {
+            let opts = somalab::render_cmd::RenderOptions {
+                dir,
+                out,
+                fps,
+                from,
+                to,
+                width,
+                height,
+                channels,
+                matrix,
+            };
+            let r = somalab::render_cmd::render(&opts, |m| eprintln!("{m}"))?;
+            println!(
+                "wrote {} ({} frames, {}×{}; {})",
+                r.path.display(),
+                r.frames,
+                r.size.0,
+                r.size.1,
+                r.how
             );
             Ok(())
         }

@@ -10,13 +10,14 @@ pub mod brush;
 pub mod geometry;
 pub mod hand;
 pub mod params;
+mod scene;
 pub mod vision;
 pub mod wheel;
 
 pub use params::registry;
 
 use nalgebra::{DMatrix, DVector};
-use somalab_core::{Body, Channel, Error, Inspect, Inspection, Params, SimFailure, Value};
+use somalab_core::{Body, Channel, Error, Inspect, Inspection, Params, Scene, SimFailure, Value};
 
 use crate::backend::rapier::RapierChain;
 use crate::backend::{ChainSpec, JointSpec, LinkSpec, Physics};
@@ -794,6 +795,10 @@ impl Body for MuscleArm {
             until: self.t + duration,
         });
         Ok(())
+    }
+
+    fn scene(&self, probes: &[f64], out: &mut Scene) {
+        self.draw(probes, out);
     }
 
     fn set_param(&mut self, key: &str, value: &Value) -> Result<(), Error> {

@@ -269,3 +269,52 @@ fn a_stiff_still_hand_holds_the_tip() {
     let (free, held) = (spread(false), spread(true));
     assert!(held < 0.3 * free, "held {held} m, free {free} m");
 }
+
+#[test]
+fn the_scene_drawn_from_the_probes_puts_the_forearm_end_at_the_physical_tip() {
+    // The scene uses the analytic forward kinematics of the recorded joint angles; the tip
+    // probe is rapier's. They must agree to the joint solver's drift, well under a millimetre.
+    use somalab_core::{Role, Scene, Shape};
+    let mut arm = arm(&[("object", Value::Text("pendulum".into()))]);
+    let y: Vec<f64> = (0..arm.motors().len())
+        .map(|i| 0.6 * ((i % 3) as f64 - 1.0))
+        .collect();
+    arm.set_motors(&y);
+    for _ in 0..100 {
+        arm.step(0.01).unwrap();
+    }
+    let mut p = vec![0.0; arm.probes().len()];
+    arm.read_probes(&mut p);
+    let mut scene = Scene::default();
+    arm.scene(&p, &mut scene);
+    let tip = arm.tip();
+    let forearm_end = scene
+        .shapes
+        .iter()
+        .rev()
+        .filter_map(|s| match s {
+            Shape::Rod {
+                b,
+                role: Role::Link,
+                ..
+            } => Some(*b),
+            _ => None,
+        })
+        .next()
+        .unwrap();
+    let d = (0..3)
+        .map(|k| (forearm_end[k] - tip[k]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    assert!(d < 1e-4, "forearm end {forearm_end:?}, tip {tip:?}");
+    let cables = scene
+        .shapes
+        .iter()
+        .filter(|s| matches!(s, Shape::Cable { .. }))
+        .count();
+    assert_eq!(cables, arm.motors().len());
+    assert!(
+        scene.shapes.iter().any(|s| matches!(s, Shape::Ball { .. })),
+        "no bob"
+    );
+}
