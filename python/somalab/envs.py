@@ -5,7 +5,8 @@ observations are the body's sensors (float64, unbounded), actions its motor comm
 [−1, 1]. The bodies have no task, so the reward is 0 unless a ``reward(obs, action, probes)``
 callable is given; ``info`` carries the simulated time and the probes (positions, tensions …).
 A simulation that fails ends the episode (``terminated``) with the reason in
-``info["failure"]``.
+``info["failure"]``. With ``render_mode="rgb_array"``, ``render()`` draws the body without a GPU
+(somalab's renderer, for the bodies that draw themselves: the muscle arm and its objects).
 """
 
 import gymnasium as gym
@@ -39,18 +40,16 @@ class SomaEnv(gym.Env):
     seeded episode is reproduced exactly.
     """
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": ["rgb_array"]}
 
     def __init__(self, body="muscle_arm", set=None, params=None, reward=None, sensor_noise=0.0,
-                 dt=0.01, render_mode=None):
-        if render_mode is not None:
-            raise ValueError(
-                f"render_mode={render_mode!r}: these environments draw nothing yet; "
-                "leave render_mode unset"
-            )
+                 dt=0.01, render_mode=None, width=480, height=360):
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode={render_mode!r}: the environments render \"rgb_array\" or nothing")
         if not (np.isfinite(sensor_noise) and sensor_noise >= 0):
             raise ValueError(f"sensor_noise: {sensor_noise}; expected a standard deviation ≥ 0")
-        self.render_mode = None
+        self.render_mode = render_mode
+        self._size = (int(width), int(height))
         from . import _native
 
         kinds = dict(_native.kinds_list("body"))
@@ -64,7 +63,9 @@ class SomaEnv(gym.Env):
         self._reward = reward
         self._noise = float(sensor_noise)
         self.dt = self._body.dt
-        self.metadata = {"render_modes": [], "render_fps": round(1.0 / self.dt)}
+        self.metadata = {"render_modes": ["rgb_array"], "render_fps": round(1.0 / self.dt)}
+        if render_mode == "rgb_array":
+            self._body.render(16 * 4, 16 * 4)  # fails now, not mid-episode, for a body that cannot draw
         self.sensor_names = [c["name"] for c in self._body.sensors()]
         self.motor_names = [c["name"] for c in self._body.motors()]
         self.probe_names = [c["name"] for c in self._body.probes()]
@@ -111,6 +112,15 @@ class SomaEnv(gym.Env):
         reward = 0.0 if self._reward is None else float(self._reward(obs, a, info["probes"]))
         self._last = obs
         return obs, reward, False, False, info
+
+
+    def render(self):
+        """With ``render_mode="rgb_array"``: the body now, ``(height, width, 3)`` uint8, drawn
+        without a GPU by somalab's renderer (the camera is fixed at the first frame of an
+        episode)."""
+        if self.render_mode != "rgb_array":
+            return None
+        return self._body.render(*self._size)
 
 
 def register_all():

@@ -4,10 +4,11 @@
 use std::collections::BTreeMap;
 use std::sync::Mutex;
 
-use numpy::{PyArray1, PyReadonlyArray1};
+use numpy::{PyArray1, PyArray3, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use somalab_core::{Body, Channel, Value};
+use somalab_analysis::render::{frame, Camera, Overlay};
+use somalab_core::{Body, Channel, Scene, Value};
 use somalab_experiments::kinds;
 
 use crate::convert::{self, first_non_finite, table, to_object, vector};
@@ -24,6 +25,8 @@ pub struct PyBody {
     given: BTreeMap<String, Value>,
     seed: u64,
     dt: f64,
+    /// The camera of `render`, fixed at the first frame after a build or reset.
+    camera: Mutex<Option<Camera>>,
 }
 
 fn lock(m: &Mutex<Box<dyn Body>>) -> std::sync::MutexGuard<'_, Box<dyn Body>> {
@@ -51,6 +54,7 @@ impl PyBody {
             given,
             seed,
             dt,
+            camera: Mutex::new(None),
         })
     }
 }
@@ -228,7 +232,58 @@ impl PyBody {
             .or_py()?;
         *lock(&self.inner) = body;
         self.seed = seed;
+        *self.camera.lock().unwrap_or_else(|p| p.into_inner()) = None;
         Ok(())
+    }
+
+    /// The body drawn now as an RGB image, `(height, width, 3)` uint8, without a GPU (the
+    /// renderer of `somalab render`). The camera frames the body at the first call after a build
+    /// or `reset` and then stays. Raises for a body kind that does not draw itself yet.
+    #[pyo3(signature = (width=640, height=480, caption=None))]
+    fn render<'py>(
+        &self,
+        py: Python<'py>,
+        width: u32,
+        height: u32,
+        caption: Option<String>,
+    ) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        if !(64..=4096).contains(&width) || !(64..=4096).contains(&height) {
+            return Err(bad(format!(
+                "bad value for `width × height`: {width} × {height}; expected 64 … 4096 pixels each"
+            )));
+        }
+        let b = lock(&self.inner);
+        let mut probes = vec![0.0; b.probes().len()];
+        b.read_probes(&mut probes);
+        let mut scene = Scene::default();
+        b.scene(&probes, &mut scene);
+        let t = b.time();
+        drop(b);
+        let mut cam = self.camera.lock().unwrap_or_else(|p| p.into_inner());
+        let camera = match *cam {
+            Some(c) => c,
+            None => {
+                let bounds = scene.bounds().ok_or_else(|| {
+                    bad(format!(
+                        "the {} body does not draw itself yet (Body::scene); the muscle arm and its objects do",
+                        self.kind
+                    ))
+                })?;
+                let mut c = Camera::framing(bounds);
+                c.span *= 1.6; // room for the motion to come
+                *cam = Some(c);
+                c
+            }
+        };
+        drop(cam);
+        let overlay = Overlay {
+            caption: caption.unwrap_or_else(|| format!("{}   t = {t:.2} s", self.kind)),
+            ..Overlay::default()
+        };
+        let rgb = frame(&scene, &camera, &overlay, width, height).map_err(|e| bad(e.to_string()))?;
+        let a = numpy::ndarray::Array3::from_shape_vec((height as usize, width as usize, 3), rgb)
+            .map_err(|e| bad(format!("internal shape error: {e}")))?;
+        Ok(PyArray3::from_owned_array(py, a))
     }
 
     fn __repr__(&self) -> String {

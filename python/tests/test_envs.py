@@ -67,9 +67,24 @@ def test_a_reward_callable_sees_observations_actions_and_probes():
     assert seen["shapes"] == ((9,), (9,), (len(env.probe_names),))
 
 
+@pytest.mark.parametrize("env_id", ["somalab/MuscleArmPendulum-v0", "somalab/MuscleArmWheel-v0"])
+def test_rgb_array_frames_show_the_moving_arm(env_id):
+    env = gym.make(env_id, render_mode="rgb_array", width=320, height=240)
+    check_env(env.unwrapped)
+    env.reset(seed=1)
+    first = env.render()
+    assert first.shape == (240, 320, 3) and first.dtype == np.uint8
+    assert (first < 200).any()  # something is drawn on the white background
+    for _ in range(60):
+        env.step(np.full(env.action_space.shape, 0.8))
+    assert not np.array_equal(env.render(), first)  # the arm moved, the camera did not
+
+
 def test_environment_errors_are_clear():
     with pytest.raises(ValueError, match="render_mode"):
-        SomaEnv("dep-pendulum", render_mode="rgb_array")
+        SomaEnv("dep-pendulum", render_mode="human")
+    with pytest.raises(somalab.SomalabError, match="does not draw itself"):
+        SomaEnv("dep-soft-arm", render_mode="rgb_array")
     with pytest.raises(somalab.SomalabError, match="scenario"):
         SomaEnv("dep-pendullum")
     env = SomaEnv("dep-oscillators")
