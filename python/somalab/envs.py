@@ -6,7 +6,7 @@ observations are the body's sensors (float64, unbounded), actions its motor comm
 callable is given; ``info`` carries the simulated time and the probes (positions, tensions …).
 A simulation that fails ends the episode (``terminated``) with the reason in
 ``info["failure"]``. With ``render_mode="rgb_array"``, ``render()`` draws the body without a GPU
-(somalab's renderer, for the bodies that draw themselves: the muscle arm and its objects).
+(somalab's renderer, for every body that draws itself).
 """
 
 import gymnasium as gym

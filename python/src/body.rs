@@ -265,7 +265,7 @@ impl PyBody {
             None => {
                 let bounds = scene.bounds().ok_or_else(|| {
                     bad(format!(
-                        "the {} body does not draw itself yet (Body::scene); the muscle arm and its objects do",
+                        "the {} body does not draw itself yet (Body::scene); the muscle arm, soft arm, developmental arm and oscillators do",
                         self.kind
                     ))
                 })?;
@@ -280,7 +280,8 @@ impl PyBody {
             caption: caption.unwrap_or_else(|| format!("{}   t = {t:.2} s", self.kind)),
             ..Overlay::default()
         };
-        let rgb = frame(&scene, &camera, &overlay, width, height).map_err(|e| bad(e.to_string()))?;
+        let rgb =
+            frame(&scene, &camera, &overlay, width, height).map_err(|e| bad(e.to_string()))?;
         let a = numpy::ndarray::Array3::from_shape_vec((height as usize, width as usize, 3), rgb)
             .map_err(|e| bad(format!("internal shape error: {e}")))?;
         Ok(PyArray3::from_owned_array(py, a))

@@ -67,8 +67,8 @@ def test_a_reward_callable_sees_observations_actions_and_probes():
     assert seen["shapes"] == ((9,), (9,), (len(env.probe_names),))
 
 
-@pytest.mark.parametrize("env_id", ["somalab/MuscleArmPendulum-v0", "somalab/MuscleArmWheel-v0"])
-def test_rgb_array_frames_show_the_moving_arm(env_id):
+@pytest.mark.parametrize("env_id", sorted(ENVIRONMENTS))
+def test_rgb_array_frames_show_the_moving_body(env_id):
     env = gym.make(env_id, render_mode="rgb_array", width=320, height=240)
     check_env(env.unwrapped)
     env.reset(seed=1)
@@ -84,7 +84,7 @@ def test_environment_errors_are_clear():
     with pytest.raises(ValueError, match="render_mode"):
         SomaEnv("dep-pendulum", render_mode="human")
     with pytest.raises(somalab.SomalabError, match="does not draw itself"):
-        SomaEnv("dep-soft-arm", render_mode="rgb_array")
+        SomaEnv("kinematic_arm", render_mode="rgb_array")
     with pytest.raises(somalab.SomalabError, match="scenario"):
         SomaEnv("dep-pendullum")
     env = SomaEnv("dep-oscillators")

@@ -8,7 +8,10 @@
 //! `κ_c = √((γΩ/ω²)² + (1 − Ω²/ω²)²)` at the Ω solving `tan(Ω(θΔt − δ)) = γΩ/(ω² − Ω²)`
 //! ([`critical_gain`]).
 
-use somalab_core::{Body, Channel, Error, Inspect, Inspection, Params, Registry, Rng, SimFailure};
+use somalab_core::{
+    Body, Channel, Error, Inspect, Inspection, Params, Registry, Rng, Role, Scene, Shape,
+    SimFailure,
+};
 
 somalab_core::typed_params! {
     /// Parameters of the oscillator bank.
@@ -92,6 +95,7 @@ impl Oscillators {
                 .collect(),
             probes: (0..n)
                 .map(|i| Channel::new(format!("qdot{i}"), "1/s", (-10.0, 10.0)))
+                .chain((0..n).map(|i| Channel::new(format!("q{i}"), "1", (-1.0, 1.0))))
                 .collect(),
         })
     }
@@ -146,7 +150,32 @@ impl Body for Oscillators {
     }
 
     fn read_probes(&self, out: &mut [f64]) {
-        out.copy_from_slice(&self.qd);
+        let n = self.q.len();
+        out[..n].copy_from_slice(&self.qd);
+        out[n..].copy_from_slice(&self.q);
+    }
+
+    /// Each oscillator as a ball on its own vertical rail, 0.1 m per unit of q.
+    fn scene(&self, probes: &[f64], out: &mut Scene) {
+        out.clear();
+        let n = self.q.len();
+        if probes.len() != 2 * n {
+            return;
+        }
+        for (i, q) in probes[n..].iter().enumerate() {
+            let x = 0.2 * i as f64;
+            out.push(Shape::Rod {
+                a: [x, 0.0, -0.15],
+                b: [x, 0.0, 0.15],
+                radius: 0.004,
+                role: Role::Base,
+            });
+            out.push(Shape::Ball {
+                center: [x, 0.0, 0.1 * q.clamp(-1.5, 1.5)],
+                radius: 0.025,
+                role: Role::Object,
+            });
+        }
     }
 
     fn set_motors(&mut self, commands: &[f64]) {
@@ -242,6 +271,31 @@ pub fn critical_gain(omega: f64, gamma: f64, theta_dt: f64, delay: f64) -> (f64,
 mod tests {
     use super::*;
     use std::collections::BTreeMap;
+
+    #[test]
+    fn each_ball_is_drawn_at_a_tenth_of_a_metre_per_unit_of_its_position() {
+        let mut b = bank(0.0, 2.0);
+        b.set_motors(&[0.5, -0.2]);
+        for _ in 0..300 {
+            b.step(0.01).unwrap();
+        }
+        let mut p = vec![0.0; b.probes().len()];
+        b.read_probes(&mut p);
+        let mut scene = Scene::default();
+        b.scene(&p, &mut scene);
+        let balls: Vec<[f64; 3]> = scene
+            .shapes
+            .iter()
+            .filter_map(|s| match s {
+                Shape::Ball { center, .. } => Some(*center),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(balls.len(), 2);
+        for (i, c) in balls.iter().enumerate() {
+            assert_eq!(c[2], 0.1 * b.q[i]);
+        }
+    }
 
     fn bank(kick: f64, gamma: f64) -> Oscillators {
         let mut g = BTreeMap::new();

@@ -191,7 +191,7 @@ pub fn render(opts: &RenderOptions, mut say: impl FnMut(&str)) -> Result<Rendere
     }
     let bounds = bounds.ok_or_else(|| Error::Unsupported {
         what: format!("rendering a {} body", sc.body_kind),
-        reason: "this body kind does not draw itself yet (Body::scene); the muscle arm and its objects do".into(),
+        reason: "this body kind does not draw itself yet (Body::scene); the muscle arm, soft arm, developmental arm and oscillators do".into(),
     })?;
     let cam = Camera::framing(bounds);
     let traces: Vec<(String, Vec<(f64, f64)>)> = opts

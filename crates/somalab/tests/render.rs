@@ -133,7 +133,8 @@ fn without_ffmpeg_an_mp4_request_becomes_a_gif_and_says_why() {
 #[test]
 fn bad_requests_are_refused_before_anything_is_written() {
     let d = tmp("bad");
-    scenario("dep-oscillators", &d.join("osc"), &["run.duration=1"]);
+    // The kinematic chains of the map experiments do not draw themselves.
+    scenario("llm-reach-arm", &d.join("osc"), &["run.duration=2"]);
     let (code, _, err) = run(&["render", d.join("osc").to_str().unwrap()]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("does not draw itself yet"), "{err}");

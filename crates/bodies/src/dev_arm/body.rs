@@ -7,7 +7,9 @@
 
 use std::f64::consts::FRAC_PI_2;
 
-use somalab_core::{Body, Channel, Error, Inspect, Inspection, Params, Registry, SimFailure};
+use somalab_core::{
+    Body, Channel, Error, Inspect, Inspection, Params, Registry, Role, Scene, Shape, SimFailure,
+};
 
 use super::{DevArm, DevArmConfig, TablePhysics};
 
@@ -106,6 +108,57 @@ impl Body for DevArmBody {
         &self.sensors
     }
 
+    /// The planar arm 1 cm above its table (table units are cm; the scene is in metres), from
+    /// the recorded joint angles and hand, with the first object where it was recorded.
+    fn scene(&self, probes: &[f64], out: &mut Scene) {
+        out.clear();
+        if probes.len() != self.probes.len() {
+            return;
+        }
+        let cm = 0.01;
+        let cfg = &self.arm.cfg;
+        let z = cfg.gap * cm;
+        let t1 = std::f64::consts::PI - probes[0];
+        let elbow = [cfg.l1 * t1.cos() * cm, cfg.l1 * t1.sin() * cm, z];
+        let hand = [probes[2] * cm, probes[3] * cm, z];
+        let reach = (cfg.l1 + cfg.l2) * cm;
+        out.push(Shape::Slab {
+            center: [0.0, 0.5 * reach, 0.0],
+            half: [1.05 * reach, 0.55 * reach],
+        });
+        out.push(Shape::Ball {
+            center: [0.0, 0.0, z],
+            radius: 0.015,
+            role: Role::Base,
+        });
+        out.push(Shape::Rod {
+            a: [0.0, 0.0, z],
+            b: elbow,
+            radius: 0.008,
+            role: Role::Link,
+        });
+        out.push(Shape::Rod {
+            a: elbow,
+            b: hand,
+            radius: 0.007,
+            role: Role::Link,
+        });
+        out.push(Shape::Ball {
+            center: hand,
+            radius: (cfg.probe_radius * cm).max(0.006),
+            role: Role::Marker,
+        });
+        if let (Some(o), true) = (self.arm.objects.first(), probes[5].is_finite()) {
+            let (x, y) = (probes[5] * cm, probes[6] * cm);
+            out.push(Shape::Rod {
+                a: [x, y, 0.0],
+                b: [x, y, o.height * cm],
+                radius: o.radius * cm,
+                role: Role::Object,
+            });
+        }
+    }
+
     fn motors(&self) -> &[Channel] {
         &self.motors
     }
@@ -158,6 +211,43 @@ impl Body for DevArmBody {
 mod tests {
     use super::*;
     use std::collections::BTreeMap;
+
+    #[test]
+    fn the_scene_puts_the_hand_at_the_recorded_hand_in_metres() {
+        let p = registry().resolve(&BTreeMap::new()).unwrap();
+        let mut b = DevArmBody::new(&p, 1).unwrap();
+        b.set_motors(&[1.0, 0.6]);
+        for _ in 0..70 {
+            b.step(0.01).unwrap();
+        }
+        let mut probes = vec![0.0; b.probes().len()];
+        b.read_probes(&mut probes);
+        let mut scene = Scene::default();
+        b.scene(&probes, &mut scene);
+        let rods: Vec<([f64; 3], [f64; 3])> = scene
+            .shapes
+            .iter()
+            .filter_map(|s| match s {
+                Shape::Rod {
+                    a,
+                    b,
+                    role: Role::Link,
+                    ..
+                } => Some((*a, *b)),
+                _ => None,
+            })
+            .collect();
+        // Two links of 20 cm each, the forearm ending at the hand.
+        assert_eq!(rods.len(), 2);
+        let len =
+            |(a, b): ([f64; 3], [f64; 3])| ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+        assert!((len(rods[0]) - 0.2).abs() < 1e-12 && (len(rods[1]) - 0.2).abs() < 1e-12);
+        let hand = b.arm.hand();
+        assert!(
+            (rods[1].1[0] - 0.01 * hand[0]).abs() < 1e-15
+                && (rods[1].1[1] - 0.01 * hand[1]).abs() < 1e-15
+        );
+    }
 
     #[test]
     fn a_drive_moves_the_joints_at_its_speed_until_the_stop() {

@@ -7,7 +7,8 @@
 //! scenario's `run.control_hz` must be 1/Δ.
 
 use somalab_core::{
-    Body, Channel, Error, Inspect, Inspection, Params, Registry, SimFailure, Value,
+    Body, Channel, Error, Inspect, Inspection, Params, Registry, Role, Scene, Shape, SimFailure,
+    Value,
 };
 
 use super::{Mount, SoftArm, SoftArmConfig};
@@ -93,10 +94,22 @@ impl SoftArmBody {
         let motors = (0..3)
             .map(|i| Channel::unit_range(format!("y{i}")))
             .collect();
+        // The inner plates after the tip and the pressures, so that earlier columns keep their
+        // places: they are what the arm draws itself from.
+        let inner = (1..arm.config().segments).flat_map(|k| {
+            ["x", "y", "z"].map(|c| {
+                Channel::new(
+                    format!("plate{k}_{c}"),
+                    "m",
+                    (f64::NEG_INFINITY, f64::INFINITY),
+                )
+            })
+        });
         let probes = ["tip_x", "tip_y", "tip_z"]
             .iter()
             .map(|n| Channel::new(*n, "m", (f64::NEG_INFINITY, f64::INFINITY)))
             .chain((1..=3).map(|i| Channel::new(format!("p{i}"), "bar", (0.0, 10.0))))
+            .chain(inner)
             .collect();
         let mut x = vec![0.0; arm.n_sensors()];
         arm.sense_into(&mut x);
@@ -161,6 +174,46 @@ impl Body for SoftArmBody {
         let tip = self.arm.tip();
         out[..3].copy_from_slice(&[tip.x, tip.y, tip.z]);
         out[3..6].copy_from_slice(&self.command);
+        let inner = self.arm.config().segments - 1;
+        for (k, c) in self.arm.plate_centres().take(inner).enumerate() {
+            out[6 + 3 * k..9 + 3 * k].copy_from_slice(&[c.x, c.y, c.z]);
+        }
+    }
+
+    /// The segments as rods from the base through every end plate to the tip plate.
+    fn scene(&self, probes: &[f64], out: &mut Scene) {
+        out.clear();
+        let n = self.arm.config().segments;
+        if probes.len() != 6 + 3 * (n - 1) {
+            return;
+        }
+        let mut points = vec![[0.0; 3]];
+        points
+            .extend((0..n - 1).map(|k| [probes[6 + 3 * k], probes[7 + 3 * k], probes[8 + 3 * k]]));
+        points.push([probes[0], probes[1], probes[2]]);
+        out.push(Shape::Slab {
+            center: [0.0, 0.0, 0.0],
+            half: [0.12, 0.12],
+        });
+        for w in points.windows(2) {
+            out.push(Shape::Rod {
+                a: w[0],
+                b: w[1],
+                radius: 0.03,
+                role: Role::Link,
+            });
+        }
+        for p in &points[1..] {
+            out.push(Shape::Ball {
+                center: *p,
+                radius: 0.035,
+                role: if p == &points[n] {
+                    Role::Marker
+                } else {
+                    Role::Base
+                },
+            });
+        }
     }
 
     fn set_motors(&mut self, commands: &[f64]) {
@@ -224,6 +277,35 @@ impl Body for SoftArmBody {
 mod tests {
     use super::*;
     use std::collections::BTreeMap;
+
+    #[test]
+    fn the_scene_chains_the_recorded_plates_from_the_base_to_the_tip() {
+        let mut b = body();
+        b.set_motors(&[1.0, -0.5, 0.0]);
+        for _ in 0..20 {
+            b.step(0.1).unwrap();
+        }
+        let mut probes = vec![0.0; b.probes().len()];
+        b.read_probes(&mut probes);
+        let mut scene = Scene::default();
+        b.scene(&probes, &mut scene);
+        let rods: Vec<([f64; 3], [f64; 3])> = scene
+            .shapes
+            .iter()
+            .filter_map(|s| match s {
+                Shape::Rod { a, b, .. } => Some((*a, *b)),
+                _ => None,
+            })
+            .collect();
+        let n = b.arm().config().segments;
+        assert_eq!(rods.len(), n);
+        // Each rod starts where the last ended, and the last one ends at the tip probe.
+        for w in rods.windows(2) {
+            assert_eq!(w[0].1, w[1].0);
+        }
+        let tip = b.arm().tip();
+        assert_eq!(rods[n - 1].1, [tip.x, tip.y, tip.z]);
+    }
 
     fn body() -> SoftArmBody {
         let p = registry().resolve(&BTreeMap::new()).unwrap();

@@ -480,6 +480,11 @@ impl SoftArm {
         }
     }
 
+    /// Every segment's end plate centre in the world, base first, tip last, m.
+    pub fn plate_centres(&self) -> impl Iterator<Item = Vector3<f64>> + '_ {
+        self.poses.iter().map(|p| p.0)
+    }
+
     /// Tip plate centre in the world, m.
     pub fn tip(&self) -> Vector3<f64> {
         self.poses[self.cfg.segments - 1].0
