@@ -54,6 +54,8 @@ class SomaEnv(gym.Env):
 
         kinds = dict(_native.kinds_list("body"))
         if body in kinds:
+            if set:
+                raise ValueError(f"set: {set!r} applies to a scenario; for the body kind {body!r} give params={{…}}")
             self._body = Body(body, 1, params or {}, dt)
         else:
             if params:
