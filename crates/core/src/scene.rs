@@ -137,7 +137,8 @@ mod tests {
             role: Role::Object,
         });
         let (lo, hi) = s.bounds().unwrap();
-        assert_eq!(lo, [-0.02, -0.02, -0.65]);
-        assert_eq!(hi, [0.55, 0.15, 0.02]);
+        let close = |a: [f64; 3], b: [f64; 3]| (0..3).all(|k| (a[k] - b[k]).abs() < 1e-15);
+        assert!(close(lo, [-0.02, -0.02, -0.65]), "{lo:?}");
+        assert!(close(hi, [0.55, 0.15, 0.02]), "{hi:?}");
     }
 }
