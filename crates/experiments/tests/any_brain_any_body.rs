@@ -27,8 +27,9 @@ fn dep_self_excites_the_soft_arm_from_c_zero() {
     };
     assert!(lr.failure.is_none(), "{:?}", lr.failure);
     let rec = &sink.outcome.as_ref().unwrap().recording;
-    // 48 body sensors, 3 motors, 6 probes, and the time column.
-    assert_eq!(rec.columns.len(), 1 + 48 + 3 + 6);
+    // 48 body sensors, 3 motors, 6 probes (tip, pressures), the 3 inner end plates' positions
+    // (what the arm draws itself from), and the time column.
+    assert_eq!(rec.columns.len(), 1 + 48 + 3 + 6 + 9);
     // C starts at 0: the first commands are zero, and the push sets the arm going.
     let y0 = rec.column("y0").unwrap();
     assert_eq!(y0[0], 0.0);
