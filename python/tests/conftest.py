@@ -14,7 +14,8 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 def somalab_bin():
     """The `somalab` binary: $SOMALAB_BIN, else target/{debug,release}/somalab, else built."""
     env = os.environ.get("SOMALAB_BIN")
-    candidates = [pathlib.Path(env)] if env else []
+    # Resolved now: tests change directory, and a relative path would then point elsewhere.
+    candidates = [pathlib.Path(env).resolve()] if env else []
     candidates += [ROOT / "target" / "debug" / "somalab", ROOT / "target" / "release" / "somalab"]
     for c in candidates:
         if c.is_file() and os.access(c, os.X_OK):
