@@ -212,14 +212,8 @@ impl PyBody {
     /// The current value of an inspectable.
     fn inspect<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
         let b = lock(&self.inner);
-        match b.inspect(name) {
-            Some(i) => convert::inspection(py, i),
-            None => Err(bad(format!(
-                "unknown inspectable `{name}` of the {} body; it has: {}",
-                self.kind,
-                b.inspectables().join(", ")
-            ))),
-        }
+        let what = format!("the {} body", self.kind);
+        convert::inspect_named(py, b.as_ref(), name, &what)
     }
 
     /// Builds the body anew from its parameters (a new `seed`, or the same), at time 0.

@@ -247,14 +247,8 @@ impl PyBrain {
     /// The current value of an inspectable: a float, a 1-D or a 2-D array (a copy).
     fn inspect<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
         let b = lock(&self.inner);
-        match b.inspect(name) {
-            Some(i) => convert::inspection(py, i),
-            None => Err(bad(format!(
-                "unknown inspectable `{name}` of the {} brain; it has: {}",
-                self.kind,
-                b.inspectables().join(", ")
-            ))),
-        }
+        let what = format!("the {} brain", self.kind);
+        convert::inspect_named(py, b.as_ref(), name, &what)
     }
 
     /// The whole learned state as a snapshot (JSON text, versioned and checksummed).

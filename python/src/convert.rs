@@ -6,7 +6,7 @@ use numpy::ndarray::Array2;
 use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString};
-use somalab_core::{Inspection, Value};
+use somalab_core::{Inspect, Inspection, Value};
 
 use crate::errors::bad;
 
@@ -111,6 +111,22 @@ pub fn inspection<'py>(py: Python<'py>, i: Inspection<'_>) -> PyResult<Bound<'py
             matrix(py, rows, cols, data.to_vec())?.into_any()
         }
     })
+}
+
+/// Inspectable `name` of `what` (e.g. "the dep brain"), or an error listing the ones it has.
+pub fn inspect_named<'py, T: Inspect + ?Sized>(
+    py: Python<'py>,
+    target: &T,
+    name: &str,
+    what: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    match target.inspect(name) {
+        Some(i) => inspection(py, i),
+        None => Err(bad(format!(
+            "unknown inspectable `{name}` of {what}; it has: {}",
+            target.inspectables().join(", ")
+        ))),
+    }
 }
 
 /// The first non-finite value of a slice, as `(index, value)`.
