@@ -82,18 +82,18 @@ pub fn run_scenario<'py>(
         let n = rec.columns.len();
         let rows = rec.rows();
         out.set_item("columns", rec.columns.clone())?;
-        out.set_item("data", matrix(py, rows, n, rec.data)?)?;
+        out.set_item("data", matrix(py, rows, n, rec.data.to_vec())?)?;
         let streams =
             |list: Vec<somalab_core::record::MatrixStream>| -> PyResult<Bound<'py, PyDict>> {
                 let d = PyDict::new(py);
                 for m in list {
                     let k = m.len();
                     let times = numpy::PyArray1::from_vec(py, m.times);
-                    let stacked =
-                        numpy::ndarray::Array3::from_shape_vec((k, m.rows, m.cols), m.data)
-                            .map_err(|e| {
-                                crate::errors::bad(format!("internal shape error: {e}"))
-                            })?;
+                    let stacked = numpy::ndarray::Array3::from_shape_vec(
+                        (k, m.rows, m.cols),
+                        m.data.to_vec(),
+                    )
+                    .map_err(|e| crate::errors::bad(format!("internal shape error: {e}")))?;
                     let stacked = numpy::PyArray3::from_owned_array(py, stacked);
                     d.set_item(&m.name, (times, stacked))?;
                 }

@@ -38,12 +38,13 @@ pub fn response(c_hat: &[f64], m: &[f64], n_m: usize, n_s: usize) -> Vec<f64> {
 
 /// Eigenvalues of R for every snapshot of a `C_hat` stream: `(t, eigenvalues)`.
 pub fn spectrum_over_time(c_hat: &MatrixStream, m: &MatrixStream) -> Vec<(f64, Vec<(f64, f64)>)> {
-    (0..c_hat.len())
-        .map(|k| {
-            let r = response(c_hat.at(k), &m.data, c_hat.rows, c_hat.cols);
-            (c_hat.times[k], eigenvalues(&r, c_hat.rows))
-        })
-        .collect()
+    let m = m.at(0);
+    let mut out = Vec::with_capacity(c_hat.len());
+    c_hat.data.for_units(0, c_hat.len(), |k, snapshot| {
+        let r = response(snapshot, &m, c_hat.rows, c_hat.cols);
+        out.push((c_hat.times[k], eigenvalues(&r, c_hat.rows)));
+    });
+    out
 }
 
 /// Groups a time series into consecutive windows of `width` seconds and averages the
@@ -147,7 +148,7 @@ pub fn delta_c(c_hat: &MatrixStream, period: f64) -> Vec<(f64, f64)> {
             let d: f64 = c_hat
                 .at(k)
                 .iter()
-                .zip(c_hat.at(last))
+                .zip(c_hat.at(last).iter())
                 .map(|(a, b)| (a - b) * (a - b))
                 .sum::<f64>()
                 .sqrt();
@@ -198,16 +199,9 @@ mod tests {
 
     #[test]
     fn delta_c_of_linear_drift() {
-        let mut m = MatrixStream {
-            name: "C_hat".into(),
-            rows: 1,
-            cols: 1,
-            times: vec![],
-            data: vec![],
-        };
+        let mut m = MatrixStream::new("C_hat", 1, 1, usize::MAX);
         for k in 0..=50 {
-            m.times.push(k as f64 * 0.1);
-            m.data.push(k as f64 * 0.1 * 2.0); // grows 2 per second
+            m.push(k as f64 * 0.1, &[k as f64 * 0.1 * 2.0]); // grows 2 per second
         }
         let d = delta_c(&m, 1.0);
         assert_eq!(d.len(), 5);

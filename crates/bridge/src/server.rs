@@ -882,10 +882,7 @@ mod tests {
 
     fn rows(s: &Server) -> Vec<Vec<f64>> {
         let r = s.recorder.as_ref().unwrap().recording();
-        r.data
-            .chunks(r.columns.len())
-            .map(<[f64]>::to_vec)
-            .collect()
+        (0..r.rows()).map(|i| r.row(i).to_vec()).collect()
     }
 
     #[test]
@@ -1123,7 +1120,7 @@ mod tests {
             }
             if let Some(rec) = s.recorder.as_ref() {
                 let r = rec.recording();
-                let t: Vec<f64> = r.data.chunks(r.columns.len()).map(|row| row[0]).collect();
+                let t: Vec<f64> = (0..r.rows()).map(|i| r.row(i)[0]).collect();
                 proptest::prop_assert!(t.windows(2).all(|w| w[1] > w[0]), "{:?}", t);
             }
         }

@@ -26,6 +26,8 @@ pub struct RecordSpec {
     pub matrix_every: usize,
     /// Brain inspectables recorded once at the start (`M` …).
     pub constants: Vec<String>,
+    /// Bytes of recorded values kept in memory; older values go to a temporary file.
+    pub memory_bytes: usize,
 }
 
 impl Default for RecordSpec {
@@ -35,6 +37,7 @@ impl Default for RecordSpec {
             matrices: Vec::new(),
             matrix_every: 10,
             constants: Vec::new(),
+            memory_bytes: 32 << 20,
         }
     }
 }

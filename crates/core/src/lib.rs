@@ -21,6 +21,7 @@ pub mod scene;
 pub mod schedule;
 pub mod sink;
 pub mod snapshot;
+pub mod spool;
 pub mod suggest;
 
 pub use body::Body;
@@ -39,3 +40,4 @@ pub use scene::{Role, Scene, Shape};
 pub use schedule::{Action, Event, Schedule, Target};
 pub use sink::{Cell, MemorySink, NullSink, Sink, Table};
 pub use snapshot::Snapshot;
+pub use spool::Spool;

@@ -27,33 +27,43 @@ impl Recorder {
     ) -> Self {
         let decimate = spec.decimate.max(1) as u64;
         let matrix_every = spec.matrix_every.max(1) as u64;
-        let mut recording = Recording::new(channels);
+        // The memory budget is shared in proportion to each stream's bytes per tick.
+        let width = channels.len() + 1;
+        let streams: Vec<(String, usize, usize)> = spec
+            .matrices
+            .iter()
+            .filter_map(|name| brain.inspect(name).map(|v| (name, v.shape())))
+            .map(|(name, (rows, cols))| (name.clone(), rows, cols))
+            .collect();
+        let row_rate = width as f64 / decimate as f64;
+        let total_rate = row_rate
+            + streams
+                .iter()
+                .map(|(_, r, c)| (r * c) as f64 / matrix_every as f64)
+                .sum::<f64>();
+        let share = |rate: f64| (spec.memory_bytes as f64 * rate / total_rate) as usize;
+        let mut recording = Recording::with_budget(channels, share(row_rate));
         recording.reserve_rows((ticks_hint / decimate + 1) as usize);
-        for name in &spec.matrices {
-            if let Some(view) = brain.inspect(name) {
-                let (rows, cols) = view.shape();
-                let k = (ticks_hint / matrix_every + 1) as usize;
-                recording.matrices.push(MatrixStream {
-                    name: name.clone(),
-                    rows,
-                    cols,
-                    times: Vec::with_capacity(k),
-                    data: Vec::with_capacity(k * rows * cols),
-                });
-            }
+        for (name, rows, cols) in streams {
+            let k = (ticks_hint / matrix_every + 1) as usize;
+            let rate = (rows * cols) as f64 / matrix_every as f64;
+            let mut stream = MatrixStream::new(name, rows, cols, share(rate));
+            stream.times.reserve_exact(k);
+            stream.data.reserve(k * rows * cols);
+            recording.matrices.push(stream);
         }
         for name in &spec.constants {
             if let Some(view) = brain.inspect(name) {
                 let (rows, cols) = view.shape();
                 let mut data = vec![0.0; view.len()];
                 view.copy_to(&mut data);
-                recording.constants.push(MatrixStream {
-                    name: name.clone(),
+                recording.constants.push(MatrixStream::from_vec(
+                    name.clone(),
                     rows,
                     cols,
-                    times: vec![0.0],
+                    vec![0.0],
                     data,
-                });
+                ));
             }
         }
         let width = recording.columns.len();
@@ -88,13 +98,9 @@ impl Recorder {
             for stream in self.recording.matrices.iter_mut() {
                 match brain.inspect(&stream.name) {
                     Some(Inspection::Matrix { data, .. }) | Some(Inspection::Vector(data)) => {
-                        stream.times.push(t);
-                        stream.data.extend_from_slice(data);
+                        stream.push(t, data);
                     }
-                    Some(Inspection::Scalar(x)) => {
-                        stream.times.push(t);
-                        stream.data.push(x);
-                    }
+                    Some(Inspection::Scalar(x)) => stream.push(t, &[x]),
                     None => {}
                 }
             }

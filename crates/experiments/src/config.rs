@@ -22,6 +22,7 @@ somalab_core::typed_params! {
     pub struct RecordParams in "record" {
         decimate: i64 = int(1, 1, 1_000_000, "ticks"), "record channels every N ticks";
         matrix_every: i64 = int(10, 1, 1_000_000, "ticks"), "record matrices every N ticks";
+        memory_mb: f64 = num(32.0, 1.0, 1e6, "MiB"), "recorded values kept in memory; older ones move to a temporary file and are read back when analysed";
     }
 }
 

@@ -147,7 +147,7 @@ pub fn draw(sc: &Scenario, rec: &Recording, sink: &mut dyn Sink) -> Result<(), E
     for (i, sec) in sc.figures.iter().enumerate() {
         let file = sec.word("file", &format!("{:02}_{}", i, sec.kind));
         let (t0, t1) = span(sec, rec)?;
-        let w = rec.window(t0, t1);
+        let w = rec.span(t0, t1);
         let t = w.column("t").unwrap_or_default();
         let res = match sec.kind.as_str() {
             "timeseries" => {
@@ -234,13 +234,15 @@ pub fn draw(sc: &Scenario, rec: &Recording, sink: &mut dyn Sink) -> Result<(), E
                         })
                     })
                     .collect();
+                let snapshots: Vec<_> = picks.iter().map(|&k| c.at(k)).collect();
                 let heats: Vec<Heat> = picks
                     .iter()
-                    .map(|&k| Heat {
+                    .zip(&snapshots)
+                    .map(|(&k, data)| Heat {
                         label: format!("t = {:.1} s", c.times[k]),
                         rows: c.rows,
                         cols: c.cols,
-                        data: c.at(k),
+                        data,
                         axes: ("sensor", "motor"),
                     })
                     .collect();
@@ -319,12 +321,11 @@ pub fn draw(sc: &Scenario, rec: &Recording, sink: &mut dyn Sink) -> Result<(), E
             "lag" => {
                 let fp = sec.word("force", "f");
                 let yp = sec.word("motor", "y");
-                let fs: Vec<Vec<f64>> = w.indexed_values(&fp);
-                let ys: Vec<Vec<f64>> = w.indexed_values(&yp);
+                let (fs, ys) = (w.indexed_columns(&fp), w.indexed_columns(&yp));
                 let step = (0.5 / dt).max(1.0) as usize;
-                let l = lag::force_motor_lag(
-                    &fs,
-                    &ys,
+                let l = lag::force_motor_lag_streamed(
+                    w.rows(),
+                    |from, to| (w.columns_in(&fs, from, to), w.columns_in(&ys, from, to)),
                     dt,
                     LagFigure::from_params(&sec.params)?.window,
                     LagFigure::from_params(&sec.params)?.max_lag,

@@ -722,6 +722,7 @@ impl Scenario {
             matrices,
             matrix_every: rec.matrix_every as usize,
             constants,
+            memory_bytes: (rec.memory_mb * (1u64 << 20) as f64) as usize,
         };
         let bridge_given = table(&doc, "bridge")?
             .map(|t| scalars("bridge", t, &[]))

@@ -14,9 +14,13 @@ fn write_error(what: &str, e: impl std::fmt::Display) -> Error {
 }
 
 fn writer() -> csv::Writer<Vec<u8>> {
+    writer_into(Vec::new())
+}
+
+fn writer_into<W: std::io::Write>(out: W) -> csv::Writer<W> {
     csv::WriterBuilder::new()
         .terminator(csv::Terminator::Any(b'\n'))
-        .from_writer(Vec::new())
+        .from_writer(out)
 }
 
 /// A numeric table: a header of column names, then `data` row after row (`what` names it in
@@ -33,22 +37,50 @@ pub fn numeric_csv(what: &str, columns: &[String], data: &[f64]) -> Result<Vec<u
 
 /// The recording's scalar channels: a header of column names, one row per recorded tick.
 pub fn record_csv(rec: &Recording) -> Result<Vec<u8>, Error> {
-    numeric_csv("record.csv", &rec.columns, &rec.data)
+    let mut out = Vec::new();
+    write_record_csv(rec, &mut out)?;
+    Ok(out)
+}
+
+/// [`record_csv`] written row by row into `out` (a recording may be larger than memory).
+pub fn write_record_csv(rec: &Recording, out: impl std::io::Write) -> Result<(), Error> {
+    let what = "record.csv";
+    let mut w = writer_into(out);
+    w.write_record(&rec.columns)
+        .map_err(|e| write_error(what, e))?;
+    let mut result = Ok(());
+    rec.for_rows(0, rec.rows(), |_, row| {
+        if result.is_ok() {
+            result = w.write_record(row.iter().map(|x| x.to_string()));
+        }
+    });
+    result.map_err(|e| write_error(what, e))?;
+    w.flush().map_err(|e| write_error(what, e))
 }
 
 /// A matrix stream: `t,r0c0,r0c1,…`, one snapshot per row.
 pub fn matrix_csv(m: &MatrixStream) -> Result<Vec<u8>, Error> {
+    let mut out = Vec::new();
+    write_matrix_csv(m, &mut out)?;
+    Ok(out)
+}
+
+/// [`matrix_csv`] written snapshot by snapshot into `out`.
+pub fn write_matrix_csv(m: &MatrixStream, out: impl std::io::Write) -> Result<(), Error> {
     let what = format!("matrices/{}.csv", m.name);
-    let mut w = writer();
+    let mut w = writer_into(out);
     let header = std::iter::once("t".to_string())
         .chain((0..m.rows).flat_map(|r| (0..m.cols).map(move |c| format!("r{r}c{c}"))));
     w.write_record(header).map_err(|e| write_error(&what, e))?;
-    for k in 0..m.len() {
-        let row = std::iter::once(m.times[k]).chain(m.at(k).iter().copied());
-        w.write_record(row.map(|x| x.to_string()))
-            .map_err(|e| write_error(&what, e))?;
-    }
-    w.into_inner().map_err(|e| write_error(&what, e))
+    let mut result = Ok(());
+    m.data.for_units(0, m.len(), |k, snapshot| {
+        if result.is_ok() {
+            let row = std::iter::once(m.times[k]).chain(snapshot.iter().copied());
+            result = w.write_record(row.map(|x| x.to_string()));
+        }
+    });
+    result.map_err(|e| write_error(&what, e))?;
+    w.flush().map_err(|e| write_error(&what, e))
 }
 
 /// Whether a numeric CSV may hold non-finite values.
@@ -122,12 +154,7 @@ pub fn read_numeric(
 /// A recording's scalar channels from `record.csv`.
 pub fn read_record(text: &str, file: &str) -> Result<Recording, Error> {
     let (columns, data) = read_numeric(text, file, NonFinite::Keep)?;
-    Ok(Recording {
-        columns,
-        data,
-        matrices: Vec::new(),
-        constants: Vec::new(),
-    })
+    Ok(Recording::from_rows(columns, data))
 }
 
 /// A matrix stream from `matrices/NAME.csv`.
@@ -148,16 +175,9 @@ pub fn read_matrix(name: &str, text: &str, file: &str) -> Result<MatrixStream, E
             })
         }
     };
-    let mut m = MatrixStream {
-        name: name.into(),
-        rows,
-        cols,
-        times: Vec::new(),
-        data: Vec::new(),
-    };
+    let mut m = MatrixStream::new(name, rows, cols, usize::MAX);
     for row in data.chunks(width) {
-        m.times.push(row[0]);
-        m.data.extend_from_slice(&row[1..]);
+        m.push(row[0], &row[1..]);
     }
     Ok(m)
 }
@@ -178,20 +198,20 @@ mod tests {
         );
         let back = read_record(std::str::from_utf8(&text).unwrap(), "record.csv").unwrap();
         assert_eq!(back.columns, r.columns);
-        for (a, b) in back.data.iter().zip(&r.data) {
+        for (a, b) in back.data.to_vec().iter().zip(&r.data.to_vec()) {
             assert_eq!(a.to_bits(), b.to_bits());
         }
     }
 
     #[test]
     fn a_matrix_stream_round_trips() {
-        let m = MatrixStream {
-            name: "C_hat".into(),
-            rows: 2,
-            cols: 3,
-            times: vec![0.0, 0.5],
-            data: (0..12).map(|k| k as f64 / 7.0).collect(),
-        };
+        let m = MatrixStream::from_vec(
+            "C_hat",
+            2,
+            3,
+            vec![0.0, 0.5],
+            (0..12).map(|k| k as f64 / 7.0).collect(),
+        );
         let text = matrix_csv(&m).unwrap();
         let back = read_matrix("C_hat", std::str::from_utf8(&text).unwrap(), "m.csv").unwrap();
         assert_eq!(back, m);

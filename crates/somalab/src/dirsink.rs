@@ -116,10 +116,11 @@ impl Sink for DirSink<'_> {
     fn recording(&mut self, outcome: &RunOutcome) -> Result<(), Error> {
         let rec = &outcome.recording;
         self.dir
-            .write("record.csv", &crate::csvio::record_csv(rec)?)?;
+            .write_with("record.csv", |w| crate::csvio::write_record_csv(rec, w))?;
         for m in rec.matrices.iter().chain(&rec.constants) {
             let rel = format!("matrices/{}.csv", m.name);
-            self.dir.write(&rel, &crate::csvio::matrix_csv(m)?)?;
+            self.dir
+                .write_with(&rel, |w| crate::csvio::write_matrix_csv(m, w))?;
             self.matrices.push(rel);
         }
         self.dir

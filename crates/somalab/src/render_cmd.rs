@@ -83,7 +83,7 @@ fn row_at(times: &[f64], t: f64) -> usize {
     times.partition_point(|&x| x <= t).saturating_sub(1)
 }
 
-fn snapshot_at(m: &MatrixStream, t: f64) -> Option<&[f64]> {
+fn snapshot_at(m: &MatrixStream, t: f64) -> Option<std::borrow::Cow<'_, [f64]>> {
     if m.is_empty() {
         return None;
     }
@@ -166,11 +166,10 @@ pub fn render(opts: &RenderOptions, mut say: impl FnMut(&str)) -> Result<Rendere
     }
     let n_frames = ((to - from) * opts.fps).round().max(1.0) as usize;
     let frame_times: Vec<f64> = (0..n_frames).map(|k| from + k as f64 / opts.fps).collect();
-    let n = rec.columns.len();
     let probe_row = |t: f64, out: &mut Vec<f64>| {
-        let r = row_at(&times, t);
+        let r = rec.row(row_at(&times, t));
         out.clear();
-        out.extend(cols.iter().map(|&j| rec.data[r * n + j]));
+        out.extend(cols.iter().map(|&j| r[j]));
     };
     // One camera for the whole video, framing every frame's scene.
     let mut scene = Scene::default();
@@ -223,7 +222,10 @@ pub fn render(opts: &RenderOptions, mut say: impl FnMut(&str)) -> Result<Rendere
             .unwrap_or_else(|| "C_hat".into());
         let rel = format!("matrices/{name}.csv");
         let m = csvio::read_matrix(&name, &read(dir, &rel)?, &rel)?;
-        let scale = m.data.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let scale = m
+            .data
+            .chunks()
+            .fold(0.0f64, |a, c| c.iter().fold(a, |a, v| a.max(v.abs())));
         Some((m, scale))
     } else {
         None

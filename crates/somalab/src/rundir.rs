@@ -120,6 +120,24 @@ impl PendingDir {
         std::fs::write(&p, contents).map_err(|e| io(&p, e))
     }
 
+    /// Writes a file inside the pending directory through a buffered writer handed to `fill`
+    /// (for files too large to build in memory first).
+    pub fn write_with(
+        &self,
+        rel: &str,
+        fill: impl FnOnce(&mut dyn std::io::Write) -> Result<(), Error>,
+    ) -> Result<(), Error> {
+        use std::io::Write;
+        let p = self.tmp.join(rel);
+        if let Some(d) = p.parent() {
+            std::fs::create_dir_all(d).map_err(|e| io(d, e))?;
+        }
+        let file = std::fs::File::create(&p).map_err(|e| io(&p, e))?;
+        let mut w = std::io::BufWriter::with_capacity(1 << 16, file);
+        fill(&mut w)?;
+        w.flush().map_err(|e| io(&p, e))
+    }
+
     /// Moves the finished directory into place (replacing an earlier run there).
     pub fn commit(mut self) -> Result<PathBuf, Error> {
         let result = self.move_into_place();

@@ -25,8 +25,9 @@ pub fn camera(
         ));
     };
     let (rows, cols) = (c.rows, c.cols);
+    let mm = mm.at(0);
     let vision: Vec<usize> = (0..cols)
-        .filter(|&j| (0..rows).all(|i| mm.data[i * cols + j] == 0.0))
+        .filter(|&j| (0..rows).all(|i| mm[i * cols + j] == 0.0))
         .collect();
     if vision.is_empty() {
         return Err(Error::missing(

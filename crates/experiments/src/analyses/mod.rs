@@ -287,7 +287,7 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
     );
     for sec in &sc.analyses {
         let last = LastParams::from_params(&sec.params)?.last;
-        let w = rec.window(end - last + 1e-9, end);
+        let w = rec.span(end - last + 1e-9, end);
         match sec.kind.as_str() {
             "pendulum" => pendulum(sc, &w, dt, last, &mut m)?,
             "path_shape" => path_shape(&w, sec, last, &mut m)?,

@@ -58,9 +58,9 @@ pub fn means(rec: &Recording, sec: &Section, last: f64, m: &mut Metrics) -> Resu
         finite_mean(
             s.times
                 .iter()
-                .zip(&s.data)
-                .filter(|(t, _)| **t >= from && **t <= to)
-                .map(|(_, v)| *v),
+                .enumerate()
+                .filter(|(_, t)| **t >= from && **t <= to)
+                .map(|(k, _)| s.data.get(k)),
         )
     };
     m.add(
@@ -109,21 +109,21 @@ pub fn tracking(w: &Recording, sec: &Section, last: f64, m: &mut Metrics) -> Res
             ),
         });
     }
-    let n = w.columns.len();
     let (mut err, mut norm) = (0.0, 0.0);
     let mut k = 0;
-    for row in w.data.chunks(n) {
+    w.for_rows(0, w.rows(), |_, row| {
         while k < s.len() && s.times[k] < row[0] - 1e-9 {
             k += 1;
         }
         if k < s.len() && (s.times[k] - row[0]).abs() < 1e-9 {
+            let snapshot = s.at(k);
             for (j, &c) in cols.iter().enumerate() {
-                let target = s.at(k)[j];
+                let target = snapshot[j];
                 err += (row[c] - target).powi(2);
                 norm += target * target;
             }
         }
-    }
+    });
     let name = sec.word("name", "tracking");
     m.add(
         &format!("{name}.nrmse"),
