@@ -168,7 +168,8 @@ enum Command {
     },
     /// Performance: medians and ratios against references measured in the same run.
     Bench {
-        /// What to measure: all, dep (DEP and bodies) or som (against MiniSom when installed).
+        /// What to measure: all, dep (the DEP tick against NumPy and its memory floor), physics
+        /// (every body, and the flagship against MuJoCo when installed) or som (against MiniSom).
         #[arg(default_value = "all")]
         what: String,
         /// Repetitions per measurement (the median is reported).
@@ -827,17 +828,20 @@ fn main_inner(cli: Cli) -> Result<(), Error> {
             let reps = reps.max(1);
             match what.as_str() {
                 "all" => {
-                    bench::run(reps);
+                    bench::dep(reps);
+                    println!();
+                    bench::physics(reps);
                     println!();
                     bench::som(reps);
                 }
-                "dep" => bench::run(reps),
+                "dep" => bench::dep(reps),
+                "physics" => bench::physics(reps),
                 "som" => bench::som(reps),
                 other => {
                     return Err(Error::BadValue {
                         key: "bench".into(),
                         value: format!("\"{other}\""),
-                        expected: "all, dep or som".into(),
+                        expected: "all, dep, physics or som".into(),
                     })
                 }
             }

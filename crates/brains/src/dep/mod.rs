@@ -18,6 +18,7 @@ pub use config::{
 };
 
 use std::collections::BTreeMap;
+use std::sync::OnceLock;
 
 use nalgebra::DMatrix;
 use somalab_core::snapshot::Array;
@@ -74,10 +75,18 @@ pub struct Dep {
     cfg: DepConfig,
     n_s: usize,
     n_m: usize,
-    /// Averaged correlation matrix, `n_m × n_s` row-major.
+    /// Averaged correlation matrix, stored column by column (`c[j·n_m + i] = C_ij`) so that the
+    /// tick's loops run over contiguous columns, every row's sums in lanes side by side.
     c: Vec<f64>,
-    /// Acting matrix Ĉ.
-    c_hat: Vec<f64>,
+    /// C row-major, formed on first read after a change.
+    c_rows: OnceLock<Vec<f64>>,
+    /// The normalisation's gain of each row: `Ĉ_ij = (g_i w_j) C_ij`. The tick acts through
+    /// C and g, so Ĉ is written out only when someone reads it.
+    gain: Vec<f64>,
+    /// Ĉ, formed from C and g on first read after a change.
+    c_hat_cache: OnceLock<Vec<f64>>,
+    /// A Ĉ restored from a snapshot acts as given until the next normalisation.
+    restored_c_hat: Option<Vec<f64>>,
     /// Bias.
     h: Vec<f64>,
     /// Inverse model M, `n_m × n_s`.
@@ -102,6 +111,8 @@ pub struct Dep {
     chi: Vec<f64>,
     v: Vec<f64>,
     mu: Vec<f64>,
+    /// Ĉ x, the motor neurons' input before the bias.
+    q: Vec<f64>,
     /// Ticks since start or restore.
     t: usize,
     learning: bool,
@@ -139,7 +150,10 @@ impl Dep {
             n_s,
             n_m,
             c: vec![0.0; n_m * n_s],
-            c_hat: vec![0.0; n_m * n_s],
+            c_rows: OnceLock::new(),
+            gain: vec![0.0; n_m],
+            c_hat_cache: OnceLock::new(),
+            restored_c_hat: None,
             h: vec![0.0; n_m],
             m_rows: sparse_rows(&m, n_m, n_s),
             row_acc: vec![0.0; n_m],
@@ -161,6 +175,7 @@ impl Dep {
             chi: vec![0.0; n_s],
             v: vec![0.0; n_s],
             mu: vec![0.0; n_m],
+            q: vec![0.0; n_m],
             t: 0,
             learning: cfg.learning,
             eig_re: vec![0.0; n_m],
@@ -169,7 +184,7 @@ impl Dep {
             cfg,
         };
         for i in 0..n_m {
-            dep.c[i * n_s + i] = dep.cfg.c0;
+            dep.c[i * n_m + i] = dep.cfg.c0;
         }
         dep.normalize();
         Ok(dep)
@@ -182,12 +197,33 @@ impl Dep {
 
     /// Averaged correlation matrix C, `n_m × n_s` row-major.
     pub fn c(&self) -> &[f64] {
-        &self.c
+        self.c_rows.get_or_init(|| {
+            let (n_m, n_s) = (self.n_m, self.n_s);
+            let mut out = vec![0.0; n_m * n_s];
+            for (j, col) in self.c.chunks_exact(n_m).enumerate() {
+                for (i, c) in col.iter().enumerate() {
+                    out[i * n_s + j] = *c;
+                }
+            }
+            out
+        })
     }
 
-    /// Acting matrix Ĉ, `n_m × n_s` row-major.
+    /// Acting matrix Ĉ, `n_m × n_s` row-major (formed on first read after a tick).
     pub fn c_hat(&self) -> &[f64] {
-        &self.c_hat
+        if let Some(r) = &self.restored_c_hat {
+            return r;
+        }
+        self.c_hat_cache.get_or_init(|| {
+            let (n_m, n_s) = (self.n_m, self.n_s);
+            let mut out = vec![0.0; n_m * n_s];
+            for (j, (col, wj)) in self.c.chunks_exact(n_m).zip(&self.col_w).enumerate() {
+                for (i, (c, g)) in col.iter().zip(&self.gain).enumerate() {
+                    out[i * n_s + j] = g * wj * c;
+                }
+            }
+            out
+        })
     }
 
     /// Inverse model M, `n_m × n_s` row-major.
@@ -208,7 +244,7 @@ impl Dep {
 
     /// `R = Ĉ Mᵀ` (`n_m × n_m`), the controller's linear response in motor space (docs/model/dep.md §8.1).
     pub fn response_matrix(&self) -> DMatrix<f64> {
-        response_matrix(&self.c_hat, &self.m, self.n_m, self.n_s)
+        response_matrix(self.c_hat(), &self.m, self.n_m, self.n_s)
     }
 
     /// Eigenvalues `(re, im)` of `R = Ĉ Mᵀ`, sorted by modulus, largest first.
@@ -224,8 +260,10 @@ impl Dep {
         }
     }
 
+    /// The row gains g of the chosen normalisation from the current C (Ĉ = diag(g) C W, with
+    /// W the column weights); Ĉ itself is formed only when read.
     fn normalize(&mut self) {
-        let (n_m, n_s) = (self.n_m, self.n_s);
+        let n_m = self.n_m;
         let kappa = self.cfg.kappa;
         let eps = self.cfg.epsilon;
         // Columns of sensors without a motor (vision, and their delay copies) weigh
@@ -234,27 +272,21 @@ impl Dep {
         match self.cfg.normalization {
             Normalization::PerNeuron => {
                 let mut norms = std::mem::take(&mut self.row_acc);
-                row_sums(&self.c, n_s, &mut norms, |j, x| (w[j] * x).powi(2));
-                for i in 0..n_m {
-                    let row = &self.c[i * n_s..(i + 1) * n_s];
-                    let norm = norms[i].sqrt();
-                    let g = kappa / (norm + eps);
-                    let out = &mut self.c_hat[i * n_s..(i + 1) * n_s];
-                    for ((ch, c), wj) in out.iter_mut().zip(row).zip(w) {
-                        *ch = g * wj * c;
+                norms.iter_mut().for_each(|s| *s = -0.0);
+                for (col, wj) in self.c.chunks_exact(n_m).zip(w) {
+                    for (s, c) in norms.iter_mut().zip(col) {
+                        *s += (wj * c).powi(2);
                     }
+                }
+                for (g, n) in self.gain.iter_mut().zip(&norms) {
+                    *g = kappa / (n.sqrt() + eps);
                 }
                 self.row_acc = norms;
             }
             Normalization::PerNeuronLpz => {
                 for i in 0..n_m {
                     let norm = self.row_response_norm(i);
-                    let g = kappa / (norm + eps);
-                    let row = &self.c[i * n_s..(i + 1) * n_s];
-                    let out = &mut self.c_hat[i * n_s..(i + 1) * n_s];
-                    for ((ch, c), wj) in out.iter_mut().zip(row).zip(w) {
-                        *ch = g * wj * c;
-                    }
+                    self.gain[i] = kappa / (norm + eps);
                 }
             }
             Normalization::Global => {
@@ -264,25 +296,26 @@ impl Dep {
                     f2 += r * r;
                 }
                 let g = kappa / (f2.sqrt() + eps);
-                for (k, (ch, c)) in self.c_hat.iter_mut().zip(&self.c).enumerate() {
-                    *ch = g * w[k % n_s] * c;
-                }
+                self.gain.iter_mut().for_each(|x| *x = g);
             }
-            Normalization::None => {
-                for (k, (ch, c)) in self.c_hat.iter_mut().zip(&self.c).enumerate() {
-                    *ch = kappa * w[k % n_s] * c;
-                }
-            }
+            Normalization::None => self.gain.iter_mut().for_each(|x| *x = kappa),
         }
+        self.changed();
+    }
+
+    /// C or g changed: a C or Ĉ formed or restored before no longer holds.
+    fn changed(&mut self) {
+        self.c_rows.take();
+        self.c_hat_cache.take();
+        self.restored_c_hat = None;
     }
 
     /// ‖(C Mᵀ)_i‖ without forming C Mᵀ.
     fn row_response_norm(&self, i: usize) -> f64 {
-        let n_s = self.n_s;
-        let row = &self.c[i * n_s..(i + 1) * n_s];
+        let n_m = self.n_m;
         let mut s = 0.0;
         for mk in &self.m_rows {
-            let r: f64 = mk.iter().map(|&(j, b)| row[j] * b).sum();
+            let r: f64 = mk.iter().map(|&(j, b)| self.c[j * n_m + i] * b).sum();
             s += r * r;
         }
         s.sqrt()
@@ -331,20 +364,27 @@ impl Dep {
         }
     }
 
-    fn learn(&mut self) {
+    /// Learns from the newest sample; true when it also computed Ĉ x into `q`.
+    fn learn(&mut self) -> bool {
         let (n_m, n_s) = (self.n_m, self.n_s);
         let theta = self.cfg.theta;
         match self.cfg.memory {
             Memory::Ema => {
                 if self.t < theta + 1 {
-                    return;
+                    return false;
                 }
                 self.velocities(0);
                 self.virtual_motor_velocity();
                 let u = 1.0 / self.cfg.tau as f64;
+                if self.cfg.normalization == Normalization::PerNeuron {
+                    // One pass over C updates it, finds each row's gain and acts (Ĉ x).
+                    self.ema_learn_and_act(u);
+                    self.bias_step();
+                    return true;
+                }
                 for i in 0..n_m {
                     for j in 0..n_s {
-                        let c = &mut self.c[i * n_s + j];
+                        let c = &mut self.c[j * n_m + i];
                         *c += u * (self.mu[i] * self.v[j] - *c);
                     }
                 }
@@ -353,7 +393,7 @@ impl Dep {
                 // docs/model/dep.md §2.3: W = min(t − θ, τ) − 2 products, the newest pair skipped.
                 let avail = self.t.saturating_sub(theta).min(self.cfg.tau);
                 if avail < 3 {
-                    return;
+                    return false;
                 }
                 let w = avail - 2;
                 self.c.iter_mut().for_each(|c| *c = 0.0);
@@ -362,20 +402,50 @@ impl Dep {
                     self.virtual_motor_velocity();
                     for i in 0..n_m {
                         for j in 0..n_s {
-                            self.c[i * n_s + j] += self.mu[i] * self.v[j];
+                            self.c[j * n_m + i] += self.mu[i] * self.v[j];
                         }
                     }
                 }
             }
         }
         self.normalize();
+        self.bias_step();
+        false
+    }
+
+    /// The bias's homeostatic step from the last output (docs/model/dep.md §6).
+    fn bias_step(&mut self) {
         if self.cfg.bias_rate > 0.0 {
             let y_prev = self.yhist.get(0);
-            for i in 0..n_m {
+            for i in 0..self.n_m {
                 let step = (self.cfg.bias_rate * y_prev[i]).clamp(-BIAS_CLIP, BIAS_CLIP);
                 self.h[i] -= step + BIAS_LEAK * self.h[i];
             }
         }
+    }
+
+    /// The EMA update with the per-neuron norms in one pass over C, the gains, then Ĉ x in a
+    /// second (see [`ema_columns`]).
+    fn ema_learn_and_act(&mut self, u: f64) {
+        let (kappa, eps) = (self.cfg.kappa, self.cfg.epsilon);
+        let mut norms = std::mem::take(&mut self.row_acc);
+        ema_columns(&mut self.c, &self.mu, &self.v, &self.col_w, u, &mut norms);
+        for (g, n) in self.gain.iter_mut().zip(&norms) {
+            *g = kappa / (n.sqrt() + eps);
+        }
+        self.row_acc = norms;
+        act_columns(&self.c, &self.gain, &self.col_w, &self.xs, &mut self.q);
+        self.changed();
+    }
+
+    /// Ĉ x into `q` from C and the gains (or from a restored Ĉ).
+    fn act(&mut self) {
+        if let Some(ch) = &self.restored_c_hat {
+            let xs = &self.xs;
+            row_sums(ch, self.n_s, &mut self.q, |j, a| a * xs[j]);
+            return;
+        }
+        act_columns(&self.c, &self.gain, &self.col_w, &self.xs, &mut self.q);
     }
 
     /// Pure DEP step; see the module documentation.
@@ -405,21 +475,20 @@ impl Dep {
         } else {
             self.xhist.push(&self.xs);
         }
-        if self.learning {
-            self.learn();
+        let acted = self.learning && self.learn();
+        if !acted {
+            self.act();
         }
-        let xs = &self.xs;
-        row_sums(&self.c_hat, self.n_s, &mut self.mu, |j, a| a * xs[j]);
         if self.cfg.output_l2 {
             // DEP-RL: q̂ = q/(‖q‖+ε), y = tanh(κ q̂ + h); κ is applied a second time.
-            let n: f64 = self.mu.iter().map(|q| q * q).sum::<f64>().sqrt();
+            let n: f64 = self.q.iter().map(|q| q * q).sum::<f64>().sqrt();
             let g = self.cfg.kappa / (n + self.cfg.epsilon);
             for i in 0..self.n_m {
-                y[i] = (g * self.mu[i] + self.h[i]).tanh();
+                y[i] = (g * self.q[i] + self.h[i]).tanh();
             }
         } else {
             for i in 0..self.n_m {
-                y[i] = (self.mu[i] + self.h[i]).tanh();
+                y[i] = (self.q[i] + self.h[i]).tanh();
             }
         }
         self.yhist.push(y);
@@ -428,6 +497,132 @@ impl Dep {
         }
         self.t += 1;
     }
+}
+
+/// The EMA step `C_ij ← C_ij + u (μ_i v_j − C_ij)` (docs/model/dep.md §2.2) on C stored column by
+/// column, and each row's squared weighted norm `Σ_j (w_j C_ij)²` into `norms`. Every row's sum
+/// runs in column order from −0.0, so it is the row-by-row loop's bit for bit; strips of rows
+/// are the lanes of the inner loop, which the compiler vectorises.
+fn ema_columns(c: &mut [f64], mu: &[f64], v: &[f64], w: &[f64], u: f64, norms: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked just above.
+        unsafe { avx2::ema_columns(c, mu, v, w, u, norms) };
+        return;
+    }
+    ema_columns_lanes(c, mu, v, w, u, norms);
+}
+
+/// `q_i = Σ_j ((g_i w_j) C_ij) x_j`, Ĉ x with `Ĉ_ij = (g_i w_j) C_ij`, on C stored column by
+/// column; each row summed in column order from −0.0, strips of rows side by side.
+fn act_columns(c: &[f64], gain: &[f64], w: &[f64], xs: &[f64], q: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked just above.
+        unsafe { avx2::act_columns(c, gain, w, xs, q) };
+        return;
+    }
+    act_columns_lanes(c, gain, w, xs, q);
+}
+
+/// The kernels built with AVX2 enabled: the same IEEE operations per lane, wider lanes, no
+/// fused multiply-add, so both builds give the same bits.
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    #[target_feature(enable = "avx2")]
+    pub(super) fn ema_columns(
+        c: &mut [f64],
+        mu: &[f64],
+        v: &[f64],
+        w: &[f64],
+        u: f64,
+        norms: &mut [f64],
+    ) {
+        super::ema_columns_lanes(c, mu, v, w, u, norms)
+    }
+
+    #[target_feature(enable = "avx2")]
+    pub(super) fn act_columns(c: &[f64], gain: &[f64], w: &[f64], xs: &[f64], q: &mut [f64]) {
+        super::act_columns_lanes(c, gain, w, xs, q)
+    }
+}
+
+/// Strips of 32 rows (eight 4-lane sums in flight hide an addition's latency), then 8, then 1.
+#[inline(always)]
+fn strips(n_m: usize, mut f: impl FnMut(usize, usize)) {
+    let mut i0 = 0;
+    for width in [16, 4, 1] {
+        while i0 + width <= n_m {
+            f(i0, width);
+            i0 += width;
+        }
+    }
+}
+
+#[inline(always)]
+fn ema_columns_lanes(c: &mut [f64], mu: &[f64], v: &[f64], w: &[f64], u: f64, norms: &mut [f64]) {
+    let n_m = mu.len();
+    strips(n_m, |i0, width| match width {
+        16 => ema_strip::<16>(c, mu, v, w, u, norms, i0),
+        4 => ema_strip::<4>(c, mu, v, w, u, norms, i0),
+        _ => ema_strip::<1>(c, mu, v, w, u, norms, i0),
+    });
+}
+
+#[inline(always)]
+fn ema_strip<const S: usize>(
+    c: &mut [f64],
+    mu: &[f64],
+    v: &[f64],
+    w: &[f64],
+    u: f64,
+    norms: &mut [f64],
+    i0: usize,
+) {
+    let n_m = mu.len();
+    let m: [f64; S] = mu[i0..i0 + S].try_into().expect("a strip");
+    let mut acc = [-0.0f64; S];
+    for (j, (vj, wj)) in v.iter().zip(w).enumerate() {
+        let at = j * n_m + i0;
+        let col: &mut [f64; S] = (&mut c[at..at + S]).try_into().expect("a strip");
+        for r in 0..S {
+            col[r] += u * (m[r] * vj - col[r]);
+            acc[r] += (wj * col[r]).powi(2);
+        }
+    }
+    norms[i0..i0 + S].copy_from_slice(&acc);
+}
+
+#[inline(always)]
+fn act_columns_lanes(c: &[f64], gain: &[f64], w: &[f64], xs: &[f64], q: &mut [f64]) {
+    let n_m = gain.len();
+    strips(n_m, |i0, width| match width {
+        16 => act_strip::<16>(c, gain, w, xs, q, i0),
+        4 => act_strip::<4>(c, gain, w, xs, q, i0),
+        _ => act_strip::<1>(c, gain, w, xs, q, i0),
+    });
+}
+
+#[inline(always)]
+fn act_strip<const S: usize>(
+    c: &[f64],
+    gain: &[f64],
+    w: &[f64],
+    xs: &[f64],
+    q: &mut [f64],
+    i0: usize,
+) {
+    let n_m = gain.len();
+    let g: [f64; S] = gain[i0..i0 + S].try_into().expect("a strip");
+    let mut acc = [-0.0f64; S];
+    for (j, (wj, xj)) in w.iter().zip(xs).enumerate() {
+        let at = j * n_m + i0;
+        let col: &[f64; S] = (&c[at..at + S]).try_into().expect("a strip");
+        for r in 0..S {
+            acc[r] += g[r] * wj * col[r] * xj;
+        }
+    }
+    q[i0..i0 + S].copy_from_slice(&acc);
 }
 
 /// `out[i] = Σ_j f(j, a[i, j])` for every row of the row-major matrix `a` with `n` columns
@@ -512,8 +707,8 @@ impl Inspect for Dep {
             data,
         };
         match name {
-            "C" => Some(mat(&self.c)),
-            "C_hat" => Some(mat(&self.c_hat)),
+            "C" => Some(mat(self.c())),
+            "C_hat" => Some(mat(self.c_hat())),
             "M" => Some(mat(&self.m)),
             "h" => Some(Inspection::Vector(&self.h)),
             "eig_re" => Some(Inspection::Vector(&self.eig_re)),
@@ -581,8 +776,11 @@ impl Brain for Dep {
             data: data.clone(),
         };
         let mut arrays = BTreeMap::new();
-        arrays.insert("C".into(), arr(self.n_m, self.n_s, &self.c));
-        arrays.insert("C_hat".into(), arr(self.n_m, self.n_s, &self.c_hat));
+        arrays.insert("C".into(), arr(self.n_m, self.n_s, &self.c().to_vec()));
+        arrays.insert(
+            "C_hat".into(),
+            arr(self.n_m, self.n_s, &self.c_hat().to_vec()),
+        );
         arrays.insert("M".into(), arr(self.n_m, self.n_s, &self.m));
         arrays.insert("h".into(), arr(self.n_m, 1, &self.h));
         let mut scalars = BTreeMap::new();
@@ -605,8 +803,13 @@ impl Brain for Dep {
         let c_hat = s.array("C_hat", self.n_m, self.n_s)?.to_vec();
         let m = s.array("M", self.n_m, self.n_s)?.to_vec();
         let h = s.array("h", self.n_m, 1)?.to_vec();
-        self.c = c;
-        self.c_hat = c_hat;
+        for i in 0..self.n_m {
+            for j in 0..self.n_s {
+                self.c[j * self.n_m + i] = c[i * self.n_s + j];
+            }
+        }
+        self.changed();
+        self.restored_c_hat = Some(c_hat);
         self.m_rows = sparse_rows(&m, self.n_m, self.n_s);
         self.m = m;
         self.h = h;

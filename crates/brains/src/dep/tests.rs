@@ -342,3 +342,95 @@ fn blocked_row_sums_are_bit_for_bit_the_plain_sums() {
     super::row_sums(&zeros, n, &mut out, |_, x| x);
     assert!(out.iter().all(|v| v.to_bits() == (-0.0f64).to_bits()));
 }
+
+/// The paper's tick written plainly, pass after pass (docs/model/dep.md §2.2; EMA memory,
+/// per-neuron normalisation, no delay copies, no smoothing): the fused tick must equal it bit
+/// for bit, including the rows left over after the groups of eight.
+struct PlainDep {
+    c: Vec<f64>,
+    hist: Vec<Vec<f64>>,
+    t: usize,
+}
+
+impl PlainDep {
+    fn tick(&mut self, cfg: &DepConfig, w: &[f64], s: &[f64], y: &mut [f64]) {
+        let (n_s, n_m, theta) = (cfg.n_raw, cfg.n_motors, cfg.theta);
+        self.hist.insert(0, s.to_vec());
+        if self.t == 0 {
+            self.hist = vec![s.to_vec(); theta + 2];
+        }
+        self.hist.truncate(theta + 2);
+        if self.t > theta {
+            let chi: Vec<f64> = (0..n_s)
+                .map(|j| self.hist[0][j] - self.hist[1][j])
+                .collect();
+            let v: Vec<f64> = (0..n_s)
+                .map(|j| self.hist[theta][j] - self.hist[theta + 1][j])
+                .collect();
+            let u = 1.0 / cfg.tau as f64;
+            for i in 0..n_m {
+                let mu = chi[i];
+                for j in 0..n_s {
+                    let c = &mut self.c[i * n_s + j];
+                    *c += u * (mu * v[j] - *c);
+                }
+            }
+        }
+        let mut c_hat = vec![0.0; n_m * n_s];
+        for i in 0..n_m {
+            let row = &self.c[i * n_s..(i + 1) * n_s];
+            let norm: f64 = row.iter().zip(w).map(|(c, wj)| (wj * c).powi(2)).sum();
+            let g = cfg.kappa / (norm.sqrt() + cfg.epsilon);
+            for j in 0..n_s {
+                c_hat[i * n_s + j] = g * w[j] * row[j];
+            }
+        }
+        for i in 0..n_m {
+            let q: f64 = (0..n_s).map(|j| c_hat[i * n_s + j] * s[j]).sum();
+            y[i] = q.tanh();
+        }
+        self.t += 1;
+    }
+}
+
+#[test]
+fn the_fused_tick_equals_the_plain_passes_bit_for_bit() {
+    // 13 sensors, 11 motors: one group of eight rows and three single rows; two sensors
+    // without a motor carry the extra gain.
+    let mut cfg = DepConfig::canonical(13, 0.9, 40, 3);
+    cfg.n_motors = 11;
+    cfg.extra_gain = 3.0;
+    let w: Vec<f64> = (0..13).map(|j| if j >= 11 { 3.0 } else { 1.0 }).collect();
+    let mut dep = Dep::new(cfg.clone()).unwrap();
+    let mut plain = PlainDep {
+        c: vec![0.0; 11 * 13],
+        hist: Vec::new(),
+        t: 0,
+    };
+    let (mut y, mut y_ref) = (vec![0.0; 11], vec![0.0; 11]);
+    for t in 0..400 {
+        let s: Vec<f64> = (0..13)
+            .map(|j| (0.07 * t as f64 * (1.0 + j as f64 * 0.13)).sin() + 0.01 * j as f64)
+            .collect();
+        dep.step(&s, &mut y);
+        plain.tick(&cfg, &w, &s, &mut y_ref);
+        for i in 0..11 {
+            assert_eq!(y[i].to_bits(), y_ref[i].to_bits(), "tick {t}, motor {i}");
+        }
+    }
+    assert!(
+        y.iter().any(|v| v.abs() > 0.1),
+        "the test should act: {y:?}"
+    );
+    for (a, b) in dep.c().iter().zip(&plain.c) {
+        assert_eq!(a.to_bits(), b.to_bits());
+    }
+    // Ĉ read after the tick is the one the plain passes formed.
+    let n = plain.c[..13]
+        .iter()
+        .zip(&w)
+        .map(|(c, wj)| (wj * c).powi(2))
+        .sum::<f64>();
+    let g = 0.9 / (n.sqrt() + cfg.epsilon);
+    assert_eq!(dep.c_hat()[12].to_bits(), (g * 3.0 * plain.c[12]).to_bits());
+}

@@ -1,0 +1,126 @@
+//! `somalab bench physics`: each body's cost per control period, and the flagship body's against
+//! MuJoCo on the same model (scripts/mjcf/arm_pendulum.xml), timed in the same run when the
+//! Python of [`super::python`] has `mujoco`.
+
+use std::collections::BTreeMap;
+
+use somalab_core::Value;
+use somalab_experiments::kinds;
+
+use super::{python, python_json, time_per_iter, PYTHON_HINT};
+
+const MUJOCO_BENCH: &str = include_str!("../../../../scripts/mujoco_arm_bench.py");
+const ARM_MJCF: &str = include_str!("../../../../scripts/mjcf/arm_pendulum.xml");
+
+/// The bodies timed: kind, object (muscle arm), control rate of their catalog scenarios.
+const BODIES: &[(&str, &str, f64)] = &[
+    ("muscle_arm", "pendulum", 100.0),
+    ("muscle_arm", "none", 100.0),
+    ("muscle_arm", "bottle_vertical", 100.0),
+    ("muscle_arm", "wheel_frontal", 100.0),
+    ("soft_arm", "", 10.0),
+    ("dev_arm", "", 100.0),
+    ("kinematic_arm", "", 50.0),
+    ("oscillators", "", 100.0),
+];
+
+/// Median seconds per control period of one body under the anchor's commands: a slow sine on
+/// every motor, `y_i = 0.05 sin(2π · 0.5 Hz · t + 2π i / n)` (for the muscle arm, 0.05 of the
+/// 0.03 m stroke, as scripts/mujoco_arm_bench.py drives MuJoCo's).
+fn body_period(kind: &str, object: &str, hz: f64, reps: usize) -> Result<f64, String> {
+    let mut given = BTreeMap::new();
+    if !object.is_empty() {
+        given.insert("object".to_string(), Value::Text(object.into()));
+    }
+    let mut body = kinds::body(kind)
+        .and_then(|k| k.build(&given, 1))
+        .map_err(|e| e.to_string())?;
+    let n = body.motors().len();
+    let dt = 1.0 / hz;
+    let mut k = 0usize;
+    let mut y = vec![0.0; n];
+    let mut failure = None;
+    let iters = if hz <= 10.0 { 20 } else { 200 };
+    let t = time_per_iter(reps, iters, || {
+        let t = k as f64 * dt;
+        for (i, v) in y.iter_mut().enumerate() {
+            let phase = std::f64::consts::TAU * i as f64 / n as f64;
+            *v = 0.05 * (std::f64::consts::TAU * 0.5 * t + phase).sin();
+        }
+        body.set_motors(&y);
+        if let Err(e) = body.step(dt) {
+            failure.get_or_insert(e.to_string());
+        }
+        k += 1;
+    });
+    match failure {
+        Some(e) => Err(format!("the body failed: {e}")),
+        None => Ok(t),
+    }
+}
+
+/// MuJoCo's median seconds per 10 ms period of the same arm, and its version.
+fn mujoco_period(reps: usize) -> Result<(f64, String), String> {
+    let model = std::env::temp_dir().join(format!("somalab-{}-arm.xml", std::process::id()));
+    std::fs::write(&model, ARM_MJCF).map_err(|e| format!("cannot write the model: {e}"))?;
+    let args = vec![
+        "--model".to_string(),
+        model.display().to_string(),
+        "--runs".into(),
+        reps.to_string(),
+        "--seconds".into(),
+        "20".into(),
+    ];
+    let v = python_json("mujoco_arm_bench.py", MUJOCO_BENCH, &args);
+    let _ = std::fs::remove_file(&model);
+    let v = v?;
+    let t = v["per_period_s"]
+        .as_f64()
+        .ok_or("no per_period_s in its answer")?;
+    Ok((t, v["mujoco"].as_str().unwrap_or("?").to_string()))
+}
+
+/// Runs the physics benchmarks and prints a table.
+pub fn physics(reps: usize) {
+    println!(
+        "somalab bench physics: median of {reps} repetitions, per control period of each body\n"
+    );
+    println!(
+        "{:34} {:>8} {:>14} {:>16}",
+        "body", "rate", "per period", "real-time factor"
+    );
+    let mut arm = None;
+    for &(kind, object, hz) in BODIES {
+        let name = format!("{kind} {object}").trim().to_string();
+        match body_period(kind, object, hz, reps) {
+            Ok(t) => {
+                println!(
+                    "{name:34} {:>5.0} Hz {:>11.1} µs {:>15.1}×",
+                    hz,
+                    t * 1e6,
+                    1.0 / (hz * t)
+                );
+                if (kind, object) == ("muscle_arm", "pendulum") {
+                    arm = Some(t);
+                }
+            }
+            Err(e) => println!("{name:34} cannot be timed: {e}"),
+        }
+    }
+    println!();
+    match (arm, mujoco_period(reps)) {
+        (Some(ours), Ok((theirs, version))) => println!(
+            "muscle arm with pendulum against MuJoCo {version} on the same body \
+             (scripts/mjcf/arm_pendulum.xml, 10 × 1 ms steps per period, Python loop at 100 Hz):\n  \
+             somalab {:.1} µs, MuJoCo {:.1} µs, ratio somalab / MuJoCo = {:.2}",
+            ours * 1e6,
+            theirs * 1e6,
+            ours / theirs
+        ),
+        (None, _) => println!("MuJoCo comparison skipped: the muscle arm could not be timed"),
+        (_, Err(why)) => println!(
+            "MuJoCo comparison SKIPPED: {why} ({PYTHON_HINT}, with `pip install mujoco numpy`; now `{}`)",
+            python()
+        ),
+    }
+}
