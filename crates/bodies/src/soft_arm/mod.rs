@@ -737,9 +737,15 @@ impl SoftArm {
         for b in 0..self.cfg.segments {
             let rot = self.poses[b].1;
             let iw = rot * inertia * rot.transpose();
-            m.gemm_tr(self.body_mass(b), &self.jv[b], &self.jv[b], 1.0);
-            tmp.gemm(1.0, &iw, &self.jw[b], 0.0);
-            m.gemm_tr(1.0, &self.jw[b], tmp, 1.0);
+            // Plate b moves only with the coordinates of segments 0..=b: the other columns of
+            // its Jacobians are zero, and so is what they would add to M.
+            let k = 3 * (b + 1);
+            let (jv, jw) = (self.jv[b].columns(0, k), self.jw[b].columns(0, k));
+            let mut block = m.view_mut((0, 0), (k, k));
+            block.gemm_tr(self.body_mass(b), &jv, &jv, 1.0);
+            let mut t = tmp.columns_mut(0, k);
+            t.gemm(1.0, &iw, &jw, 0.0);
+            block.gemm_tr(1.0, &jw, &t, 1.0);
         }
     }
 
