@@ -64,6 +64,9 @@ pub struct ChainSpec {
     pub dt: f64,
     /// Gravity along −Z, m/s².
     pub gravity: f64,
+    /// Constraint-solver iterations per physics step (rapier's default 4; each one rebuilds
+    /// the multibody's mass matrix, the step's main cost).
+    pub solver_iterations: usize,
 }
 
 /// What a body needs from a physics engine.

@@ -32,6 +32,7 @@ impl RapierChain {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::new(0.0, 0.0, -spec.gravity);
         world.integration_parameters.dt = spec.dt;
+        world.integration_parameters.num_solver_iterations = spec.solver_iterations.max(1);
         let base = world.insert_body(RigidBodyBuilder::fixed().build());
         let mut bodies = vec![base];
         let mut joints = vec![None];
@@ -240,6 +241,7 @@ mod tests {
             }],
             dt,
             gravity: 9.81,
+            solver_iterations: 4,
         };
         RapierChain::build(&spec).unwrap()
     }
@@ -331,6 +333,7 @@ mod tests {
             }],
             dt: 0.001,
             gravity: 9.81,
+            solver_iterations: 4,
         };
         let mut p = RapierChain::build(&spec).unwrap();
         let mut ups = Vec::new();

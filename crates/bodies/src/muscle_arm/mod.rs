@@ -199,6 +199,7 @@ impl MuscleArm {
             links,
             dt: p.physics_dt,
             gravity: p.gravity,
+            solver_iterations: p.solver_iterations as usize,
         };
         let physics = RapierChain::build(&spec).map_err(|reason| Error::Numerical {
             what: "building the arm in rapier".into(),

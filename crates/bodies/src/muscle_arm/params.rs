@@ -58,6 +58,7 @@ somalab_core::typed_params! {
         elbow_rest: f64 = num(90.0, 0.0, 137.0, "deg"), "elbow angle of the rest pose";
         connect_all: bool = flag(false), "connect the two shoulder muscles the paper disconnected";
         physics_dt: f64 = num(0.001, 1e-4, 0.01, "s"), "physics time step";
+        solver_iterations: i64 = int(4, 1, 64, "1"), "rapier's constraint-solver iterations per physics step; fewer are faster (2 halve the step's cost) but move multistable outcomes such as the wheel's direction (a model change)";
         gravity: f64 = num(9.81, 0.0, 30.0, "m/s²"), "gravity along −Z";
     }
 }

@@ -110,6 +110,69 @@ fn bit_identical_reruns() {
     }
 }
 
+/// `solver_iterations` reaches rapier: two iterations give another trajectory (a model change),
+/// yet the same motion to well within the swing (2 s of a driven arm with a pushed pendulum,
+/// every joint angle within 0.01 rad of the default's).
+#[test]
+fn fewer_solver_iterations_change_the_trajectory_but_not_the_motion() {
+    let run = |extra: &[(&str, Value)]| {
+        let mut a = arm(extra);
+        a.push("bob", [1.0, 0.5, 0.0], 0.1).unwrap();
+        for k in 0..200 {
+            let y: Vec<f64> = (0..9)
+                .map(|i| 0.3 * ((k + i) as f64 * 0.05).sin())
+                .collect();
+            a.set_motors(&y);
+            a.step(0.01).unwrap();
+        }
+        a.state()
+    };
+    let four = run(&[]);
+    let two = run(&[("solver_iterations", Value::Num(2.0))]);
+    assert_eq!(four, run(&[("solver_iterations", Value::Num(4.0))]));
+    assert!(
+        four.iter().zip(&two).any(|(a, b)| a != b),
+        "the setting had no effect"
+    );
+    let probes = arm(&[]).probes().to_vec();
+    let mut a4 = arm(&[]);
+    let mut a2 = arm(&[("solver_iterations", Value::Num(2.0))]);
+    let angles = [
+        "shoulder_flexion",
+        "shoulder_abduction",
+        "humeral_rotation",
+        "elbow_flexion",
+    ];
+    let idx: Vec<usize> = angles
+        .iter()
+        .map(|n| probes.iter().position(|c| c.name == *n).unwrap())
+        .collect();
+    for a in [&mut a4, &mut a2] {
+        a.push("bob", [1.0, 0.5, 0.0], 0.1).unwrap();
+    }
+    let (mut p4, mut p2) = (vec![0.0; probes.len()], vec![0.0; probes.len()]);
+    for k in 0..200 {
+        let y: Vec<f64> = (0..9)
+            .map(|i| 0.3 * ((k + i) as f64 * 0.05).sin())
+            .collect();
+        for a in [&mut a4, &mut a2] {
+            a.set_motors(&y);
+            a.step(0.01).unwrap();
+        }
+        a4.read_probes(&mut p4);
+        a2.read_probes(&mut p2);
+        for &j in &idx {
+            assert!(
+                (p4[j] - p2[j]).abs() < 0.01,
+                "tick {k}, {}: {} vs {}",
+                probes[j].name,
+                p4[j],
+                p2[j]
+            );
+        }
+    }
+}
+
 #[test]
 fn unknown_push_part_is_an_error() {
     let mut a = arm(&[("object", Value::Text("none".into()))]);

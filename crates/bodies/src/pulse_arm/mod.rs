@@ -62,6 +62,7 @@ impl PulseArm3 {
             links,
             dt,
             gravity: 0.0,
+            solver_iterations: 4,
         })
     }
 

@@ -12,9 +12,11 @@ use super::{python, python_json, time_per_iter, PYTHON_HINT};
 const MUJOCO_BENCH: &str = include_str!("../../../../scripts/mujoco_arm_bench.py");
 const ARM_MJCF: &str = include_str!("../../../../scripts/mjcf/arm_pendulum.xml");
 
-/// The bodies timed: kind, object (muscle arm), control rate of their catalog scenarios.
+/// The bodies timed: kind, object (muscle arm; `+2it`: with 2 solver iterations instead of
+/// 4), control rate of their catalog scenarios.
 const BODIES: &[(&str, &str, f64)] = &[
     ("muscle_arm", "pendulum", 100.0),
+    ("muscle_arm", "pendulum+2it", 100.0),
     ("muscle_arm", "none", 100.0),
     ("muscle_arm", "bottle_vertical", 100.0),
     ("muscle_arm", "wheel_frontal", 100.0),
@@ -29,8 +31,15 @@ const BODIES: &[(&str, &str, f64)] = &[
 /// 0.03 m stroke, as scripts/mujoco_arm_bench.py drives MuJoCo's).
 fn body_period(kind: &str, object: &str, hz: f64, reps: usize) -> Result<f64, String> {
     let mut given = BTreeMap::new();
+    let (object, iterations) = match object.split_once("+2it") {
+        Some((o, _)) => (o, Some(2)),
+        None => (object, None),
+    };
     if !object.is_empty() {
         given.insert("object".to_string(), Value::Text(object.into()));
+    }
+    if let Some(n) = iterations {
+        given.insert("solver_iterations".to_string(), Value::Num(n as f64));
     }
     let mut body = kinds::body(kind)
         .and_then(|k| k.build(&given, 1))
@@ -86,16 +95,18 @@ pub fn physics(reps: usize) {
         "somalab bench physics: median of {reps} repetitions, per control period of each body\n"
     );
     println!(
-        "{:34} {:>8} {:>14} {:>16}",
+        "{:42} {:>8} {:>14} {:>16}",
         "body", "rate", "per period", "real-time factor"
     );
     let mut arm = None;
     for &(kind, object, hz) in BODIES {
-        let name = format!("{kind} {object}").trim().to_string();
+        let name = format!("{kind} {}", object.replace("+2it", ", solver_iterations 2"))
+            .trim()
+            .to_string();
         match body_period(kind, object, hz, reps) {
             Ok(t) => {
                 println!(
-                    "{name:34} {:>5.0} Hz {:>11.1} µs {:>15.1}×",
+                    "{name:42} {:>5.0} Hz {:>11.1} µs {:>15.1}×",
                     hz,
                     t * 1e6,
                     1.0 / (hz * t)
@@ -104,7 +115,7 @@ pub fn physics(reps: usize) {
                     arm = Some(t);
                 }
             }
-            Err(e) => println!("{name:34} cannot be timed: {e}"),
+            Err(e) => println!("{name:42} cannot be timed: {e}"),
         }
     }
     println!();
