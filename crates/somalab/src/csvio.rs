@@ -99,6 +99,26 @@ pub fn read_numeric(
     file: &str,
     non_finite: NonFinite,
 ) -> Result<(Vec<String>, Vec<f64>), Error> {
+    let mut data = Vec::new();
+    let columns = read_numeric_rows(
+        text.as_bytes(),
+        file,
+        non_finite,
+        |_| Ok(()),
+        |row| data.extend_from_slice(row),
+    )?;
+    Ok((columns, data))
+}
+
+/// [`read_numeric`] row by row from `input`: `header` sees the column names first, then `row`
+/// each row's values (a file larger than memory is never held whole); returns the names.
+pub fn read_numeric_rows(
+    input: impl std::io::Read,
+    file: &str,
+    non_finite: NonFinite,
+    header: impl FnOnce(&[String]) -> Result<(), Error>,
+    mut row: impl FnMut(&[f64]),
+) -> Result<Vec<String>, Error> {
     let bad = |reason: String| Error::BadFile {
         file: file.to_string(),
         reason,
@@ -106,7 +126,7 @@ pub fn read_numeric(
     let mut r = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .flexible(true)
-        .from_reader(text.as_bytes());
+        .from_reader(input);
     let columns: Vec<String> = r
         .headers()
         .map_err(|e| bad(format!("cannot read the header line: {e}")))?
@@ -118,7 +138,8 @@ pub fn read_numeric(
             "empty file; expected a header line of column names".into()
         ));
     }
-    let mut data = Vec::new();
+    header(&columns)?;
+    let mut values = Vec::with_capacity(columns.len());
     for record in r.records() {
         let record = record.map_err(|e| bad(format!("cannot read a row: {e}")))?;
         let line = record.position().map_or(0, |p| p.line());
@@ -132,6 +153,7 @@ pub fn read_numeric(
                 columns.len()
             )));
         }
+        values.clear();
         for (j, f) in record.iter().enumerate() {
             let x: f64 = f.parse().map_err(|_| {
                 bad(format!(
@@ -145,41 +167,82 @@ pub fn read_numeric(
                     columns[j]
                 )));
             }
-            data.push(x);
+            values.push(x);
         }
+        row(&values);
     }
-    Ok((columns, data))
+    Ok(columns)
 }
 
 /// A recording's scalar channels from `record.csv`.
 pub fn read_record(text: &str, file: &str) -> Result<Recording, Error> {
-    let (columns, data) = read_numeric(text, file, NonFinite::Keep)?;
-    Ok(Recording::from_rows(columns, data))
+    read_record_from(text.as_bytes(), file, usize::MAX)
+}
+
+/// [`read_record`] row by row from `input`, keeping about `budget_bytes` in memory (a long
+/// run's record reads back as it was recorded: the rest in a temporary file).
+pub fn read_record_from(
+    input: impl std::io::Read,
+    file: &str,
+    budget_bytes: usize,
+) -> Result<Recording, Error> {
+    let rec = std::cell::RefCell::new(Recording::default());
+    read_numeric_rows(
+        input,
+        file,
+        NonFinite::Keep,
+        |columns| {
+            let mut r = Recording::with_budget(columns.iter().skip(1).cloned(), budget_bytes);
+            r.columns = columns.to_vec();
+            *rec.borrow_mut() = r;
+            Ok(())
+        },
+        |row| rec.borrow_mut().push_row(row),
+    )?;
+    Ok(rec.into_inner())
 }
 
 /// A matrix stream from `matrices/NAME.csv`.
 pub fn read_matrix(name: &str, text: &str, file: &str) -> Result<MatrixStream, Error> {
-    let (columns, data) = read_numeric(text, file, NonFinite::Keep)?;
+    read_matrix_from(name, text.as_bytes(), file, usize::MAX)
+}
+
+/// [`read_matrix`] snapshot by snapshot from `input`, keeping about `budget_bytes` in memory.
+pub fn read_matrix_from(
+    name: &str,
+    input: impl std::io::Read,
+    file: &str,
+    budget_bytes: usize,
+) -> Result<MatrixStream, Error> {
+    let m = std::cell::RefCell::new(MatrixStream::new(name, 0, 0, budget_bytes));
+    read_numeric_rows(
+        input,
+        file,
+        NonFinite::Keep,
+        |columns| {
+            let (rows, cols) = matrix_shape(columns, file)?;
+            *m.borrow_mut() = MatrixStream::new(name, rows, cols, budget_bytes);
+            Ok(())
+        },
+        |row| m.borrow_mut().push(row[0], &row[1..]),
+    )?;
+    Ok(m.into_inner())
+}
+
+/// `(rows, cols)` from a matrix file's header `t,r0c0,…,r{R-1}c{C-1}`.
+fn matrix_shape(columns: &[String], file: &str) -> Result<(usize, usize), Error> {
     let shape = columns
         .last()
         .and_then(|c| c.strip_prefix('r'))
         .and_then(|rc| rc.split_once('c'))
         .and_then(|(r, c)| Some((r.parse::<usize>().ok()? + 1, c.parse::<usize>().ok()? + 1)));
-    let width = columns.len();
-    let (rows, cols) = match shape {
-        Some((r, c)) if r * c + 1 == width => (r, c),
-        _ => {
-            return Err(Error::BadFile {
-                file: file.into(),
-                reason: "matrix columns must be t,r0c0,…,r{R-1}c{C-1}".into(),
-            })
-        }
-    };
-    let mut m = MatrixStream::new(name, rows, cols, usize::MAX);
-    for row in data.chunks(width) {
-        m.push(row[0], &row[1..]);
+    match shape {
+        Some((r, c)) if r * c + 1 == columns.len() => Ok((r, c)),
+        _ => Err(Error::BadFile {
+            file: file.into(),
+            reason: "matrix columns must be t,r0c0,…,r{R-1}c{C-1}".into(),
+        }),
     }
-    Ok(m)
 }
 
 #[cfg(test)]

@@ -117,7 +117,19 @@ pub fn render(opts: &RenderOptions, mut say: impl FnMut(&str)) -> Result<Rendere
             "at most two channels",
         ));
     }
-    let rec: Recording = csvio::read_record(&read(dir, "record.csv")?, "record.csv")?;
+    let record = dir.join("record.csv");
+    let input = std::fs::File::open(&record).map_err(|e| Error::BadFile {
+        file: record.display().to_string(),
+        reason: format!(
+            "cannot read it ({e}); is {} a run directory of `somalab run`?",
+            dir.display()
+        ),
+    })?;
+    let rec: Recording = csvio::read_record_from(
+        std::io::BufReader::with_capacity(1 << 16, input),
+        "record.csv",
+        sc.record.memory_bytes,
+    )?;
     if rec.rows() == 0 {
         return Err(Error::BadFile {
             file: dir.join("record.csv").display().to_string(),

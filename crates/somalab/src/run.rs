@@ -442,6 +442,18 @@ pub fn report(dir: &Path) -> Result<(Metrics, Vec<String>), Error> {
             ),
         })
     };
+    let open = |rel: &str| {
+        let p = dir.join(rel);
+        std::fs::File::open(&p)
+            .map(|f| std::io::BufReader::with_capacity(1 << 16, f))
+            .map_err(|e| Error::BadFile {
+                file: p.display().to_string(),
+                reason: format!(
+                    "cannot read it ({e}); is {} a somalab run directory?",
+                    dir.display()
+                ),
+            })
+    };
     let sc = Scenario::parse(&read("scenario.toml")?, "scenario.toml", &[])?;
     // An incomplete run's record stops where the run failed: its metrics would describe
     // another, shorter run, so it is not redrawn.
@@ -473,7 +485,10 @@ pub fn report(dir: &Path) -> Result<(Metrics, Vec<String>), Error> {
         let kind = somalab_experiments::kinds::task(&task.kind)?;
         (kind.run)(&sc, task, &mut sink)?
     } else {
-        let mut rec = csvio::read_record(&read("record.csv")?, "record.csv")?;
+        // Read back within the run's own memory budget: rows three quarters, matrices the rest.
+        let budget = sc.record.memory_bytes;
+        let mut rec = csvio::read_record_from(open("record.csv")?, "record.csv", budget / 4 * 3)?;
+        let per_matrix = budget / 4 / sc.record.matrices.len().max(1);
         if rec.rows() == 0 {
             return Err(Error::BadFile {
                 file: dir.join("record.csv").display().to_string(),
@@ -482,8 +497,9 @@ pub fn report(dir: &Path) -> Result<(Metrics, Vec<String>), Error> {
         }
         for name in sc.record.matrices.iter() {
             let rel = format!("matrices/{name}.csv");
-            if let Ok(text) = read(&rel) {
-                rec.matrices.push(csvio::read_matrix(name, &text, &rel)?);
+            if let Ok(input) = open(&rel) {
+                rec.matrices
+                    .push(csvio::read_matrix_from(name, input, &rel, per_matrix)?);
             }
         }
         for name in sc.record.constants.iter() {

@@ -111,6 +111,13 @@ fn a_run_over_its_memory_budget_writes_the_same_files() {
     assert!(compared >= 10, "only {compared} files compared");
     let toml = std::fs::read_to_string(small.join("scenario.toml")).unwrap();
     assert!(toml.contains("memory_mb = 1"), "{toml}");
+    // `somalab report` reads the record back within the same budget (spilling again) and
+    // recomputes the same metrics and figures.
+    let metrics = std::fs::read(small.join("metrics.json")).unwrap();
+    let figure = std::fs::read(small.join("figures/force_motor_lag.png")).unwrap();
+    somalab::run::report(&small).unwrap();
+    assert!(std::fs::read(small.join("metrics.json")).unwrap() == metrics);
+    assert!(std::fs::read(small.join("figures/force_motor_lag.png")).unwrap() == figure);
     let _ = std::fs::remove_dir_all(small);
     let _ = std::fs::remove_dir_all(large);
 }
