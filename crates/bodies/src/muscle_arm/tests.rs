@@ -111,32 +111,12 @@ fn bit_identical_reruns() {
 }
 
 /// `solver_iterations` reaches rapier: two iterations give another trajectory (a model change),
-/// yet the same motion to well within the swing (2 s of a driven arm with a pushed pendulum,
-/// every joint angle within 0.01 rad of the default's).
+/// yet the same motion to well within its size (2 s of an arm driven at 0.3 of the stroke with a
+/// pushed pendulum, whose joints move by tenths of a radian: every joint angle within 0.01 rad
+/// of the default's at every tick).
 #[test]
 fn fewer_solver_iterations_change_the_trajectory_but_not_the_motion() {
-    let run = |extra: &[(&str, Value)]| {
-        let mut a = arm(extra);
-        a.push("bob", [1.0, 0.5, 0.0], 0.1).unwrap();
-        for k in 0..200 {
-            let y: Vec<f64> = (0..9)
-                .map(|i| 0.3 * ((k + i) as f64 * 0.05).sin())
-                .collect();
-            a.set_motors(&y);
-            a.step(0.01).unwrap();
-        }
-        a.state()
-    };
-    let four = run(&[]);
-    let two = run(&[("solver_iterations", Value::Num(2.0))]);
-    assert_eq!(four, run(&[("solver_iterations", Value::Num(4.0))]));
-    assert!(
-        four.iter().zip(&two).any(|(a, b)| a != b),
-        "the setting had no effect"
-    );
     let probes = arm(&[]).probes().to_vec();
-    let mut a4 = arm(&[]);
-    let mut a2 = arm(&[("solver_iterations", Value::Num(2.0))]);
     let angles = [
         "shoulder_flexion",
         "shoulder_abduction",
@@ -147,10 +127,13 @@ fn fewer_solver_iterations_change_the_trajectory_but_not_the_motion() {
         .iter()
         .map(|n| probes.iter().position(|c| c.name == *n).unwrap())
         .collect();
+    let mut a4 = arm(&[("solver_iterations", Value::Num(4.0))]);
+    let mut a2 = arm(&[("solver_iterations", Value::Num(2.0))]);
     for a in [&mut a4, &mut a2] {
         a.push("bob", [1.0, 0.5, 0.0], 0.1).unwrap();
     }
     let (mut p4, mut p2) = (vec![0.0; probes.len()], vec![0.0; probes.len()]);
+    let mut moved = false;
     for k in 0..200 {
         let y: Vec<f64> = (0..9)
             .map(|i| 0.3 * ((k + i) as f64 * 0.05).sin())
@@ -162,6 +145,7 @@ fn fewer_solver_iterations_change_the_trajectory_but_not_the_motion() {
         a4.read_probes(&mut p4);
         a2.read_probes(&mut p2);
         for &j in &idx {
+            moved |= p4[j] != p2[j];
             assert!(
                 (p4[j] - p2[j]).abs() < 0.01,
                 "tick {k}, {}: {} vs {}",
@@ -171,6 +155,18 @@ fn fewer_solver_iterations_change_the_trajectory_but_not_the_motion() {
             );
         }
     }
+    assert!(moved, "the setting had no effect");
+    // The default is 4: the same state bit for bit.
+    let mut d = arm(&[]);
+    d.push("bob", [1.0, 0.5, 0.0], 0.1).unwrap();
+    for k in 0..200 {
+        let y: Vec<f64> = (0..9)
+            .map(|i| 0.3 * ((k + i) as f64 * 0.05).sin())
+            .collect();
+        d.set_motors(&y);
+        d.step(0.01).unwrap();
+    }
+    assert_eq!(d.state(), a4.state());
 }
 
 #[test]
