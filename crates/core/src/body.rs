@@ -3,7 +3,7 @@
 use crate::channel::Channel;
 use crate::error::{Error, SimFailure};
 use crate::inspect::Inspect;
-use crate::param::Value;
+use crate::param::{ParamSpec, Value};
 use crate::scene::Scene;
 
 /// A robot body. Controllers never see what is behind it (a physics engine or a real robot).
@@ -43,6 +43,17 @@ pub trait Body: Inspect + Send {
     /// order, live or recorded) into `out`, in world coordinates. Bodies that cannot draw
     /// themselves leave `out` empty.
     fn scene(&self, _probes: &[f64], _out: &mut Scene) {}
+    /// The parameters [`Body::set_param`] accepts during a run, with their bounds, unit and
+    /// help as the registry declares them; each spec's `default` holds the value now. A viewer
+    /// builds its controls from this list.
+    fn live_params(&self) -> Vec<ParamSpec> {
+        Vec::new()
+    }
+    /// The parts [`Body::push`] accepts and where each is now (world frame, m): what a viewer
+    /// lets a person grab.
+    fn parts(&self) -> Vec<(&'static str, [f64; 3])> {
+        Vec::new()
+    }
     /// Changes a parameter while running.
     fn set_param(&mut self, key: &str, _value: &Value) -> Result<(), Error> {
         Err(Error::Unsupported {

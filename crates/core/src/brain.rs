@@ -2,7 +2,7 @@
 
 use crate::error::Error;
 use crate::inspect::Inspect;
-use crate::param::Value;
+use crate::param::{ParamSpec, Value};
 use crate::snapshot::Snapshot;
 
 /// A controller over plain slices, so the same brain drives a simulation or a real robot.
@@ -20,6 +20,11 @@ pub trait Brain: Inspect + Send {
     fn set_learning(&mut self, on: bool);
     /// Whether learning is on.
     fn learning(&self) -> bool;
+    /// The parameters [`Brain::set_param`] accepts during a run, with their bounds, unit and
+    /// help; each spec's `default` holds the value now.
+    fn live_params(&self) -> Vec<ParamSpec> {
+        Vec::new()
+    }
     /// Changes a parameter while running.
     fn set_param(&mut self, key: &str, value: &Value) -> Result<(), Error>;
     /// The whole learned state, for store and recall.

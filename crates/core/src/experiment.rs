@@ -3,6 +3,7 @@
 //! and advance the body by one control period. Buffers are sized once; the tick allocates nothing
 //! (events and snapshots aside, which are rare and scheduled).
 
+use std::borrow::BorrowMut;
 use std::collections::BTreeMap;
 
 use crate::body::Body;
@@ -232,6 +233,11 @@ impl Experiment {
         self.brain.as_ref()
     }
 
+    /// The control period, s.
+    pub fn control_dt(&self) -> f64 {
+        self.control_dt
+    }
+
     fn fire(
         &mut self,
         action: &Action,
@@ -248,87 +254,200 @@ impl Experiment {
     /// Runs for `duration` seconds, telling `observer` about every tick, event and second.
     /// A simulation failure ends the run early but keeps everything recorded until then.
     pub fn run(&mut self, duration: f64, observer: &mut dyn Observer) -> Result<RunOutcome, Error> {
-        let n_s = self.body.sensors().len();
-        let n_m = self.body.motors().len();
-        let n_p = self.body.probes().len();
         let ticks = (duration / self.control_dt).round() as u64;
-        let mut channels: Vec<String> = Vec::new();
-        channels.extend(self.body.sensors().iter().map(|c| c.name.clone()));
-        channels.extend(self.body.motors().iter().map(|c| c.name.clone()));
-        channels.extend(self.body.probes().iter().map(|c| c.name.clone()));
-        let mut recorder = Recorder::new(channels, &self.record, self.brain.as_ref(), ticks);
-
-        let mut x = vec![0.0; n_s];
-        let mut y = vec![0.0; n_m];
-        let mut probes = vec![0.0; n_p];
-        let mut events = Vec::new();
-        let mut snapshots = BTreeMap::new();
-        let mut failure = None;
-        let progress_every = (1.0 / self.control_dt).round().max(1.0) as u64;
-        let mut done = 0;
-        for k in 0..ticks {
-            let t = k as f64 * self.control_dt;
-            while let Some(e) = self.schedule.pop_due(t, 0.5 * self.control_dt) {
-                let action = e.action.clone();
-                let logged = self.fire(&action, t, &mut snapshots)?;
-                observer.on_event(&logged);
-                events.push(logged);
-            }
-            self.body.read_sensors(&mut x);
-            if self.sensor_noise > 0.0 {
-                for v in x.iter_mut() {
-                    *v += self.sensor_noise * self.rng.normal();
-                }
-            }
-            if let Some(j) = x.iter().position(|v| !v.is_finite()) {
-                failure = Some(SimFailure {
-                    time: t,
-                    channel: self.body.sensors()[j].name.clone(),
-                    value: x[j],
-                    reason: "a sensor value is not finite".into(),
-                });
+        let mut live = Live::new(&mut *self, ticks);
+        for _ in 0..ticks {
+            if live.tick(&[], observer)?.is_some() {
                 break;
-            }
-            self.brain.step(&x, &mut y);
-            if let Some(j) = y.iter().position(|v| !v.is_finite()) {
-                failure = Some(SimFailure {
-                    time: t,
-                    channel: self.body.motors()[j].name.clone(),
-                    value: y[j],
-                    reason: "the brain produced a non-finite command".into(),
-                });
-                break;
-            }
-            self.body.set_motors(&y);
-            observer.on_tick(&Tick {
-                index: k,
-                t,
-                sensors: &x,
-                motors: &y,
-                body: self.body.as_ref(),
-                brain: self.brain.as_ref(),
-            });
-            if recorder.row_due(k) {
-                self.body.read_probes(&mut probes);
-            }
-            recorder.tick(k, t, &[&x, &y, &probes], self.brain.as_ref());
-            if let Err(f) = self.body.step(self.control_dt) {
-                failure = Some(f);
-                done = k + 1;
-                break;
-            }
-            done = k + 1;
-            if k % progress_every == 0 {
-                observer.on_progress(t);
             }
         }
-        observer.on_progress(done as f64 * self.control_dt);
-        Ok(RunOutcome {
-            recording: recorder.finish(),
-            events,
-            snapshots,
-            failure,
-            ticks: done,
-        })
+        Ok(live.finish(observer))
+    }
+}
+
+/// An experiment advanced one control tick at a time, for a caller that decides as it goes
+/// (a live viewer, a stepping script): the same tick as [`Experiment::run`], which is built on
+/// it, plus actions injected at the tick (a drag, a slider) fired right after the scheduled
+/// ones. `E` is the experiment, owned or borrowed.
+pub struct Live<E: BorrowMut<Experiment>> {
+    exp: E,
+    recorder: Recorder,
+    x: Vec<f64>,
+    y: Vec<f64>,
+    probes: Vec<f64>,
+    events: Vec<LoggedEvent>,
+    snapshots: BTreeMap<String, Snapshot>,
+    failure: Option<SimFailure>,
+    done: u64,
+    progress_every: u64,
+}
+
+impl<E: BorrowMut<Experiment>> Live<E> {
+    /// Starts recording `exp` at tick 0; `ticks_hint` reserves storage for that many ticks.
+    pub fn new(mut exp: E, ticks_hint: u64) -> Self {
+        let e = exp.borrow_mut();
+        let n_s = e.body.sensors().len();
+        let n_m = e.body.motors().len();
+        let n_p = e.body.probes().len();
+        let mut channels: Vec<String> = Vec::new();
+        channels.extend(e.body.sensors().iter().map(|c| c.name.clone()));
+        channels.extend(e.body.motors().iter().map(|c| c.name.clone()));
+        channels.extend(e.body.probes().iter().map(|c| c.name.clone()));
+        let recorder = Recorder::new(channels, &e.record, e.brain.as_ref(), ticks_hint);
+        let progress_every = (1.0 / e.control_dt).round().max(1.0) as u64;
+        Self {
+            exp,
+            recorder,
+            x: vec![0.0; n_s],
+            y: vec![0.0; n_m],
+            probes: vec![0.0; n_p],
+            events: Vec::new(),
+            snapshots: BTreeMap::new(),
+            failure: None,
+            done: 0,
+            progress_every,
+        }
+    }
+
+    /// The experiment.
+    pub fn experiment(&self) -> &Experiment {
+        self.exp.borrow()
+    }
+
+    /// Ticks run so far.
+    pub fn ticks(&self) -> u64 {
+        self.done
+    }
+
+    /// The time of the next tick, s: `ticks() × control period`, the time an action injected
+    /// into the next [`Live::tick`] is logged at.
+    pub fn time(&self) -> f64 {
+        self.done as f64 * self.exp.borrow().control_dt
+    }
+
+    /// Why the run stopped, once the simulation has failed; no tick runs after that.
+    pub fn failure(&self) -> Option<&SimFailure> {
+        self.failure.as_ref()
+    }
+
+    /// Events fired so far.
+    pub fn events(&self) -> &[LoggedEvent] {
+        &self.events
+    }
+
+    /// Snapshots stored so far by `store` actions.
+    pub fn snapshots(&self) -> &BTreeMap<String, Snapshot> {
+        &self.snapshots
+    }
+
+    /// The sensor values the brain saw at the last tick (noise included).
+    pub fn sensors(&self) -> &[f64] {
+        &self.x
+    }
+
+    /// The motor values the brain wrote at the last tick.
+    pub fn motors(&self) -> &[f64] {
+        &self.y
+    }
+
+    /// What has been recorded so far.
+    pub fn recording(&self) -> &Recording {
+        self.recorder.recording()
+    }
+
+    /// One control tick: due scheduled events, then `injected` (in order), then sensors,
+    /// brain, motors, observer, record, body step. Returns the failure that ended the run at
+    /// this tick, if any (and again at every later call, without ticking); an action the body
+    /// or brain refuses is an error, and the tick does not run.
+    pub fn tick(
+        &mut self,
+        injected: &[Action],
+        observer: &mut dyn Observer,
+    ) -> Result<Option<&SimFailure>, Error> {
+        if self.failure.is_some() {
+            return Ok(self.failure.as_ref());
+        }
+        let k = self.done;
+        let e = self.exp.borrow_mut();
+        let t = k as f64 * e.control_dt;
+        while let Some(ev) = e.schedule.pop_due(t, 0.5 * e.control_dt) {
+            let action = ev.action.clone();
+            let logged = e.fire(&action, t, &mut self.snapshots)?;
+            observer.on_event(&logged);
+            self.events.push(logged);
+        }
+        for action in injected {
+            let logged = e.fire(action, t, &mut self.snapshots)?;
+            observer.on_event(&logged);
+            self.events.push(logged);
+        }
+        e.body.read_sensors(&mut self.x);
+        if e.sensor_noise > 0.0 {
+            for v in self.x.iter_mut() {
+                *v += e.sensor_noise * e.rng.normal();
+            }
+        }
+        if let Some(j) = self.x.iter().position(|v| !v.is_finite()) {
+            self.failure = Some(SimFailure {
+                time: t,
+                channel: e.body.sensors()[j].name.clone(),
+                value: self.x[j],
+                reason: "a sensor value is not finite".into(),
+            });
+            return Ok(self.failure.as_ref());
+        }
+        e.brain.step(&self.x, &mut self.y);
+        if let Some(j) = self.y.iter().position(|v| !v.is_finite()) {
+            self.failure = Some(SimFailure {
+                time: t,
+                channel: e.body.motors()[j].name.clone(),
+                value: self.y[j],
+                reason: "the brain produced a non-finite command".into(),
+            });
+            return Ok(self.failure.as_ref());
+        }
+        e.body.set_motors(&self.y);
+        observer.on_tick(&Tick {
+            index: k,
+            t,
+            sensors: &self.x,
+            motors: &self.y,
+            body: e.body.as_ref(),
+            brain: e.brain.as_ref(),
+        });
+        if self.recorder.row_due(k) {
+            e.body.read_probes(&mut self.probes);
+        }
+        self.recorder
+            .tick(k, t, &[&self.x, &self.y, &self.probes], e.brain.as_ref());
+        let stepped = e.body.step(e.control_dt);
+        self.done = k + 1;
+        if let Err(f) = stepped {
+            self.failure = Some(f);
+            return Ok(self.failure.as_ref());
+        }
+        if k % self.progress_every == 0 {
+            observer.on_progress(t);
+        }
+        Ok(None)
+    }
+
+    /// Ends the run: a last progress report, and everything recorded.
+    pub fn finish(self, observer: &mut dyn Observer) -> RunOutcome {
+        self.into_parts(observer).1
+    }
+
+    /// Gives the experiment back with the outcome, e.g. to read the brain's final state.
+    pub fn into_parts(self, observer: &mut dyn Observer) -> (E, RunOutcome) {
+        let dt = self.exp.borrow().control_dt;
+        observer.on_progress(self.done as f64 * dt);
+        let outcome = RunOutcome {
+            recording: self.recorder.finish(),
+            events: self.events,
+            snapshots: self.snapshots,
+            failure: self.failure,
+            ticks: self.done,
+        };
+        (self.exp, outcome)
     }
 }

@@ -28,7 +28,7 @@ pub use body::Body;
 pub use brain::Brain;
 pub use channel::Channel;
 pub use error::{Error, SimFailure};
-pub use experiment::{Experiment, RunOutcome};
+pub use experiment::{Experiment, Live, RunOutcome};
 pub use inspect::{Inspect, Inspection};
 pub use metrics::Metrics;
 pub use observer::{Observer, OnProgress, Quiet, Tick};

@@ -180,6 +180,12 @@ impl ParamSpec {
         self
     }
 
+    /// The same parameter holding `value` as its default (a live parameter's value now).
+    pub fn with_value(mut self, value: Value) -> Self {
+        self.default = value;
+        self
+    }
+
     /// How the bounds read in help and errors.
     pub fn describe_kind(&self) -> String {
         self.kind.describe()

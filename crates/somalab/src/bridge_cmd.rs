@@ -194,7 +194,7 @@ pub fn serve_brain(
         created_utc: iso,
         wall_s,
     };
-    let (dir, report) = commit_outcome(sc, pending, &served.outcome, true, how, bridge)?;
+    let (dir, report) = commit_outcome(sc, pending, &served.outcome, true, how, Some(bridge))?;
     Ok(BridgeSummary {
         dir,
         report,
@@ -282,7 +282,7 @@ pub fn robot(
         created_utc: iso,
         wall_s,
     };
-    let (dir, report) = commit_outcome(sc, pending, &ran.outcome, false, how, bridge)?;
+    let (dir, report) = commit_outcome(sc, pending, &ran.outcome, false, how, Some(bridge))?;
     Ok(BridgeSummary {
         dir,
         report,

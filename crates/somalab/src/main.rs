@@ -41,6 +41,24 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Run a closed-loop scenario live in a window: watch it, handle the body, tune the brain
+    /// (built with `--features view`; docs/view.md).
+    View {
+        /// Catalog name or path to a scenario file.
+        scenario: String,
+        /// Override a key (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Seed (overrides run.seed).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Where saved runs go (default runs/).
+        #[arg(long, default_value = "runs")]
+        runs: PathBuf,
+        /// Start paused.
+        #[arg(long)]
+        paused: bool,
+    },
     /// Check a scenario and print it with every default filled in, without running it.
     Check {
         /// Catalog name or path to a scenario file.
@@ -413,6 +431,43 @@ fn print_bridge(s: &bridge_cmd::BridgeSummary) {
     print_metrics(&s.report.metrics.to_json(), "");
 }
 
+/// `somalab view`: the live lab, when this build has it.
+#[cfg(feature = "view")]
+fn view(scenario: &str, sets: &[String], runs: PathBuf, paused: bool) -> Result<(), Error> {
+    let mut lab = somalab_viewer::Lab::open(scenario, sets)?;
+    lab.paused = paused;
+    let command_line = std::env::args().collect::<Vec<_>>().join(" ");
+    let opened = std::time::Instant::now();
+    let saver: somalab_viewer::Saver = Box::new(move |sc, outcome| {
+        std::fs::create_dir_all(&runs).map_err(|e| Error::io(&runs, e))?;
+        run::save_live(
+            sc,
+            outcome,
+            &runs,
+            &command_line,
+            opened.elapsed().as_secs_f64(),
+        )
+    });
+    somalab_viewer::open_window(somalab_viewer::LabApp::new(lab, Some(saver)))
+}
+
+/// `somalab view` in a build without the viewer: says how to get it.
+#[cfg(not(feature = "view"))]
+fn view(scenario: &str, sets: &[String], _runs: PathBuf, _paused: bool) -> Result<(), Error> {
+    // The scenario is still checked, so a typo is reported before the advice.
+    somalab_experiments::Scenario::parse(
+        &somalab_experiments::catalog::load(scenario)?.0,
+        scenario,
+        sets,
+    )?;
+    Err(Error::Unsupported {
+        what: "`somalab view`".into(),
+        reason: "this somalab was built without the viewer; install it with \
+                 `cargo install --path crates/somalab --features view` (docs/view.md)"
+            .into(),
+    })
+}
+
 fn main_inner(cli: Cli) -> Result<(), Error> {
     match cli.command {
         Command::List => {
@@ -477,6 +532,18 @@ fn main_inner(cli: Cli) -> Result<(), Error> {
                 print_metrics(&s.metrics.to_json(), "");
             }
             Ok(())
+        }
+        Command::View {
+            scenario,
+            mut set,
+            seed,
+            runs,
+            paused,
+        } => {
+            if let Some(s) = seed {
+                set.push(format!("run.seed={s}"));
+            }
+            view(&scenario, &set, runs, paused)
         }
         Command::Report { dir } => {
             let (m, figs) = run::report(&dir)?;

@@ -264,7 +264,7 @@ pub(crate) fn commit_outcome(
     outcome: &RunOutcome,
     analyse: bool,
     how: RanAs<'_>,
-    bridge: serde_json::Value,
+    bridge: Option<serde_json::Value>,
 ) -> Result<(PathBuf, LoopReport), Error> {
     let RanAs {
         command_line,
@@ -293,10 +293,39 @@ pub(crate) fn commit_outcome(
         "metrics.json",
         &json_text("metrics.json", &report.metrics.to_json())?,
     )?;
-    let manifest = loop_manifest(sc, &report, &sink, wall_s, command_line, iso, Some(bridge));
+    let manifest = loop_manifest(sc, &report, &sink, wall_s, command_line, iso, bridge);
     pending.write("manifest.json", &json_text("manifest.json", &manifest)?)?;
     drop(sink);
     Ok((pending.commit()?, report))
+}
+
+/// Writes a live session (`somalab view`) as a run directory `PARENT/NAME-live-TIMESTAMP`:
+/// `sc` is the session's scenario with its interactions as events (so `somalab run` on the
+/// directory's `scenario.toml` replays it), `outcome` what it recorded; analyses and figures
+/// run as for a headless run. `wall_s` is how long the session has been open.
+pub fn save_live(
+    sc: &Scenario,
+    outcome: &RunOutcome,
+    parent: &Path,
+    command_line: &str,
+    wall_s: f64,
+) -> Result<PathBuf, Error> {
+    let (stamp, iso) = timestamps();
+    let pending = PendingDir::start(parent.join(format!("{}-live-{stamp}", sc.name)))?;
+    pending.write("scenario.toml", sc.resolved_toml.as_bytes())?;
+    let how = RanAs {
+        command_line,
+        created_utc: iso,
+        wall_s,
+    };
+    let (dir, report) = commit_outcome(sc, pending, outcome, true, how, None)?;
+    match report.analysis_error {
+        Some(e) => Err(Error::Other(format!(
+            "the run was saved in {} but its analysis failed: {e}",
+            dir.display()
+        ))),
+        None => Ok(dir),
+    }
 }
 
 /// Runs a parsed scenario and writes its run directory.

@@ -17,7 +17,9 @@ pub mod wheel;
 pub use params::registry;
 
 use nalgebra::{DMatrix, DVector};
-use somalab_core::{Body, Channel, Error, Inspect, Inspection, Params, Scene, SimFailure, Value};
+use somalab_core::{
+    Body, Channel, Error, Inspect, Inspection, ParamSpec, Params, Scene, SimFailure, Value,
+};
 
 use crate::backend::rapier::RapierChain;
 use crate::backend::{ChainSpec, JointSpec, LinkSpec, Physics};
@@ -800,6 +802,42 @@ impl Body for MuscleArm {
 
     fn scene(&self, probes: &[f64], out: &mut Scene) {
         self.draw(probes, out);
+    }
+
+    fn live_params(&self) -> Vec<ParamSpec> {
+        let reg = registry();
+        let axis = ["x", "y", "z"][self.hand.axis.min(2)];
+        let mut now = vec![
+            ("beta", Value::Num(self.beta)),
+            ("hand_stiffness", Value::Num(self.hand.stiffness)),
+            ("hand_amplitude", Value::Num(self.hand.amplitude)),
+            ("hand_frequency", Value::Num(self.hand.frequency)),
+            ("hand_axis", Value::Text(axis.into())),
+        ];
+        if self.has_bob {
+            now.push(("bob_hold", Value::Num(self.bob_hold)));
+        }
+        if let Some(w) = &self.wheel {
+            now.push(("wheel_torque", Value::Num(w.torque)));
+        }
+        if let Some(v) = &self.vision {
+            now.push(("camera_roll", Value::Num(v.roll_target.to_degrees())));
+            now.push(("camera_covered", Value::Bool(v.covered)));
+        }
+        now.into_iter()
+            .filter_map(|(k, v)| reg.spec(k).map(|s| s.clone().with_value(v)))
+            .collect()
+    }
+
+    fn parts(&self) -> Vec<(&'static str, [f64; 3])> {
+        let mut parts = vec![
+            ("tip", self.tip()),
+            ("elbow", self.physics.point_world(link::FORE, [0.0; 3])),
+        ];
+        if let Some(b) = self.bob() {
+            parts.push(("bob", b));
+        }
+        parts
     }
 
     fn set_param(&mut self, key: &str, value: &Value) -> Result<(), Error> {

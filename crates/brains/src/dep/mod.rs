@@ -22,7 +22,7 @@ use std::sync::OnceLock;
 
 use nalgebra::DMatrix;
 use somalab_core::snapshot::Array;
-use somalab_core::{Brain, Error, Inspect, Inspection, Snapshot, Value};
+use somalab_core::{Brain, Error, Inspect, Inspection, ParamSpec, Snapshot, Value};
 
 /// Bias step clip and leak (docs/model/dep.md §6).
 const BIAS_CLIP: f64 = 0.05;
@@ -742,6 +742,17 @@ impl Brain for Dep {
 
     fn learning(&self) -> bool {
         self.learning
+    }
+
+    fn live_params(&self) -> Vec<ParamSpec> {
+        let reg = registry();
+        let now = [
+            ("kappa", Value::Num(self.cfg.kappa)),
+            ("bias_rate", Value::Num(self.cfg.bias_rate)),
+        ];
+        now.into_iter()
+            .filter_map(|(k, v)| reg.spec(k).map(|s| s.clone().with_value(v)))
+            .collect()
     }
 
     fn set_param(&mut self, key: &str, value: &Value) -> Result<(), Error> {
