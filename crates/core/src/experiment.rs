@@ -147,6 +147,12 @@ pub fn fire_on_brain(
             brain.restore(s)?;
             ("recall", name.clone())
         }
+        Action::Load { name, snapshot, .. } => {
+            // Logged by name alone: the run directory's copy replays it from another path.
+            brain.restore(snapshot)?;
+            snapshots.insert(name.clone(), (**snapshot).clone());
+            ("load", name.clone())
+        }
         other => {
             return Err(Error::Other(format!(
                 "{other:?} acts on the body, not the brain"

@@ -4,6 +4,7 @@
 use serde::Serialize;
 
 use crate::param::Value;
+use crate::snapshot::Snapshot;
 
 /// Which side of the loop a parameter change goes to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -50,6 +51,16 @@ pub enum Action {
     Recall {
         /// Snapshot name.
         name: String,
+    },
+    /// Restore a state read from a snapshot file (read when the scenario was read, so firing
+    /// it touches no file); it is also kept as a stored snapshot under `name`.
+    Load {
+        /// The name it is stored under (and written as `snapshots/NAME.json`).
+        name: String,
+        /// The file it came from, as the scenario wrote it.
+        path: String,
+        /// The state.
+        snapshot: Box<Snapshot>,
     },
 }
 

@@ -5,6 +5,7 @@ use somalab_core::experiment::fire_on_body;
 use somalab_core::experiment::RunOutcome;
 use somalab_core::{
     Action, Body, Error, Experiment, Metrics, Observer, Recording, Schedule, SimFailure, Sink,
+    Snapshot,
 };
 
 use crate::config::Scenario;
@@ -112,18 +113,39 @@ pub fn check_against_body(sc: &Scenario, body: &dyn Body) -> Result<(), Error> {
     Ok(())
 }
 
+/// Checks that `snapshot` fits the scenario's brain (its kind and shapes) by restoring it into
+/// a separate copy of that brain, so a `load` is refused before the run, not in the middle.
+pub fn check_snapshot(sc: &Scenario, body: &dyn Body, snapshot: &Snapshot) -> Result<(), Error> {
+    let context = brain_context(sc, body);
+    let mut probe = kinds::brain(&sc.brain_kind)?.build(&sc.brain, &context)?;
+    probe.restore(snapshot)
+}
+
+fn brain_context(sc: &Scenario, body: &dyn Body) -> kinds::BrainContext {
+    kinds::BrainContext {
+        n_sensors: body.sensors().len(),
+        n_motors: Some(body.motors().len()),
+        dt: sc.dt(),
+        seed: sc.seed(),
+    }
+}
+
 /// Builds the scenario's experiment: body and brain from their kinds, sizes checked, and
 /// what the scenario names of the body (channels, parts) checked against it.
 pub fn build(sc: &Scenario) -> Result<Experiment, Error> {
     analyses::schedule::check(sc)?;
     let body = kinds::body(&sc.body_kind)?.build(&sc.body, sc.seed())?;
     check_against_body(sc, body.as_ref())?;
-    let context = kinds::BrainContext {
-        n_sensors: body.sensors().len(),
-        n_motors: Some(body.motors().len()),
-        dt: sc.dt(),
-        seed: sc.seed(),
-    };
+    for (i, e) in sc.events.iter().enumerate() {
+        if let Action::Load { path, snapshot, .. } = &e.action {
+            check_snapshot(sc, body.as_ref(), snapshot).map_err(|err| Error::BadValue {
+                key: format!("event[{i}].path"),
+                value: format!("\"{path}\""),
+                expected: format!("a snapshot of this scenario's brain ({err})"),
+            })?;
+        }
+    }
+    let context = brain_context(sc, body.as_ref());
     let brain = kinds::brain(&sc.brain_kind)?.build(&sc.brain, &context)?;
     Experiment::new(
         body,

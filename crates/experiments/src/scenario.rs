@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 
 use somalab_core::experiment::RecordSpec;
 use somalab_core::suggest::nearest;
-use somalab_core::{Action, Error, Event, Params, Registry, Target, Value};
+use somalab_core::{Action, Error, Event, Params, Registry, Snapshot, Target, Value};
 
 pub use crate::config::{BridgeParams, RecordParams, RunParams, Scenario, Section};
 use crate::kinds::{self, SectionParams};
@@ -403,10 +403,37 @@ fn section(
     })
 }
 
-fn event(t: &toml::Table, index: usize) -> Result<Event, Error> {
+/// Checks a snapshot name (`store`, `recall`, `load`): it becomes the file
+/// `snapshots/NAME.json` of the run directory, so only letters, digits, `-`, `_` and inner `.`.
+pub fn check_snapshot_name(key: &str, name: &str) -> Result<(), Error> {
+    let ok = !name.is_empty()
+        && name.len() <= 64
+        && !name.starts_with('.')
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'));
+    if ok {
+        Ok(())
+    } else {
+        Err(Error::BadValue {
+            key: key.to_string(),
+            value: format!("\"{name}\""),
+            expected: "a snapshot name of letters, digits, '-', '_' and '.' (not first), at \
+                       most 64 characters: it names the file snapshots/NAME.json"
+                .into(),
+        })
+    }
+}
+
+fn event(
+    t: &toml::Table,
+    index: usize,
+    base: &std::path::Path,
+    preloaded: &[(String, Snapshot)],
+) -> Result<Event, Error> {
     let key = |k: &str| format!("event[{index}].{k}");
     let allowed = [
-        "at", "action", "key", "value", "part", "force", "duration", "name",
+        "at", "action", "key", "value", "part", "force", "duration", "name", "path",
     ];
     for k in t.keys() {
         if !allowed.contains(&k.as_str()) {
@@ -443,6 +470,11 @@ fn event(t: &toml::Table, index: usize) -> Result<Event, Error> {
             }),
         }
     };
+    let name = || -> Result<String, Error> {
+        let n = text("name")?;
+        check_snapshot_name(&key("name"), &n)?;
+        Ok(n)
+    };
     let at = num("at")?;
     if at < 0.0 {
         return Err(Error::BadValue {
@@ -451,7 +483,9 @@ fn event(t: &toml::Table, index: usize) -> Result<Event, Error> {
             expected: "a time ≥ 0 s".into(),
         });
     }
-    let actions = ["freeze", "unfreeze", "set", "push", "store", "recall"];
+    let actions = [
+        "freeze", "unfreeze", "set", "push", "store", "recall", "load",
+    ];
     let action = match text("action")?.as_str() {
         "freeze" => Action::Freeze,
         "unfreeze" => Action::Unfreeze,
@@ -506,12 +540,43 @@ fn event(t: &toml::Table, index: usize) -> Result<Event, Error> {
                 duration,
             }
         }
-        "store" => Action::Store {
-            name: text("name")?,
-        },
-        "recall" => Action::Recall {
-            name: text("name")?,
-        },
+        "store" => Action::Store { name: name()? },
+        "recall" => Action::Recall { name: name()? },
+        "load" => {
+            let path = text("path")?;
+            if let Some((_, snapshot)) = preloaded.iter().find(|(p, _)| *p == path) {
+                return Ok(Event {
+                    at,
+                    action: Action::Load {
+                        name: name()?,
+                        path,
+                        snapshot: Box::new(snapshot.clone()),
+                    },
+                });
+            }
+            let file = if std::path::Path::new(&path).is_absolute() {
+                std::path::PathBuf::from(&path)
+            } else {
+                base.join(&path)
+            };
+            let json = std::fs::read_to_string(&file).map_err(|e| Error::BadValue {
+                key: key("path"),
+                value: format!("\"{path}\""),
+                expected: format!(
+                    "a snapshot file that can be read ({}: {e}); paths are relative to the \
+                     scenario file's folder",
+                    file.display()
+                ),
+            })?;
+            Action::Load {
+                name: name()?,
+                path,
+                snapshot: Box::new(somalab_core::Snapshot::from_json(
+                    &json,
+                    &file.display().to_string(),
+                )?),
+            }
+        }
         other => {
             return Err(Error::BadValue {
                 key: key("action"),
@@ -536,6 +601,28 @@ impl Scenario {
         file: &str,
         sets: &[String],
         side: Side,
+    ) -> Result<Scenario, Error> {
+        Self::parse_with(text, file, sets, side, &[])
+    }
+
+    /// [`Scenario::parse`] with snapshot files already read: a `load` event whose path is one
+    /// of `preloaded`'s takes that state instead of reading the file (a live session replays
+    /// the state it loaded, whatever has happened to the file since).
+    pub fn parse_preloaded(
+        text: &str,
+        file: &str,
+        sets: &[String],
+        preloaded: &[(String, Snapshot)],
+    ) -> Result<Scenario, Error> {
+        Self::parse_with(text, file, sets, Side::Whole, preloaded)
+    }
+
+    fn parse_with(
+        text: &str,
+        file: &str,
+        sets: &[String],
+        side: Side,
+        preloaded: &[(String, Snapshot)],
     ) -> Result<Scenario, Error> {
         let mut doc = parse_toml(text, file)?;
         for s in sets {
@@ -651,7 +738,16 @@ impl Scenario {
         let events = array_of_tables(&doc, "event")?
             .into_iter()
             .enumerate()
-            .map(|(i, t)| event(t, i))
+            .map(|(i, t)| {
+                event(
+                    t,
+                    i,
+                    std::path::Path::new(file)
+                        .parent()
+                        .unwrap_or(std::path::Path::new("")),
+                    preloaded,
+                )
+            })
             .collect::<Result<Vec<_>, _>>()?;
         for (i, e) in events.iter().enumerate() {
             if let Action::Set { target, key, value } = &e.action {
@@ -772,6 +868,18 @@ impl Scenario {
                 );
             }
             resolved.insert("task".into(), toml::Value::Table(table));
+        }
+        // A loaded snapshot is written with the run (snapshots/NAME.json), so the run
+        // directory's scenario names that copy and replays from the directory alone.
+        if let Some(toml::Value::Array(list)) = resolved.get_mut("event") {
+            for (e, t) in events.iter().zip(list.iter_mut()) {
+                if let (Action::Load { name, .. }, toml::Value::Table(t)) = (&e.action, t) {
+                    t.insert(
+                        "path".into(),
+                        toml::Value::String(format!("snapshots/{name}.json")),
+                    );
+                }
+            }
         }
         let resolved_toml = toml::to_string(&resolved).unwrap_or_default();
 

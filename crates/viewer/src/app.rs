@@ -31,7 +31,9 @@ pub struct LabApp {
     /// Channels shown in the plots.
     pub plotted: BTreeSet<String>,
     slot_name: String,
-    snapshot_path: String,
+    /// The snapshot file that "Save brain" writes and "Load brain" reads.
+    pub snapshot_path: String,
+    loaded: usize,
     seed: u64,
     speed: f64,
     fastest: bool,
@@ -60,6 +62,7 @@ impl LabApp {
             plotted,
             slot_name: "pattern1".into(),
             snapshot_path: "brain.json".into(),
+            loaded: 0,
             seed,
             speed: 1.0,
             fastest: false,
@@ -219,8 +222,9 @@ impl LabApp {
                 }
             });
         }
+        ui.add(egui::TextEdit::singleline(&mut self.snapshot_path).desired_width(200.0))
+            .on_hover_text("snapshot file");
         ui.horizontal(|ui| {
-            ui.add(egui::TextEdit::singleline(&mut self.snapshot_path).desired_width(130.0));
             if ui
                 .button("Save brain")
                 .on_hover_text("write the brain's state now as a snapshot file")
@@ -233,11 +237,52 @@ impl LabApp {
                 };
                 self.lab.say(said);
             }
+            if ui
+                .button("Load brain")
+                .on_hover_text("restore the brain from that snapshot file, kept as a slot")
+                .clicked()
+            {
+                self.loaded += 1;
+                let name = format!("loaded{}", self.loaded);
+                if let Err(e) = self.lab.load_snapshot(&self.snapshot_path, &name) {
+                    self.lab.say(format!("brain not loaded: {e}"));
+                }
+            }
         });
         ui.separator();
         ui.heading("Body");
         for spec in &body {
             self.param(ui, Target::Body, spec);
+        }
+        let parts = self.lab.parts();
+        if !parts.is_empty() {
+            ui.separator();
+            ui.label("Push (5 N for 0.2 s)");
+            for (part, _) in parts {
+                ui.horizontal(|ui| {
+                    ui.label(part);
+                    for (label, f) in [
+                        ("+x", [5.0, 0.0, 0.0]),
+                        ("-x", [-5.0, 0.0, 0.0]),
+                        ("+y", [0.0, 5.0, 0.0]),
+                        ("-y", [0.0, -5.0, 0.0]),
+                        ("+z", [0.0, 0.0, 5.0]),
+                        ("-z", [0.0, 0.0, -5.0]),
+                    ] {
+                        if ui
+                            .small_button(label)
+                            .on_hover_text(format!("push {part} along {label}"))
+                            .clicked()
+                        {
+                            self.lab.act(Action::Push {
+                                part: part.to_string(),
+                                force: f,
+                                duration: 0.2,
+                            });
+                        }
+                    }
+                });
+            }
         }
         ui.separator();
         ui.label("Handling");

@@ -12,6 +12,7 @@ use somalab_core::{
     Action, Error, Event, Experiment, Inspection, Live, ParamSpec, Quiet, RunOutcome, Scene,
     Snapshot, Target, Value,
 };
+use somalab_experiments::scenario::check_snapshot_name;
 use somalab_experiments::{catalog, closed_loop, Scenario};
 
 use crate::drag::Drag;
@@ -309,6 +310,20 @@ impl Lab {
                 reg.specs.push(spec.clone());
                 reg.check(key, value).map(|_| ())
             }
+            Action::Store { name } => check_snapshot_name("slot", name),
+            Action::Load {
+                name,
+                path,
+                snapshot,
+            } => {
+                check_snapshot_name("slot", name)?;
+                closed_loop::check_snapshot(&self.scenario, self.live.experiment().body(), snapshot)
+                    .map_err(|e| Error::BadValue {
+                        key: "load".into(),
+                        value: format!("\"{path}\""),
+                        expected: format!("a snapshot of this scenario's brain ({e})"),
+                    })
+            }
             Action::Recall { name } if !self.live.snapshots().contains_key(name) => {
                 Err(Error::missing(
                     format!("the recall of `{name}`"),
@@ -318,6 +333,21 @@ impl Lab {
             }
             _ => Ok(()),
         }
+    }
+
+    /// Queues the brain state of snapshot file `path` for the next tick, kept as slot `name`
+    /// (the file is read now; the saved run keeps a copy, so its replay needs no other file).
+    pub fn load_snapshot(&mut self, path: &str, name: &str) -> Result<(), Error> {
+        let file = std::path::Path::new(path);
+        let text = std::fs::read_to_string(file).map_err(|e| Error::io(file, e))?;
+        let snapshot = Snapshot::from_json(&text, path)?;
+        let absolute = std::fs::canonicalize(file).map_err(|e| Error::io(file, e))?;
+        self.act(Action::Load {
+            name: name.to_string(),
+            path: absolute.display().to_string(),
+            snapshot: Box::new(snapshot),
+        });
+        Ok(())
     }
 
     /// One tick now, paused or not.
@@ -427,7 +457,15 @@ impl Lab {
     /// The scenario of [`Lab::replay_toml`], parsed, and the outcome so far (the brain's state
     /// now stored as the snapshot `final`, as a headless run stores it).
     pub fn outcome(&self) -> Result<(Scenario, RunOutcome), Error> {
-        let sc = Scenario::parse(&self.replay_toml()?, "scenario.toml", &[])?;
+        let loaded: Vec<(String, Snapshot)> = self
+            .interactions
+            .iter()
+            .filter_map(|e| match &e.action {
+                Action::Load { path, snapshot, .. } => Some((path.clone(), (**snapshot).clone())),
+                _ => None,
+            })
+            .collect();
+        let sc = Scenario::parse_preloaded(&self.replay_toml()?, "scenario.toml", &[], &loaded)?;
         let mut snapshots: BTreeMap<String, Snapshot> = self.live.snapshots().clone();
         snapshots.insert("final".into(), self.brain_snapshot());
         let outcome = RunOutcome {
@@ -489,6 +527,11 @@ fn event_table(e: &Event) -> toml::Table {
         Action::Recall { name } => {
             t.insert("action".into(), text("recall"));
             t.insert("name".into(), text(name));
+        }
+        Action::Load { name, path, .. } => {
+            t.insert("action".into(), text("load"));
+            t.insert("name".into(), text(name));
+            t.insert("path".into(), text(path));
         }
     }
     t

@@ -164,6 +164,16 @@ fn a_drag_and_a_kappa_change_replay_headless_bit_for_bit() {
         return;
     };
     h.run_steps(30);
+    // A slot and a snapshot file of the brain as it is now.
+    let brain_file = runs.join("brain.json");
+    h.state_mut().snapshot_path = brain_file.display().to_string();
+    h.get_by_label("Store").click();
+    // The slot's row appears once the next tick has stored it.
+    h.run_steps(2);
+    assert_eq!(h.state().lab.slots(), ["pattern1"]);
+    h.get_by_label("Save brain").click();
+    h.run_steps(1);
+    assert!(brain_file.exists(), "{:?}", h.state().lab.message());
     // Grab the bob's handle and pull it sideways and up over half a second.
     let bob = h
         .state()
@@ -181,7 +191,35 @@ fn a_drag_and_a_kappa_change_replay_headless_bit_for_bit() {
     h.get_by_role_and_label(Role::Slider, "kappa")
         .set_value_accesskit(0.25);
     h.run_steps(20);
+    // Back to the stored pattern, then to the saved file, then a push by button.
+    h.get_by_label("Recall pattern1").click();
+    h.run_steps(10);
+    h.get_by_label("Load brain").click();
+    h.run_steps(10);
+    h.get_by_label("Freeze learning").click();
+    h.run_steps(5);
+    h.get_by_label("Unfreeze learning").click();
+    h.run_steps(5);
     let lab = &h.state().lab;
+    let fired: Vec<&str> = lab
+        .interactions()
+        .iter()
+        .map(|e| match &e.action {
+            Action::Store { .. } => "store",
+            Action::Recall { .. } => "recall",
+            Action::Load { .. } => "load",
+            Action::Freeze => "freeze",
+            Action::Unfreeze => "unfreeze",
+            _ => "",
+        })
+        .filter(|w| !w.is_empty())
+        .collect();
+    assert_eq!(
+        fired,
+        ["store", "recall", "load", "freeze", "unfreeze"],
+        "{:?}",
+        lab.message()
+    );
     let pushes = lab
         .interactions()
         .iter()
@@ -204,8 +242,11 @@ fn a_drag_and_a_kappa_change_replay_headless_bit_for_bit() {
     let live_dir = only_dir(&runs);
 
     // Replay headless from the saved scenario alone.
-    let text = std::fs::read_to_string(live_dir.join("scenario.toml")).unwrap();
-    let sc = Scenario::parse(&text, "scenario.toml", &[]).unwrap();
+    let scenario_file = live_dir.join("scenario.toml");
+    let text = std::fs::read_to_string(&scenario_file).unwrap();
+    // The saved run replays from its own folder: the loaded brain is its snapshots/loaded1.json.
+    std::fs::remove_file(&brain_file).unwrap();
+    let sc = Scenario::parse(&text, &scenario_file.display().to_string(), &[]).unwrap();
     let replay_dir = runs.join("replay");
     let summary = somalab::run::run(
         &sc,

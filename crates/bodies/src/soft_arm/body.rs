@@ -7,8 +7,8 @@
 //! scenario's `run.control_hz` must be 1/Δ.
 
 use somalab_core::{
-    Body, Channel, Error, Inspect, Inspection, Params, Registry, Role, Scene, Shape, SimFailure,
-    Value,
+    Body, Channel, Error, Inspect, Inspection, ParamSpec, Params, Registry, Role, Scene, Shape,
+    SimFailure, Value,
 };
 
 use super::{Mount, SoftArm, SoftArmConfig};
@@ -257,6 +257,19 @@ impl Body for SoftArmBody {
         }
         // The push acts within one control period: its impulse F·d is applied at once.
         self.arm.impulse(force.map(|f| f * duration))
+    }
+
+    fn live_params(&self) -> Vec<ParamSpec> {
+        registry()
+            .spec("payload")
+            .map(|s| s.clone().with_value(Value::Num(self.arm.payload())))
+            .into_iter()
+            .collect()
+    }
+
+    fn parts(&self) -> Vec<(&'static str, [f64; 3])> {
+        let t = self.arm.tip();
+        vec![("tip", [t.x, t.y, t.z])]
     }
 
     fn set_param(&mut self, key: &str, value: &Value) -> Result<(), Error> {

@@ -500,6 +500,11 @@ impl SoftArm {
         ]
     }
 
+    /// The tip payload now, kg.
+    pub fn payload(&self) -> f64 {
+        self.cfg.payload
+    }
+
     /// Sets the tip payload, kg (adding or removing mass at any step).
     pub fn set_payload(&mut self, mass: f64) -> Result<(), Error> {
         if !(mass.is_finite() && mass >= 0.0) {
