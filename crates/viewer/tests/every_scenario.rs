@@ -11,7 +11,10 @@ fn every_closed_loop_scenario_runs_live_and_its_session_replays() {
     for (name, _) in catalog::list() {
         let sc = Scenario::parse(&catalog::load(&name).unwrap().0, &name, &[]).unwrap();
         if sc.task.is_some() {
-            assert!(Lab::open(&name, &[]).is_err(), "{name}: a task has no live view");
+            assert!(
+                Lab::open(&name, &[]).is_err(),
+                "{name}: a task has no live view"
+            );
             continue;
         }
         let mut lab = Lab::open(&name, &[]).unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -31,7 +34,9 @@ fn every_closed_loop_scenario_runs_live_and_its_session_replays() {
         for i in 0..again.recording.rows() {
             let (a, b) = (again.recording.row(i), outcome.recording.row(i));
             assert!(
-                a.iter().zip(b.iter()).all(|(x, y)| x.to_bits() == y.to_bits()),
+                a.iter()
+                    .zip(b.iter())
+                    .all(|(x, y)| x.to_bits() == y.to_bits()),
                 "{name}: row {i} differs"
             );
         }

@@ -35,8 +35,18 @@ fn app(sets: &[&str], saver: Option<Saver>) -> LabApp {
     app
 }
 
-/// Whether wgpu finds an adapter and renders; says loudly when it does not.
+/// Whether wgpu finds an adapter and renders; says loudly when it does not, and fails where
+/// `SOMALAB_REQUIRE_WGPU` is set (CI, which installs lavapipe).
 fn can_render() -> bool {
+    let ok = probe_render();
+    assert!(
+        ok || std::env::var_os("SOMALAB_REQUIRE_WGPU").is_none(),
+        "SOMALAB_REQUIRE_WGPU is set but wgpu cannot render here"
+    );
+    ok
+}
+
+fn probe_render() -> bool {
     let probe = std::panic::catch_unwind(|| {
         let mut h = Harness::builder()
             .with_size([64.0, 64.0])
