@@ -144,5 +144,18 @@ impl MuscleArm {
                 role: Role::Object,
             });
         }
+        if let (Some(v), Some(roll)) = (&self.vision, self.probe_at(probes, "camera_roll")) {
+            let [eye, corners @ ..] = v.frustum(roll.to_radians(), 0.12);
+            let rod = |a, b| Shape::Rod {
+                a,
+                b,
+                radius: 0.002,
+                role: Role::Marker,
+            };
+            for (k, c) in corners.iter().enumerate() {
+                out.push(rod(eye, *c));
+                out.push(rod(*c, corners[(k + 1) % 4]));
+            }
+        }
     }
 }

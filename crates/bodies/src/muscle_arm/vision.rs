@@ -80,6 +80,30 @@ pub struct Vision {
 }
 
 impl Vision {
+    /// The camera's viewing pyramid, `depth` m deep, rolled by `roll` rad about its optical
+    /// axis: the optical centre, then the four image corners (top-left, top-right,
+    /// bottom-right, bottom-left), in the world frame (what a viewer draws as its frustum).
+    pub fn frustum(&self, roll: f64, depth: f64) -> [[f64; 3]; 5] {
+        let c = &self.camera;
+        let (w, h) = (0.5 * c.size.0 / c.focal, 0.5 * c.size.1 / c.focal);
+        let (cr, sr) = (roll.cos(), roll.sin());
+        let world = |x: f64, y: f64| {
+            let (xr, yr) = (cr * x - sr * y, sr * x + cr * y);
+            [0, 1, 2].map(|k| {
+                c.centre[k]
+                    + depth
+                        * (xr * c.rotation[(0, k)] + yr * c.rotation[(1, k)] + c.rotation[(2, k)])
+            })
+        };
+        [
+            c.centre,
+            world(-w, -h),
+            world(w, -h),
+            world(w, h),
+            world(-w, h),
+        ]
+    }
+
     /// A camera at (1.2, 0, −0.25) m looking along −x (§4.6), remembering `memory_ticks`
     /// ticks of the marker's path for the dummy.
     pub fn new(memory_ticks: usize, roll_rate: f64, seed: u64) -> Self {
@@ -238,6 +262,29 @@ fn seamless_loop(path: &[[f64; 3]]) -> Vec<[f64; 3]> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_frustum_projects_onto_the_image_corners_and_turns_with_the_roll() {
+        let v = Vision::new(100, 0.5, 1);
+        let [eye, tl, tr, br, bl] = v.frustum(0.0, 0.1);
+        assert_eq!(eye, v.camera.centre);
+        // Each corner lies on the ray through its image corner (640 × 480 px).
+        let corners = [
+            (tl, 0.0, 0.0),
+            (tr, 640.0, 0.0),
+            (br, 640.0, 480.0),
+            (bl, 0.0, 480.0),
+        ];
+        for (p, u, w) in corners {
+            let (pu, pw) = v.camera.project_exact(p).unwrap();
+            assert!((pu - u).abs() < 1e-9 && (pw - w).abs() < 1e-9, "{pu} {pw}");
+        }
+        // A half turn swaps opposite corners.
+        let turned = v.frustum(std::f64::consts::PI, 0.1);
+        for k in 0..3 {
+            assert!((turned[1][k] - br[k]).abs() < 1e-12 && (turned[2][k] - bl[k]).abs() < 1e-12);
+        }
+    }
 
     #[test]
     fn the_tip_at_rest_is_seen_near_the_image_centre_and_mid_depth() {
