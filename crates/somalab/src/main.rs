@@ -58,6 +58,12 @@ enum Command {
         /// Start paused.
         #[arg(long)]
         paused: bool,
+        /// Start at this speed, × real time (0.1 to 100), or `max`: as fast as possible.
+        #[arg(long, default_value = "1")]
+        speed: String,
+        /// Close after this many seconds of wall time and print the real-time factor reached.
+        #[arg(long, value_name = "SECONDS")]
+        quit_after: Option<f64>,
     },
     /// Check a scenario and print it with every default filled in, without running it.
     Check {
@@ -431,9 +437,24 @@ fn print_bridge(s: &bridge_cmd::BridgeSummary) {
     print_metrics(&s.report.metrics.to_json(), "");
 }
 
+/// How `somalab view` starts (read only by a build with the viewer).
+#[cfg_attr(not(feature = "view"), allow(dead_code))]
+struct ViewOptions {
+    runs: PathBuf,
+    paused: bool,
+    speed: f64,
+    quit_after: Option<f64>,
+}
+
 /// `somalab view`: the live lab, when this build has it.
 #[cfg(feature = "view")]
-fn view(scenario: &str, sets: &[String], runs: PathBuf, paused: bool) -> Result<(), Error> {
+fn view(scenario: &str, sets: &[String], how: ViewOptions) -> Result<(), Error> {
+    let ViewOptions {
+        runs,
+        paused,
+        speed,
+        quit_after,
+    } = how;
     let mut lab = somalab_viewer::Lab::open(scenario, sets)?;
     lab.paused = paused;
     let command_line = std::env::args().collect::<Vec<_>>().join(" ");
@@ -448,12 +469,15 @@ fn view(scenario: &str, sets: &[String], runs: PathBuf, paused: bool) -> Result<
             opened.elapsed().as_secs_f64(),
         )
     });
-    somalab_viewer::open_window(somalab_viewer::LabApp::new(lab, Some(saver)))
+    let mut app = somalab_viewer::LabApp::new(lab, Some(saver));
+    app.set_speed(speed);
+    app.quit_after = quit_after.map(std::time::Duration::from_secs_f64);
+    somalab_viewer::open_window(app)
 }
 
 /// `somalab view` in a build without the viewer: says how to get it.
 #[cfg(not(feature = "view"))]
-fn view(scenario: &str, sets: &[String], _runs: PathBuf, _paused: bool) -> Result<(), Error> {
+fn view(scenario: &str, sets: &[String], _how: ViewOptions) -> Result<(), Error> {
     // The scenario is still checked, so a typo is reported before the advice.
     somalab_experiments::Scenario::parse(
         &somalab_experiments::catalog::load(scenario)?.0,
@@ -539,11 +563,41 @@ fn main_inner(cli: Cli) -> Result<(), Error> {
             seed,
             runs,
             paused,
+            speed,
+            quit_after,
         } => {
             if let Some(s) = seed {
                 set.push(format!("run.seed={s}"));
             }
-            view(&scenario, &set, runs, paused)
+            let speed = match speed.as_str() {
+                "max" => f64::INFINITY,
+                s => match s.parse::<f64>() {
+                    Ok(v) if (0.1..=100.0).contains(&v) => v,
+                    _ => {
+                        return Err(Error::BadValue {
+                            key: "--speed".into(),
+                            value: s.into(),
+                            expected: "a factor of real time from 0.1 to 100, or max".into(),
+                        })
+                    }
+                },
+            };
+            if let Some(q) = quit_after {
+                if !(q.is_finite() && q > 0.0) {
+                    return Err(Error::BadValue {
+                        key: "--quit-after".into(),
+                        value: q.to_string(),
+                        expected: "a number of seconds > 0".into(),
+                    });
+                }
+            }
+            let how = ViewOptions {
+                runs,
+                paused,
+                speed,
+                quit_after,
+            };
+            view(&scenario, &set, how)
         }
         Command::Report { dir } => {
             let (m, figs) = run::report(&dir)?;

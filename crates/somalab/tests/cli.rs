@@ -707,3 +707,20 @@ fn a_closed_pipe_on_stdout_ends_quietly() {
         out.status
     );
 }
+
+#[test]
+fn view_checks_its_input_and_says_how_to_get_the_window() {
+    // A typo is named first, whatever the build.
+    let (code, _, err) = run(&["view", "dep-pendulumm"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("did you mean `dep-pendulum`"), "{err}");
+    let (code, _, err) = run(&["view", "dep-pendulum", "--speed", "1000"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--speed") && err.contains("max"), "{err}");
+    // The default build has no window, and says which build has.
+    if !cfg!(feature = "view") {
+        let (code, _, err) = run(&["view", "dep-pendulum"]);
+        assert_ne!(code, 0);
+        assert!(err.contains("--features view"), "{err}");
+    }
+}

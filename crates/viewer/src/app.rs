@@ -19,6 +19,9 @@ pub const MAX_SPEED: f64 = 100.0;
 /// How much wall time one frame may spend simulating, so the window stays responsive.
 pub const FRAME_BUDGET: Duration = Duration::from_millis(25);
 
+/// The time between frames while the run is going.
+pub const FRAME_INTERVAL: Duration = Duration::from_millis(33);
+
 /// How many seconds the live plots show.
 pub const PLOT_SECONDS: f64 = 10.0;
 
@@ -41,6 +44,11 @@ pub struct LabApp {
     pub fixed_frame_dt: Option<f64>,
     /// Wall time one frame may spend simulating.
     pub frame_budget: Duration,
+    /// Close the window after this much wall time, printing the real-time factor reached.
+    pub quit_after: Option<Duration>,
+    opened: Option<(std::time::Instant, f64)>,
+    last_frame: Option<std::time::Instant>,
+    frames: u64,
 }
 
 impl LabApp {
@@ -68,14 +76,53 @@ impl LabApp {
             fastest: false,
             fixed_frame_dt: None,
             frame_budget: FRAME_BUDGET,
+            quit_after: None,
+            opened: None,
+            last_frame: None,
+            frames: 0,
+        }
+    }
+
+    /// Starts at `speed` × real time, or as fast as possible for an infinite `speed`.
+    pub fn set_speed(&mut self, speed: f64) {
+        if speed.is_finite() {
+            self.speed = speed.clamp(0.1, MAX_SPEED);
+            self.fastest = false;
+        } else {
+            self.fastest = true;
         }
     }
 
     /// Draws one frame and advances the run by the frame's wall time.
     pub fn show(&mut self, ui: &mut egui::Ui) {
-        let dt = self
-            .fixed_frame_dt
-            .unwrap_or_else(|| ui.input(|i| i.stable_dt as f64).min(0.1));
+        let (opened, t0) = *self
+            .opened
+            .get_or_insert((std::time::Instant::now(), self.lab.time()));
+        if let Some(limit) = self.quit_after {
+            let wall = opened.elapsed();
+            if wall >= limit {
+                let sim = self.lab.time() - t0;
+                println!(
+                    "simulated {sim:.2} s in {:.2} s of wall time with the window open: {:.2}× \
+                     real time, {} frames drawn",
+                    wall.as_secs_f64(),
+                    sim / wall.as_secs_f64(),
+                    self.frames
+                );
+                self.quit_after = None;
+                ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
+            }
+        }
+        // The wall time since the last frame, measured (a slow renderer makes frames long, and
+        // egui's predicted frame time would then slow the run down); a stall of more than a
+        // quarter second is not made up.
+        let now = std::time::Instant::now();
+        let measured = self
+            .last_frame
+            .replace(now)
+            .map_or(0.0, |t| now.duration_since(t).as_secs_f64().min(0.25));
+        let dt = self.fixed_frame_dt.unwrap_or(measured);
+        self.frames += 1;
         self.lab.speed = if self.fastest {
             f64::INFINITY
         } else {
@@ -99,7 +146,13 @@ impl LabApp {
             .show(ui, |ui| self.plots(ui));
         egui::CentralPanel::default().show(ui, |ui| self.view.show(ui, &mut self.lab));
         if !self.lab.paused {
-            ui.ctx().request_repaint();
+            // About 30 frames a second: smooth enough to watch, and the rest of the machine
+            // is left to the simulation. A caller that steps the frames itself gets them now.
+            if self.fixed_frame_dt.is_some() {
+                ui.ctx().request_repaint();
+            } else {
+                ui.ctx().request_repaint_after(FRAME_INTERVAL);
+            }
         }
     }
 
