@@ -80,6 +80,8 @@ pub struct DepConfig {
     pub kappa: f64,
     /// Memory τ in ticks (EMA rate `1/τ`, or window length).
     pub tau: usize,
+    /// The control period, s: how a run-time change of τ (in s) becomes ticks.
+    pub dt: f64,
     /// Time distance θ in ticks between `v` and `χ`.
     pub theta: usize,
     /// Delay-copy lag d in ticks; 0 = no delay copies.
@@ -312,6 +314,7 @@ impl DepConfig {
             n_motors,
             kappa,
             tau,
+            dt,
             theta,
             delay,
             normalization,
@@ -334,13 +337,15 @@ impl DepConfig {
         })
     }
 
-    /// The canonical configuration of docs/model/dep.md §2.2 for tests: EMA, per-neuron norm, no extras.
+    /// The canonical configuration of docs/model/dep.md §2.2 for tests: EMA, per-neuron norm,
+    /// no extras, a 10 ms control period.
     pub fn canonical(n: usize, kappa: f64, tau: usize, theta: usize) -> Self {
         DepConfig {
             n_raw: n,
             n_motors: n,
             kappa,
             tau,
+            dt: 0.01,
             theta,
             delay: 0,
             normalization: Normalization::PerNeuron,

@@ -746,10 +746,13 @@ impl Brain for Dep {
 
     fn live_params(&self) -> Vec<ParamSpec> {
         let reg = registry();
-        let now = [
+        let mut now = vec![
             ("kappa", Value::Num(self.cfg.kappa)),
             ("bias_rate", Value::Num(self.cfg.bias_rate)),
         ];
+        if self.cfg.memory == Memory::Ema {
+            now.push(("tau", Value::Num(self.cfg.tau as f64 * self.cfg.dt)));
+        }
         now.into_iter()
             .filter_map(|(k, v)| reg.spec(k).map(|s| s.clone().with_value(v)))
             .collect()
@@ -762,6 +765,10 @@ impl Brain for Dep {
             ("kappa", Value::Num(k)) => self.set_kappa(k),
             ("bias_rate", Value::Num(b)) => self.cfg.bias_rate = b,
             ("learning", Value::Bool(b)) => self.learning = b,
+            // The EMA's memory is only its rate 1/τ; a window's length sizes its buffer.
+            ("tau", Value::Num(t)) if self.cfg.memory == Memory::Ema => {
+                self.cfg.tau = ((t / self.cfg.dt).round() as usize).max(1);
+            }
             ("tau", Value::Num(_)) | ("time_dist", Value::Num(_)) | ("delay", Value::Num(_)) => {
                 return Err(Error::BadValue {
                     key: format!("brain.{key}"),
@@ -773,7 +780,9 @@ impl Brain for Dep {
                 return Err(Error::BadValue {
                     key: format!("brain.{key}"),
                     value: value.to_string(),
-                    expected: "a run-time change of kappa, bias_rate or learning".into(),
+                    expected: "a run-time change of kappa, bias_rate, learning or (with the EMA \
+                               memory) tau"
+                        .into(),
                 })
             }
         }

@@ -434,3 +434,23 @@ fn the_fused_tick_equals_the_plain_passes_bit_for_bit() {
     let g = 0.9 / (n.sqrt() + cfg.epsilon);
     assert_eq!(dep.c_hat()[12].to_bits(), (g * 3.0 * plain.c[12]).to_bits());
 }
+
+/// τ of the EMA memory changes during a run (in s, through the control period) and the live
+/// parameters report it; a window's length, which sizes its buffer, does not.
+#[test]
+fn tau_of_the_ema_is_live_and_a_window_is_not() {
+    let mut g = BTreeMap::new();
+    g.insert("tau".to_string(), Value::Num(1.0));
+    let mut dep = Dep::new(DepConfig::from_table(&g, 4, 0.02).unwrap()).unwrap();
+    assert_eq!(dep.config().tau, 50);
+    dep.set_param("tau", &Value::Num(3.0)).unwrap();
+    assert_eq!(dep.config().tau, 150, "3 s at 20 ms per tick");
+    let live = dep.live_params();
+    let tau = live.iter().find(|s| s.name == "tau").unwrap();
+    assert_eq!(tau.default, Value::Num(3.0));
+    assert!(live.iter().any(|s| s.name == "kappa"));
+    g.insert("mode".to_string(), Value::Text("deprl".into()));
+    let mut window = Dep::new(DepConfig::from_table(&g, 4, 0.02).unwrap()).unwrap();
+    assert!(window.set_param("tau", &Value::Num(3.0)).is_err());
+    assert!(window.live_params().iter().all(|s| s.name != "tau"));
+}
