@@ -262,8 +262,8 @@ impl Lab {
             }
         }
         let t = self.live.time();
-        // Each action is tried alone first on the live run only through the tick itself, so
-        // a refused one must not take the others down with it: fire them one by one.
+        // Each action is checked on its own, so that a refused one is dropped without taking
+        // the others (or the tick) down with it.
         let mut accepted = Vec::with_capacity(actions.len());
         for a in actions {
             match self.try_fire(&a) {
@@ -272,12 +272,14 @@ impl Lab {
             }
         }
         match self.live.tick(&accepted, &mut Quiet) {
-            Ok(Some(f)) => self.message = Some(format!("the simulation stopped: {f}")),
-            Ok(None) => {}
+            Ok(stopped) => {
+                if let Some(f) = stopped {
+                    self.message = Some(format!("the simulation stopped: {f}"));
+                }
+                self.interactions
+                    .extend(accepted.into_iter().map(|a| Event { at: t, action: a }));
+            }
             Err(e) => self.message = Some(format!("refused: {e}")),
-        }
-        for a in accepted {
-            self.interactions.push(Event { at: t, action: a });
         }
     }
 

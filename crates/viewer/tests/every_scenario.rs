@@ -44,3 +44,46 @@ fn every_closed_loop_scenario_runs_live_and_its_session_replays() {
     }
     assert!(opened >= 20, "only {opened} closed-loop scenarios");
 }
+
+#[test]
+fn a_refused_interaction_is_named_and_leaves_the_run_untouched() {
+    use somalab_core::{Action, Target, Value};
+    let mut lab = Lab::open("dep-pendulum", &[]).unwrap();
+    lab.tick();
+    let refused = [
+        Action::Recall {
+            name: "nothing".into(),
+        },
+        Action::Store {
+            name: "../outside".into(),
+        },
+        Action::Set {
+            target: Target::Brain,
+            key: "kappa".into(),
+            value: Value::Num(-1.0),
+        },
+        Action::Set {
+            target: Target::Body,
+            key: "stiffness".into(),
+            value: Value::Num(1.0),
+        },
+    ];
+    let mut plain = Lab::open("dep-pendulum", &[]).unwrap();
+    plain.tick();
+    for (a, said) in refused
+        .into_iter()
+        .zip(["nothing", "outside", "kappa", "stiffness"])
+    {
+        lab.say("");
+        lab.act(a);
+        lab.tick();
+        plain.tick();
+        let m = lab.message().unwrap_or_default().to_string();
+        assert!(m.starts_with("refused") && m.contains(said), "{m}");
+    }
+    assert!(lab.interactions().is_empty());
+    let (_, a) = lab.outcome().unwrap();
+    let (_, b) = plain.outcome().unwrap();
+    let last = a.recording.rows() - 1;
+    assert_eq!(a.recording.row(last), b.recording.row(last));
+}
