@@ -314,6 +314,10 @@ pub fn figure(name: &str) -> Result<&'static SectionKind, Error> {
 /// one of body, brain, task, analysis, figure.
 pub fn params(section: &str, name: &str) -> Result<Registry, Error> {
     match section {
+        // The sections without kinds.
+        "run" => Ok(crate::config::RunParams::registry()),
+        "record" => Ok(crate::config::RecordParams::registry()),
+        "bridge" => Ok(crate::config::BridgeParams::registry()),
         "body" => Ok((body(name)?.params)()),
         "brain" => Ok((brain(name)?.params)()),
         "task" => Ok((task(name)?.params)(name).0),
@@ -322,7 +326,9 @@ pub fn params(section: &str, name: &str) -> Result<Registry, Error> {
         other => Err(Error::BadValue {
             key: "section".into(),
             value: format!("\"{other}\""),
-            expected: "one of body, brain, task, analysis, figure".into(),
+            expected: "one of body, brain, task, analysis, figure (each with a kind), or run, \
+                       record, bridge"
+                .into(),
         }),
     }
 }

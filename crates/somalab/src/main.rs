@@ -107,12 +107,13 @@ enum Command {
         #[arg(long)]
         matrix: bool,
     },
-    /// Parameters of a kind (body, brain, task, analysis or figure).
+    /// Parameters of a kind (body, brain, task, analysis or figure), or of [run], [record] or
+    /// [bridge].
     Params {
-        /// body, brain, task, analysis or figure.
+        /// body, brain, task, analysis or figure (with a kind), or run, record or bridge.
         section: String,
         /// The kind, e.g. dep or muscle_arm; `somalab kinds SECTION` lists them.
-        kind: String,
+        kind: Option<String>,
     },
     /// The kinds a scenario can name in a section (body, brain, task, analysis, figure).
     Kinds {
@@ -643,6 +644,26 @@ fn main_inner(cli: Cli) -> Result<(), Error> {
             Ok(())
         }
         Command::Params { section, kind } => {
+            let kind = match (section.as_str(), kind) {
+                ("run" | "record" | "bridge", None) => String::new(),
+                ("run" | "record" | "bridge", Some(k)) => {
+                    return Err(Error::BadValue {
+                        key: "kind".into(),
+                        value: format!("\"{k}\""),
+                        expected: format!("nothing: [{section}] has no kinds"),
+                    })
+                }
+                (_, Some(k)) => k,
+                (_, None) => {
+                    return Err(Error::BadValue {
+                        key: "kind".into(),
+                        value: "(missing)".into(),
+                        expected: format!(
+                            "a kind of {section}: `somalab kinds {section}` lists them"
+                        ),
+                    })
+                }
+            };
             let reg = somalab_experiments::kinds::params(&section, &kind)?;
             for s in &reg.specs {
                 let def = if s.translated {

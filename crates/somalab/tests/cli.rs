@@ -724,3 +724,22 @@ fn view_checks_its_input_and_says_how_to_get_the_window() {
         assert!(err.contains("--features view"), "{err}");
     }
 }
+
+#[test]
+fn params_lists_the_sections_without_kinds_too() {
+    let (code, out, err) = run(&["params", "record"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("memory_mb") && out.contains("decimate"),
+        "{out}"
+    );
+    let (code, out, _) = run(&["params", "run"]);
+    assert_eq!(code, 0);
+    assert!(
+        out.contains("duration") && out.contains("control_hz"),
+        "{out}"
+    );
+    let (code, _, err) = run(&["params", "brain"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("somalab kinds brain"), "{err}");
+}
