@@ -34,6 +34,14 @@ pub fn registry() -> Registry {
     OscillatorParams::registry()
 }
 
+/// How far a ball is drawn from its rail's centre per unit of q, m.
+pub const METRES_PER_UNIT: f64 = 0.1;
+
+/// Where oscillator `i` at `q` is drawn: on rail `i`, 0.2 m apart, within ±1.5 units.
+fn ball_at(i: usize, q: f64) -> [f64; 3] {
+    [0.2 * i as f64, 0.0, METRES_PER_UNIT * q.clamp(-1.5, 1.5)]
+}
+
 /// A bank of damped servo-oscillators.
 pub struct Oscillators {
     omega2: Vec<f64>,
@@ -155,7 +163,7 @@ impl Body for Oscillators {
         out[n..].copy_from_slice(&self.q);
     }
 
-    /// Each oscillator as a ball on its own vertical rail, 0.1 m per unit of q.
+    /// Each oscillator as a ball on its own vertical rail, [`METRES_PER_UNIT`] per unit of q.
     fn scene(&self, probes: &[f64], out: &mut Scene) {
         out.clear();
         let n = self.q.len();
@@ -171,7 +179,7 @@ impl Body for Oscillators {
                 role: Role::Base,
             });
             out.push(Shape::Ball {
-                center: [x, 0.0, 0.1 * q.clamp(-1.5, 1.5)],
+                center: ball_at(i, *q),
                 radius: 0.025,
                 role: Role::Object,
             });
@@ -215,6 +223,17 @@ impl Body for Oscillators {
         self.t
     }
 
+    /// Every ball, `q0` … `qN`, where [`Body::scene`] draws it.
+    fn parts(&self) -> Vec<(String, [f64; 3])> {
+        (0..self.q.len())
+            .map(|i| (format!("q{i}"), ball_at(i, self.q[i])))
+            .collect()
+    }
+
+    /// `all`: each oscillator accelerated by one component of `force`, read as 1/s²
+    /// (`force[min(i, 2)]`). `qI`: the ball as drawn, 1 kg on its vertical rail at
+    /// [`METRES_PER_UNIT`], pushed by the force's vertical component (N):
+    /// `q̈_I += F_z / (1 kg · METRES_PER_UNIT)`, so a hand's spring in metres acts on q as drawn.
     fn push(&mut self, part: &str, force: [f64; 3], duration: f64) -> Result<(), Error> {
         let n = self.q.len();
         let bad = || Error::BadValue {
@@ -235,7 +254,7 @@ impl Body for Oscillators {
             if i >= n {
                 return Err(bad());
             }
-            self.push_acc[i] = force[0];
+            self.push_acc[i] = force[2] / METRES_PER_UNIT;
         }
         self.push_until = self.t + duration;
         Ok(())
@@ -295,6 +314,38 @@ mod tests {
         for (i, c) in balls.iter().enumerate() {
             assert_eq!(c[2], 0.1 * b.q[i]);
         }
+    }
+
+    #[test]
+    fn a_ball_is_grabbed_where_it_is_drawn_and_pushed_along_its_rail() {
+        let mut b = bank(0.0, 0.0);
+        b.set_motors(&[0.0, 0.0]);
+        // 1 N up on the second ball for one 10 ms tick: 1 kg at 0.1 m per unit gains
+        // Δq̇ = F Δt / (1 kg · 0.1 m) = 0.1 /s. The servo spring works against it by at most
+        // ω² |q| Δt = (2π)² · 5e-4 · 0.01 ≈ 2e-4 /s.
+        b.push("q1", [0.0, 0.0, 1.0], 0.01).unwrap();
+        b.step(0.01).unwrap();
+        assert!((b.qd[1] - 0.1).abs() < 3e-4, "{}", b.qd[1]);
+        assert_eq!(b.qd[0], 0.0);
+        let mut p = vec![0.0; b.probes().len()];
+        b.read_probes(&mut p);
+        let mut scene = Scene::default();
+        b.scene(&p, &mut scene);
+        let balls: Vec<[f64; 3]> = scene
+            .shapes
+            .iter()
+            .filter_map(|s| match s {
+                Shape::Ball { center, .. } => Some(*center),
+                _ => None,
+            })
+            .collect();
+        let parts = b.parts();
+        assert_eq!(parts.len(), 2);
+        for (i, (name, at)) in parts.iter().enumerate() {
+            assert_eq!(name, &format!("q{i}"));
+            assert_eq!(*at, balls[i]);
+        }
+        assert!(b.push("q2", [0.0; 3], 0.1).is_err());
     }
 
     fn bank(kick: f64, gamma: f64) -> Oscillators {

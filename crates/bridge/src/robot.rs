@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use somalab_core::experiment::{fire_on_body, LoggedEvent, RunOutcome};
+use somalab_core::experiment::{fire_on_body, fire_on_wiring, LoggedEvent, RunOutcome};
 use somalab_core::{Body, Error, Recording, Rng, Schedule, SimFailure};
 use somalab_experiments::config::BridgeParams;
 use somalab_experiments::kinds;
@@ -242,12 +242,13 @@ pub fn run_robot(
     let mut schedule = Schedule::new(
         sc.events
             .iter()
-            .filter(|e| e.action.acts_on_body())
+            .filter(|e| e.action.acts_on_body() || e.action.acts_on_wiring())
             .cloned()
             .collect(),
     );
     let mut rng = Rng::derive(sc.seed(), 1);
-    let noise = sc.run_params.sensor_noise;
+    // The robot adds the wiring's noise, so `run.sensor_noise` events fire here.
+    let mut noise = sc.run_params.sensor_noise;
     let mut x = vec![0.0; n_s];
     let mut sent = vec![0.0; n_s + n_p];
     let mut y = vec![0.0; n_m];
@@ -285,7 +286,11 @@ pub fn run_robot(
         }
         while let Some(e) = schedule.pop_due(t, 0.5 * dt) {
             let action = e.action.clone();
-            let logged = fire_on_body(&action, t, body.as_mut())?;
+            let logged = if action.acts_on_wiring() {
+                fire_on_wiring(&action, t, &mut noise)?
+            } else {
+                fire_on_body(&action, t, body.as_mut())?
+            };
             events.push(logged);
         }
         body.read_sensors(&mut x);

@@ -124,7 +124,8 @@ impl Server {
         let brain_events = sc
             .events
             .iter()
-            .filter(|e| !e.action.acts_on_body())
+            // The robot fires the body's events and the wiring's (it adds the sensor noise).
+            .filter(|e| !e.action.acts_on_body() && !e.action.acts_on_wiring())
             .cloned()
             .collect();
         Ok(Self {

@@ -51,7 +51,7 @@ pub trait Body: Inspect + Send {
     }
     /// The parts [`Body::push`] accepts and where each is now (world frame, m): what a viewer
     /// lets a person grab.
-    fn parts(&self) -> Vec<(&'static str, [f64; 3])> {
+    fn parts(&self) -> Vec<(String, [f64; 3])> {
         Vec::new()
     }
     /// Changes a parameter while running.

@@ -10,10 +10,11 @@ use crate::body::Body;
 use crate::brain::Brain;
 use crate::error::{Error, SimFailure};
 use crate::observer::{Observer, Tick};
+use crate::param::Value;
 use crate::record::Recording;
 use crate::recorder::Recorder;
 use crate::rng::Rng;
-use crate::schedule::{Action, Schedule, Target};
+use crate::schedule::{Action, Schedule, Target, LIVE_RUN_KEYS};
 use crate::snapshot::Snapshot;
 
 /// What to record.
@@ -105,6 +106,53 @@ pub fn fire_on_body(action: &Action, t: f64, body: &mut dyn Body) -> Result<Logg
         what: what.into(),
         detail,
     })
+}
+
+/// Fires a `set` of `run.sensor_noise` (σ of the Gaussian noise the wiring adds to every
+/// sensor, ≥ 0) at time `t`.
+pub fn fire_on_wiring(
+    action: &Action,
+    t: f64,
+    sensor_noise: &mut f64,
+) -> Result<LoggedEvent, Error> {
+    match action {
+        Action::Set {
+            target: Target::Run,
+            key,
+            value,
+        } if key == "sensor_noise" => {
+            match value {
+                Value::Num(s) if s.is_finite() && *s >= 0.0 => *sensor_noise = *s,
+                _ => {
+                    return Err(Error::BadValue {
+                        key: "run.sensor_noise".into(),
+                        value: value.to_string(),
+                        expected: "a noise σ ≥ 0".into(),
+                    })
+                }
+            }
+            Ok(LoggedEvent {
+                t,
+                what: "set".into(),
+                detail: format!("run.{key} = {value}").to_lowercase(),
+            })
+        }
+        Action::Set {
+            target: Target::Run,
+            key,
+            value,
+        } => Err(Error::BadValue {
+            key: format!("run.{key}"),
+            value: value.to_string(),
+            expected: format!(
+                "a run-time change of {}: the other run settings hold for the whole run",
+                LIVE_RUN_KEYS.join(", ")
+            ),
+        }),
+        other => Err(Error::Other(format!(
+            "{other:?} acts on the body or the brain, not the wiring"
+        ))),
+    }
 }
 
 /// Fires an event that acts on the brain (freeze, unfreeze, `set` of `brain.KEY`, store,
@@ -244,13 +292,20 @@ impl Experiment {
         self.control_dt
     }
 
+    /// σ of the Gaussian noise the wiring adds to every sensor now (`run.sensor_noise`).
+    pub fn sensor_noise(&self) -> f64 {
+        self.sensor_noise
+    }
+
     fn fire(
         &mut self,
         action: &Action,
         t: f64,
         snapshots: &mut BTreeMap<String, Snapshot>,
     ) -> Result<LoggedEvent, Error> {
-        if action.acts_on_body() {
+        if action.acts_on_wiring() {
+            fire_on_wiring(action, t, &mut self.sensor_noise)
+        } else if action.acts_on_body() {
             fire_on_body(action, t, self.body.as_mut())
         } else {
             fire_on_brain(action, t, self.brain.as_mut(), snapshots)

@@ -14,6 +14,8 @@ pub enum Target {
     Brain,
     /// The body.
     Body,
+    /// The wiring between them (`run.sensor_noise`).
+    Run,
 }
 
 /// What an event does.
@@ -64,7 +66,33 @@ pub enum Action {
     },
 }
 
+impl Target {
+    /// The scenario section its keys live in: `brain`, `body` or `run`.
+    pub fn section(self) -> &'static str {
+        match self {
+            Target::Brain => "brain",
+            Target::Body => "body",
+            Target::Run => "run",
+        }
+    }
+}
+
+/// The wiring's parameters that may change during a run, as `run.KEY` events set them.
+pub const LIVE_RUN_KEYS: &[&str] = &["sensor_noise"];
+
 impl Action {
+    /// Whether the action sets a parameter of the wiring (`run.KEY`), which the side that adds
+    /// the sensor noise fires: the experiment, or across the network bridge the robot.
+    pub fn acts_on_wiring(&self) -> bool {
+        matches!(
+            self,
+            Action::Set {
+                target: Target::Run,
+                ..
+            }
+        )
+    }
+
     /// Whether the action acts on the body (a push, a `set` of `body.KEY`); all others act on
     /// the brain. Across the network bridge each side fires its own.
     pub fn acts_on_body(&self) -> bool {

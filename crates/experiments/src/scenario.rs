@@ -494,11 +494,28 @@ fn event(
             let (target, k) = match path.split_once('.') {
                 Some(("brain", k)) => (Target::Brain, k.to_string()),
                 Some(("body", k)) => (Target::Body, k.to_string()),
+                Some(("run", k)) if somalab_core::schedule::LIVE_RUN_KEYS.contains(&k) => {
+                    (Target::Run, k.to_string())
+                }
+                Some(("run", _)) => {
+                    return Err(Error::BadValue {
+                        key: key("key"),
+                        value: format!("\"{path}\""),
+                        expected: format!(
+                            "a run setting that may change during a run: {}",
+                            somalab_core::schedule::LIVE_RUN_KEYS
+                                .iter()
+                                .map(|k| format!("run.{k}"))
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
+                    })
+                }
                 _ => {
                     return Err(Error::BadValue {
                         key: key("key"),
                         value: format!("\"{path}\""),
-                        expected: "brain.KEY or body.KEY".into(),
+                        expected: "brain.KEY, body.KEY or run.sensor_noise".into(),
                     })
                 }
             };
@@ -751,22 +768,31 @@ impl Scenario {
             .collect::<Result<Vec<_>, _>>()?;
         for (i, e) in events.iter().enumerate() {
             if let Action::Set { target, key, value } = &e.action {
-                let (section, kind) = match target {
-                    Target::Brain => ("brain", &brain_kind),
-                    Target::Body => ("body", &body_kind),
-                };
-                if kind.is_empty() {
-                    return Err(Error::BadFile {
-                        file: file.into(),
-                        reason: format!(
-                            "event[{i}] sets {section}.{key}, but this file has no [{section}]: \
-                             the other side of the bridge owns it; move the event to that side's file"
-                        ),
-                    });
-                }
                 let reg = match target {
-                    Target::Brain => (kinds::brain(&brain_kind)?.params)(),
-                    Target::Body => (kinds::body(&body_kind)?.params)(),
+                    // The wiring is every file's: a brain side and a robot side both have it.
+                    Target::Run => crate::config::RunParams::registry(),
+                    Target::Brain | Target::Body => {
+                        let (section, kind) = if *target == Target::Brain {
+                            ("brain", &brain_kind)
+                        } else {
+                            ("body", &body_kind)
+                        };
+                        if kind.is_empty() {
+                            return Err(Error::BadFile {
+                                file: file.into(),
+                                reason: format!(
+                                    "event[{i}] sets {section}.{key}, but this file has no \
+                                     [{section}]: the other side of the bridge owns it; move the \
+                                     event to that side's file"
+                                ),
+                            });
+                        }
+                        if *target == Target::Brain {
+                            (kinds::brain(kind)?.params)()
+                        } else {
+                            (kinds::body(kind)?.params)()
+                        }
+                    }
                 };
                 reg.check(key, value).map_err(|err| match err {
                     Error::UnknownKey {

@@ -69,6 +69,70 @@ fn lock_step_gives_the_in_process_record_bit_for_bit() {
     );
 }
 
+/// A `run.sensor_noise` event in a lock-step session fires on the robot, which adds the noise:
+/// the served record is the in-process run's bit for bit, noise switched off mid-run included.
+#[test]
+fn the_noise_changes_on_the_robot_side_as_in_process() {
+    let d = tmp("noise-event");
+    let scenario = d.join("noisy.toml");
+    let base = read(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../scenarios/dep-oscillators.toml"),
+    );
+    std::fs::write(
+        &scenario,
+        format!(
+            "{base}\n[[event]]\nat = 1.0\naction = \"set\"\nkey = \"run.sensor_noise\"\n\
+             value = 0.0\n"
+        ),
+    )
+    .unwrap();
+    let file = scenario.to_str().unwrap();
+    let (inproc, served, robot) = (d.join("run"), d.join("serve"), d.join("robot"));
+    let short = "run.duration=3";
+    let (code, out, err) = run(&[
+        "run",
+        file,
+        "--set",
+        short,
+        "--out",
+        inproc.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    let serve = Serve::start(&[
+        "--brain",
+        file,
+        "--set",
+        short,
+        "--listen",
+        "127.0.0.1:0",
+        "--out",
+        served.to_str().unwrap(),
+    ]);
+    let addr = serve.addr.to_string();
+    let (code, out, err) = run(&[
+        "robot",
+        file,
+        "--set",
+        short,
+        "--connect",
+        &addr,
+        "--out",
+        robot.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "robot: {out}{err}");
+    let (code, out) = serve.wait(Duration::from_secs(60));
+    assert_eq!(code, 0, "serve: {out}");
+    let record = read(&inproc.join("record.csv"));
+    assert_eq!(read(&served.join("record.csv")), record);
+    assert_eq!(read(&robot.join("record.csv")), record);
+    assert!(events(&robot)
+        .iter()
+        .any(|e| e.1 == "set" && e.2.contains("run.sensor_noise = 0")));
+    assert!(events(&served).iter().all(|e| e.1 != "set"));
+}
+
 #[test]
 fn either_side_restarts_and_the_other_carries_on() {
     let d = tmp("restart");

@@ -307,13 +307,18 @@ impl LabApp {
         for spec in &body {
             self.param(ui, Target::Body, spec);
         }
+        ui.separator();
+        ui.heading("Wiring");
+        for spec in &self.lab.run_params() {
+            self.param(ui, Target::Run, spec);
+        }
         let parts = self.lab.parts();
         if !parts.is_empty() {
             ui.separator();
             ui.label("Push (5 N for 0.2 s)");
             for (part, _) in parts {
                 ui.horizontal(|ui| {
-                    ui.label(part);
+                    ui.label(part.as_str());
                     for (label, f) in [
                         ("+x", [5.0, 0.0, 0.0]),
                         ("-x", [-5.0, 0.0, 0.0]),

@@ -13,7 +13,7 @@ pub const MAX_FORCE: f64 = 40.0;
 #[derive(Debug, Clone)]
 pub struct Drag {
     /// The part's name, as [`somalab_core::Body::push`] takes it.
-    pub part: &'static str,
+    pub part: String,
     /// Where the hand pulls it, world frame, m.
     pub target: [f64; 3],
     last: [f64; 3],
@@ -21,9 +21,9 @@ pub struct Drag {
 
 impl Drag {
     /// Holds `part`, now at `at`, pulling it towards `target`.
-    pub fn new(part: &'static str, at: [f64; 3], target: [f64; 3]) -> Self {
+    pub fn new(part: &str, at: [f64; 3], target: [f64; 3]) -> Self {
         Self {
-            part,
+            part: part.to_string(),
             target,
             last: at,
         }
@@ -44,7 +44,7 @@ impl Drag {
         }
         self.last = at;
         Action::Push {
-            part: self.part.to_string(),
+            part: self.part.clone(),
             force,
             duration: dt,
         }

@@ -166,6 +166,17 @@ impl Lab {
         (e.brain().live_params(), e.body().live_params())
     }
 
+    /// The wiring's live parameters (`run.sensor_noise`), each spec holding its value now.
+    pub fn run_params(&self) -> Vec<ParamSpec> {
+        let reg = somalab_experiments::config::RunParams::registry();
+        let noise = self.live.experiment().sensor_noise();
+        somalab_core::schedule::LIVE_RUN_KEYS
+            .iter()
+            .filter_map(|k| reg.spec(k))
+            .map(|s| s.clone().with_value(Value::Num(noise)))
+            .collect()
+    }
+
     /// Whether the brain learns now.
     pub fn learning(&self) -> bool {
         self.live.experiment().brain().learning()
@@ -214,12 +225,12 @@ impl Lab {
     }
 
     /// The parts a person can grab and where they are now.
-    pub fn parts(&self) -> Vec<(&'static str, [f64; 3])> {
+    pub fn parts(&self) -> Vec<(String, [f64; 3])> {
         self.live.experiment().body().parts()
     }
 
     /// Takes hold of `part`, pulling it towards `target` (world frame, m) from the next tick.
-    pub fn grab(&mut self, part: &'static str, target: [f64; 3]) {
+    pub fn grab(&mut self, part: &str, target: [f64; 3]) {
         let at = self
             .parts()
             .into_iter()
@@ -242,8 +253,8 @@ impl Lab {
     }
 
     /// The current drag: the part held and the hand's position.
-    pub fn drag(&self) -> Option<(&'static str, [f64; 3])> {
-        self.drag.as_ref().map(|d| (d.part, d.target))
+    pub fn drag(&self) -> Option<(&str, [f64; 3])> {
+        self.drag.as_ref().map(|d| (d.part.as_str(), d.target))
     }
 
     /// One tick with the queued actions (and the drag's spring force as a push for one
@@ -287,16 +298,15 @@ impl Lab {
     /// refused one never reaches the tick.
     fn try_fire(&self, a: &Action) -> Result<(), Error> {
         let (brain, body) = self.live_params();
+        let run = self.run_params();
         match a {
             Action::Set { target, key, value } => {
                 let specs = match target {
                     Target::Brain => &brain,
                     Target::Body => &body,
+                    Target::Run => &run,
                 };
-                let side = match target {
-                    Target::Brain => "brain",
-                    Target::Body => "body",
-                };
+                let side = target.section();
                 let spec = specs
                     .iter()
                     .find(|s| s.name == key)
@@ -494,10 +504,7 @@ fn event_table(e: &Event) -> toml::Table {
             t.insert("action".into(), text("unfreeze"));
         }
         Action::Set { target, key, value } => {
-            let side = match target {
-                Target::Brain => "brain",
-                Target::Body => "body",
-            };
+            let side = target.section();
             t.insert("action".into(), text("set"));
             t.insert("key".into(), text(&format!("{side}.{key}")));
             t.insert(

@@ -20,7 +20,7 @@ pub struct View3d {
     /// Depth of the grabbed part when it was taken, m.
     grab_depth: f64,
     /// The part handles as the last frame drew them: what the person saw and aimed at.
-    handles: Vec<(&'static str, Pos2, f64)>,
+    handles: Vec<(String, Pos2, f64)>,
 }
 
 impl Default for View3d {
@@ -101,13 +101,13 @@ impl View3d {
                 let near = self
                     .handles
                     .iter()
-                    .map(|(name, s, z)| (*name, s.distance(pos), *z))
+                    .map(|(name, s, z)| (name.clone(), s.distance(pos), *z))
                     .filter(|(_, d, _)| *d <= GRAB_RADIUS)
                     .min_by(|a, b| a.1.total_cmp(&b.1));
                 if let Some((name, _, z)) = near {
                     if let Some((_, at)) = parts.iter().find(|(p, _)| *p == name) {
                         self.grab_depth = z;
-                        lab.grab(name, *at);
+                        lab.grab(&name, *at);
                     }
                 }
             }
@@ -244,7 +244,7 @@ impl View3d {
         self.handles.clear();
         for (name, at) in &parts {
             if let Some((s, z)) = to_screen(*at, &cam) {
-                self.handles.push((name, s, z));
+                self.handles.push((name.clone(), s, z));
                 let near = hover.is_some_and(|h| h.distance(s) <= GRAB_RADIUS);
                 let held = lab.drag().is_some_and(|(p, _)| p == *name);
                 let colour = if held || near {
@@ -257,7 +257,7 @@ impl View3d {
                     painter.text(
                         s + Vec2::new(9.0, -9.0),
                         egui::Align2::LEFT_BOTTOM,
-                        *name,
+                        name,
                         egui::FontId::proportional(13.0),
                         colour,
                     );

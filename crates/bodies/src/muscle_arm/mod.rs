@@ -829,13 +829,16 @@ impl Body for MuscleArm {
             .collect()
     }
 
-    fn parts(&self) -> Vec<(&'static str, [f64; 3])> {
+    fn parts(&self) -> Vec<(String, [f64; 3])> {
         let mut parts = vec![
-            ("tip", self.tip()),
-            ("elbow", self.physics.point_world(link::FORE, [0.0; 3])),
+            ("tip".to_string(), self.tip()),
+            (
+                "elbow".to_string(),
+                self.physics.point_world(link::FORE, [0.0; 3]),
+            ),
         ];
         if let Some(b) = self.bob() {
-            parts.push(("bob", b));
+            parts.push(("bob".to_string(), b));
         }
         parts
     }

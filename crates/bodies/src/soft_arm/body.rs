@@ -267,9 +267,9 @@ impl Body for SoftArmBody {
             .collect()
     }
 
-    fn parts(&self) -> Vec<(&'static str, [f64; 3])> {
+    fn parts(&self) -> Vec<(String, [f64; 3])> {
         let t = self.arm.tip();
-        vec![("tip", [t.x, t.y, t.z])]
+        vec![("tip".to_string(), [t.x, t.y, t.z])]
     }
 
     fn set_param(&mut self, key: &str, value: &Value) -> Result<(), Error> {

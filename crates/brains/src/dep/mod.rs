@@ -36,6 +36,8 @@ struct History {
     data: Vec<f64>,
     /// Index of the newest entry.
     head: usize,
+    /// How many entries are real inputs, newest first; older ones are copies of the oldest.
+    real: usize,
 }
 
 impl History {
@@ -45,6 +47,7 @@ impl History {
             cap,
             data: vec![0.0; dim * cap],
             head: 0,
+            real: 0,
         }
     }
 
@@ -53,12 +56,32 @@ impl History {
             self.data[k * self.dim..(k + 1) * self.dim].copy_from_slice(v);
         }
         self.head = 0;
+        self.real = 1;
     }
 
     fn push(&mut self, v: &[f64]) {
         self.head = (self.head + 1) % self.cap;
         let h = self.head;
         self.data[h * self.dim..(h + 1) * self.dim].copy_from_slice(v);
+        self.real = (self.real + 1).min(self.cap);
+    }
+
+    /// Room for at least `cap` entries, keeping every entry held; the new, older places hold
+    /// copies of the oldest, as a fresh history holds copies of its first input.
+    fn grow(&mut self, cap: usize) {
+        if cap <= self.cap {
+            return;
+        }
+        let mut data = vec![0.0; self.dim * cap];
+        // The newest entry goes to place 0; `back` steps before it to place cap − back.
+        for back in 0..cap {
+            let place = (cap - back) % cap;
+            let src = self.get(back.min(self.cap - 1));
+            data[place * self.dim..(place + 1) * self.dim].copy_from_slice(src);
+        }
+        self.data = data;
+        self.cap = cap;
+        self.head = 0;
     }
 
     /// Entry `back` steps before the newest (0 = newest).
@@ -370,7 +393,8 @@ impl Dep {
         let theta = self.cfg.theta;
         match self.cfg.memory {
             Memory::Ema => {
-                if self.t < theta + 1 {
+                // The pair θ ticks back must be real inputs: θ + 2 of them.
+                if self.xhist.real < theta + 2 {
                     return false;
                 }
                 self.velocities(0);
@@ -750,8 +774,13 @@ impl Brain for Dep {
             ("kappa", Value::Num(self.cfg.kappa)),
             ("bias_rate", Value::Num(self.cfg.bias_rate)),
         ];
+        let dt = self.cfg.dt;
         if self.cfg.memory == Memory::Ema {
-            now.push(("tau", Value::Num(self.cfg.tau as f64 * self.cfg.dt)));
+            now.push(("tau", Value::Num(self.cfg.tau as f64 * dt)));
+            now.push(("time_dist", Value::Num(self.cfg.theta as f64 * dt)));
+        }
+        if self.cfg.delay > 0 {
+            now.push(("delay", Value::Num(self.cfg.delay as f64 * dt)));
         }
         now.into_iter()
             .filter_map(|(k, v)| reg.spec(k).map(|s| s.clone().with_value(v)))
@@ -769,19 +798,54 @@ impl Brain for Dep {
             ("tau", Value::Num(t)) if self.cfg.memory == Memory::Ema => {
                 self.cfg.tau = ((t / self.cfg.dt).round() as usize).max(1);
             }
-            ("tau", Value::Num(_)) | ("time_dist", Value::Num(_)) | ("delay", Value::Num(_)) => {
+            // θ longer than the history holds: learning waits until it reaches back θ ticks.
+            ("time_dist", Value::Num(s)) if self.cfg.memory == Memory::Ema => {
+                let theta = (s / self.cfg.dt).round() as usize;
+                self.xhist.grow(theta + 2);
+                self.cfg.theta = theta;
+            }
+            // A longer lag reads the oldest sensor values held until the history reaches back
+            // d ticks, as a run's first d ticks read s₀.
+            ("delay", Value::Num(s)) if self.cfg.delay > 0 => {
+                let d = (s / self.cfg.dt).round() as usize;
+                if d == 0 {
+                    return Err(Error::BadValue {
+                        key: format!("brain.{key}"),
+                        value: value.to_string(),
+                        expected: format!(
+                            "a lag of at least one control period ({} s): the delay copies stay \
+                             in the sensor vector, and at 0 they would copy the present",
+                            self.cfg.dt
+                        ),
+                    });
+                }
+                self.shist.grow(d + 1);
+                self.cfg.delay = d;
+            }
+            ("delay", Value::Num(_)) => {
                 return Err(Error::BadValue {
                     key: format!("brain.{key}"),
                     value: value.to_string(),
-                    expected: "a value set before the run: buffer sizes depend on it".into(),
+                    expected: "a value set before the run: this brain has no delay copies, and \
+                               adding them doubles its sensors"
+                        .into(),
+                })
+            }
+            ("tau", Value::Num(_)) | ("time_dist", Value::Num(_)) => {
+                return Err(Error::BadValue {
+                    key: format!("brain.{key}"),
+                    value: value.to_string(),
+                    expected: "a value set before the run: the DEP-RL window's buffer size \
+                               depends on it"
+                        .into(),
                 })
             }
             _ => {
                 return Err(Error::BadValue {
                     key: format!("brain.{key}"),
                     value: value.to_string(),
-                    expected: "a run-time change of kappa, bias_rate, learning or (with the EMA \
-                               memory) tau"
+                    expected: "a run-time change of kappa, bias_rate, learning, (with the EMA \
+                               memory) tau and time_dist, or (with delay copies) delay"
                         .into(),
                 })
             }

@@ -454,3 +454,115 @@ fn tau_of_the_ema_is_live_and_a_window_is_not() {
     assert!(window.set_param("tau", &Value::Num(3.0)).is_err());
     assert!(window.live_params().iter().all(|s| s.name != "tau"));
 }
+
+/// Growing a history keeps every entry in order and fills the new, older places with the
+/// oldest entry; later pushes overwrite the oldest first.
+#[test]
+fn a_history_grows_without_losing_its_order() {
+    let mut h = History::new(1, 4);
+    h.fill(&[0.0]);
+    for v in 1..=6 {
+        h.push(&[v as f64]);
+    }
+    assert_eq!(h.real, 4);
+    h.grow(7);
+    let back = |h: &History| (0..7).map(|b| h.get(b)[0]).collect::<Vec<_>>();
+    assert_eq!(back(&h), [6.0, 5.0, 4.0, 3.0, 3.0, 3.0, 3.0]);
+    assert_eq!(h.real, 4, "the copies are not real inputs");
+    for v in 7..=10 {
+        h.push(&[v as f64]);
+    }
+    assert_eq!(back(&h), [10.0, 9.0, 8.0, 7.0, 6.0, 5.0, 4.0]);
+    assert_eq!(h.real, 7);
+    h.grow(3);
+    assert_eq!(h.cap, 7, "a history never shrinks");
+}
+
+/// The time distance θ changes during a run: set before the first tick it is the configured
+/// θ bit for bit; grown mid-run, learning waits until the history reaches back θ + 1 ticks
+/// (C untouched meanwhile), and circular input then converges to the rotation by ωθ of the
+/// new θ (U1).
+#[test]
+fn time_dist_is_live_and_the_learned_rotation_follows_it() {
+    let omega = 2.0 * std::f64::consts::PI / 100.0;
+    let circle = |t: usize| {
+        let a = omega * t as f64;
+        vec![a.cos(), a.sin()]
+    };
+    let mut set = Dep::new(DepConfig::canonical(2, 0.7, 1000, 8)).unwrap();
+    set.set_param("time_dist", &Value::Num(0.25)).unwrap();
+    let mut configured = Dep::new(DepConfig::canonical(2, 0.7, 1000, 25)).unwrap();
+    let (mut ya, mut yb) = ([0.0; 2], [0.0; 2]);
+    for t in 0..3000 {
+        set.step(&circle(t), &mut ya);
+        configured.step(&circle(t), &mut yb);
+        assert_eq!(ya.map(f64::to_bits), yb.map(f64::to_bits), "tick {t}");
+    }
+
+    let mut dep = Dep::new(DepConfig::canonical(2, 0.7, 1000, 8)).unwrap();
+    let mut t = 0;
+    let mut y = [0.0; 2];
+    while t < 20_000 {
+        dep.step(&circle(t), &mut y);
+        t += 1;
+    }
+    let phase = |d: &Dep| {
+        let ev = d.eigenvalues();
+        ev[0].1.abs().atan2(ev[0].0)
+    };
+    assert!((phase(&dep) - omega * 8.0).abs() < 0.01);
+    dep.set_param("time_dist", &Value::Num(0.25)).unwrap();
+    let live = dep.live_params();
+    let td = live.iter().find(|s| s.name == "time_dist").unwrap();
+    assert_eq!(td.default, Value::Num(0.25));
+    // The history held θ + 2 = 10 inputs; θ = 25 needs 27: 17 more ticks.
+    let before = dep.c().to_vec();
+    for k in 1..=17 {
+        dep.step(&circle(t), &mut y);
+        t += 1;
+        let same = dep.c() == before.as_slice();
+        assert_eq!(same, k < 17, "tick {k} after the change");
+    }
+    while t < 40_000 {
+        dep.step(&circle(t), &mut y);
+        t += 1;
+    }
+    assert!(
+        (phase(&dep) - omega * 25.0).abs() < 0.01,
+        "{} vs {}",
+        phase(&dep),
+        omega * 25.0
+    );
+}
+
+/// The lag of the delay copies changes during a run: the copy then reads the sensors d ticks
+/// back (the oldest held until the history reaches that far); a brain without delay copies,
+/// or a lag of 0, is refused.
+#[test]
+fn the_delay_lag_is_live_where_delay_copies_exist() {
+    let mut cfg = DepConfig::canonical(1, 1.0, 1000, 8);
+    cfg.delay = 10;
+    let mut dep = Dep::new(cfg).unwrap();
+    let mut y = [0.0];
+    let s = |t: usize| t as f64;
+    for t in 0..100 {
+        dep.step(&[s(t)], &mut y);
+    }
+    assert_eq!(dep.x_raw[1], s(99 - 10));
+    dep.set_param("delay", &Value::Num(0.3)).unwrap();
+    for t in 100..200 {
+        dep.step(&[s(t)], &mut y);
+        // Held: 10 ticks back from tick 99; reaching 30 back from tick 119 on.
+        let expect = if t < 120 { s(89) } else { s(t - 30) };
+        assert_eq!(dep.x_raw[1], expect, "tick {t}");
+    }
+    assert!(dep.live_params().iter().any(|p| p.name == "delay"));
+    let err = dep.set_param("delay", &Value::Num(0.0)).unwrap_err();
+    assert!(
+        err.to_string().contains("at least one control period"),
+        "{err}"
+    );
+    let mut plain = Dep::new(DepConfig::canonical(1, 1.0, 1000, 8)).unwrap();
+    assert!(plain.set_param("delay", &Value::Num(0.1)).is_err());
+    assert!(plain.live_params().iter().all(|p| p.name != "delay"));
+}
