@@ -22,6 +22,17 @@ pub struct Hand {
 }
 
 impl Hand {
+    /// Where the hand's point is at time `t`: its motion about where it took the tip, or
+    /// `None` while it holds nothing (stiffness 0) or has not yet taken the tip.
+    pub fn point(&self, t: f64) -> Option<[f64; 3]> {
+        if self.stiffness <= 0.0 {
+            return None;
+        }
+        let mut at = self.origin?;
+        at[self.axis] += self.amplitude * (std::f64::consts::TAU * self.frequency * t).sin();
+        Some(at)
+    }
+
     /// The hand's spring–damper force on the tip (`tip_local` on link `fore`) at time `t`,
     /// added for the next physics step; the hand's motion is centred where it took the tip.
     pub fn apply(&mut self, physics: &mut dyn Physics, fore: LinkId, tip_local: V3, t: f64) {

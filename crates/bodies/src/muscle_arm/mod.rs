@@ -352,6 +352,12 @@ impl MuscleArm {
             probes.push(Channel::new("camera_roll", "deg", (-360.0, 360.0)));
         }
         probes.push(Channel::new("slack", "1", (0.0, n as f64)));
+        // The hand may take the tip at any time (an event, the live lab), so it is always
+        // recorded: its stiffness (0: no hand) and its point (the tip while it holds nothing).
+        probes.push(Channel::new("hand_k", "N/m", (0.0, 1e5)));
+        for c in ["hand_x", "hand_y", "hand_z"] {
+            probes.push(Channel::new(c, "m", (-2.0, 2.0)));
+        }
         let physics_dt = p.physics_dt;
         let mut arm = MuscleArm {
             physics: Box::new(physics),
@@ -741,6 +747,13 @@ impl Body for MuscleArm {
             .iter()
             .filter(|m| m.tendon.tension == 0.0)
             .count() as f64;
+        let hand = self.hand.point(self.t);
+        out[k + 1] = if hand.is_some() {
+            self.hand.stiffness
+        } else {
+            0.0
+        };
+        out[k + 2..k + 5].copy_from_slice(&hand.unwrap_or_else(|| self.tip()));
     }
 
     fn set_motors(&mut self, commands: &[f64]) {

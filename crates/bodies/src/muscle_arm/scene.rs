@@ -81,6 +81,19 @@ impl MuscleArm {
                 role: Role::Object,
             });
         }
+        if let (Some(k), Some(hand)) =
+            (self.probe_at(probes, "hand_k"), self.probe3(probes, "hand"))
+        {
+            if k > 0.0 {
+                // The hand's point and the spring from it to the tip.
+                out.push(Shape::String { a: hand, b: tip });
+                out.push(Shape::Ball {
+                    center: hand,
+                    radius: 0.03,
+                    role: Role::Marker,
+                });
+            }
+        }
         if let (Some(w), Some(angle)) = (&self.wheel, self.probe_at(probes, "wheel_angle")) {
             // The axle sits the crank radius above where the tip started (wheel.rs).
             let axle = w.axle.unwrap_or_else(|| {

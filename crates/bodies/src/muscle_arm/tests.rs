@@ -377,3 +377,63 @@ fn the_scene_drawn_from_the_probes_puts_the_forearm_end_at_the_physical_tip() {
         "no bob"
     );
 }
+
+#[test]
+fn the_hand_is_recorded_and_drawn_where_it_pulls() {
+    // docs/model/muscle-arm.md §4.5: the hand's point is where it took the tip plus
+    // A sin(2π f t) along its axis; the probes carry it (and its stiffness, 0 without a hand)
+    // so that a recording draws the hand and its spring to the tip.
+    use somalab_core::{Role, Scene, Shape};
+    let mut a = arm(&[("object", Value::Text("none".into()))]);
+    let probe = |a: &MuscleArm, name: &str| {
+        let mut p = vec![0.0; a.probes().len()];
+        a.read_probes(&mut p);
+        p[a.probes().iter().position(|c| c.name == name).unwrap()]
+    };
+    let hands = |a: &MuscleArm| {
+        let mut p = vec![0.0; a.probes().len()];
+        a.read_probes(&mut p);
+        let mut scene = Scene::default();
+        a.scene(&p, &mut scene);
+        scene
+            .shapes
+            .iter()
+            .filter_map(|s| match s {
+                Shape::Ball {
+                    center,
+                    role: Role::Marker,
+                    ..
+                } => Some(*center),
+                _ => None,
+            })
+            .collect::<Vec<_>>()
+    };
+    a.step(0.01).unwrap();
+    assert_eq!(probe(&a, "hand_k"), 0.0);
+    assert_eq!(probe(&a, "hand_z"), a.tip()[2], "no hand: the tip");
+    assert!(hands(&a).is_empty());
+    let start = a.tip();
+    for (k, v) in [
+        ("hand_axis", Value::Text("z".into())),
+        ("hand_amplitude", Value::Num(0.05)),
+        ("hand_frequency", Value::Num(0.5)),
+        ("hand_stiffness", Value::Num(300.0)),
+    ] {
+        a.set_param(k, &v).unwrap();
+    }
+    for _ in 0..50 {
+        a.step(0.01).unwrap();
+    }
+    // Taken at the tip where it was (one physics step after `start`, which moves it by far
+    // less than a millimetre at rest); at t = 0.51 s the point is 0.05 sin(π · 0.51) up.
+    let lift = 0.05 * (std::f64::consts::PI * a.time()).sin();
+    assert_eq!(probe(&a, "hand_k"), 300.0);
+    assert!((probe(&a, "hand_x") - start[0]).abs() < 1e-3);
+    assert!((probe(&a, "hand_z") - (start[2] + lift)).abs() < 1e-3);
+    let drawn = hands(&a);
+    assert_eq!(drawn.len(), 1);
+    assert_eq!(drawn[0][2], probe(&a, "hand_z"));
+    a.set_param("hand_stiffness", &Value::Num(0.0)).unwrap();
+    a.step(0.01).unwrap();
+    assert!(hands(&a).is_empty(), "a released hand is not drawn");
+}
