@@ -60,6 +60,19 @@ def quat(axis, angle):
     return q
 
 
+
+def tendon_jacobian(m, d):
+    """The tendons' Jacobian, dense (ntendon × nv). MuJoCo 3.3 keeps it dense for small models
+    and its sparsity pattern in mjData; later versions keep it sparse, the pattern in mjModel."""
+    jac = np.zeros((m.ntendon, m.nv))
+    pattern = m if hasattr(m, "ten_J_rownnz") else d
+    if pattern is m or mujoco.mj_isSparse(m):
+        mujoco.mju_sparse2dense(jac, d.ten_J, pattern.ten_J_rownnz, pattern.ten_J_rowadr,
+                                pattern.ten_J_colind)
+    else:
+        jac[:] = np.asarray(d.ten_J).reshape(m.ntendon, m.nv)
+    return jac
+
 class Arm:
     def __init__(self, path):
         m = self.m = mujoco.MjModel.from_xml_path(path)
@@ -82,8 +95,7 @@ class Arm:
         m, d = self.m, self.d
         mujoco.mj_resetData(m, d)
         mujoco.mj_forward(m, d)
-        jac = np.zeros((m.ntendon, m.nv))
-        mujoco.mju_sparse2dense(jac, d.ten_J, m.ten_J_rownnz, m.ten_J_rowadr, m.ten_J_colind)
+        jac = tendon_jacobian(m, d)
         arms = -jac[self.tendon][:, self.dof].T
         bias = d.qfrc_bias[self.dof]
         f0 = np.full(len(self.sea), F_PRE)

@@ -68,6 +68,7 @@ fn params<'py>(py: Python<'py>, section: &str, kind: &str) -> PyResult<Bound<'py
                 d.set_item("type", "choice")?;
                 d.set_item("choices", c.to_vec())?;
             }
+            Kind::Path => d.set_item("type", "path")?,
         }
         out.append(d)?;
     }

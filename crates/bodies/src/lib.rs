@@ -9,6 +9,7 @@ pub mod dev_arm;
 pub mod kinematic_arm;
 pub mod kinematics;
 pub mod mass_spring;
+pub mod mjcf;
 pub mod muscle_arm;
 pub mod nnls;
 pub mod oscillators;

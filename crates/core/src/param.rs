@@ -54,6 +54,8 @@ pub enum Kind {
     Bool,
     /// One of a fixed set of words.
     Choice(&'static [&'static str]),
+    /// A file's path (non-empty text; whether the file exists is the reader's to say).
+    Path,
 }
 
 impl Kind {
@@ -63,6 +65,7 @@ impl Kind {
             Kind::Int { min, max } => format!("an integer in [{min}, {max}]"),
             Kind::Bool => "true or false".into(),
             Kind::Choice(c) => format!("one of {}", c.join(", ")),
+            Kind::Path => "a file's path in quotes".into(),
         }
     }
 
@@ -83,6 +86,7 @@ impl Kind {
             }
             (Kind::Bool, Value::Bool(_)) => Ok(v.clone()),
             (Kind::Choice(c), Value::Text(s)) if c.contains(&s.as_str()) => Ok(v.clone()),
+            (Kind::Path, Value::Text(s)) if !s.trim().is_empty() => Ok(v.clone()),
             _ => Err(bad()),
         }
     }
@@ -167,6 +171,19 @@ impl ParamSpec {
         Self {
             name,
             kind: Kind::Choice(choices),
+            default: Value::Text(default.to_string()),
+            unit: "",
+            help,
+            translated: false,
+        }
+    }
+
+    /// A file's path; `default` may be empty, meaning "none given" (the reader says what it
+    /// needs).
+    pub fn path(name: &'static str, default: &'static str, help: &'static str) -> Self {
+        Self {
+            name,
+            kind: Kind::Path,
             default: Value::Text(default.to_string()),
             unit: "",
             help,

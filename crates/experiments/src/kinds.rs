@@ -8,7 +8,7 @@
 use std::collections::BTreeMap;
 
 use somalab_bodies::{
-    dev_arm, kinematic_arm, mass_spring, muscle_arm, oscillators, pulse_arm, soft_arm,
+    dev_arm, kinematic_arm, mass_spring, mjcf, muscle_arm, oscillators, pulse_arm, soft_arm,
 };
 use somalab_brains::{dep, develop, reservoir, som};
 use somalab_core::suggest::nearest;
@@ -120,6 +120,12 @@ pub const BODIES: &[BodyKind] = &[
         about: "Myorobotics-like muscle-tendon arm: 4 DOF, 9 active series-elastic muscles, optional objects",
         params: muscle_arm::registry,
         make: |p, seed| Ok(Box::new(muscle_arm::MuscleArm::new(p, seed)?)),
+    },
+    BodyKind {
+        name: "mjcf",
+        about: "any MuJoCo model (body.model = FILE): its actuators as motors, joint angles, tendon lengths or forces as sensors (a build with --features mujoco, docs/mujoco.md)",
+        params: mjcf::registry,
+        make: |p, _seed| mjcf::build(p),
     },
     BodyKind {
         name: "oscillators",

@@ -720,6 +720,37 @@ impl Scenario {
                 let body_kind = kind_of("body", body_t)?;
                 let body = scalars("body", body_t.unwrap_or(&toml::Table::new()), &["kind"])?;
                 let reg = (kinds::body(&body_kind)?.params)();
+                let mut body = body;
+                // A file a body reads (an MJCF model) is named relative to the scenario's folder
+                // (or, given by `--set`, to the current one), and kept as an absolute path, so
+                // that a run directory's copy names the same file.
+                let folder = std::path::Path::new(file)
+                    .parent()
+                    .unwrap_or(std::path::Path::new(""));
+                for spec in reg
+                    .specs
+                    .iter()
+                    .filter(|s| s.kind == somalab_core::param::Kind::Path)
+                {
+                    let from_set = sets.iter().any(|s| {
+                        s.split_once('=')
+                            .is_some_and(|(k, _)| k.trim() == format!("body.{}", spec.name))
+                    });
+                    if let Some(Value::Text(rel)) = body.get(spec.name) {
+                        if std::path::Path::new(rel).is_relative() {
+                            let joined = if from_set {
+                                std::path::PathBuf::from(rel)
+                            } else {
+                                folder.join(rel)
+                            };
+                            let at = std::fs::canonicalize(&joined).unwrap_or(joined);
+                            body.insert(
+                                spec.name.to_string(),
+                                Value::Text(at.display().to_string()),
+                            );
+                        }
+                    }
+                }
                 let mut body_given = body.clone();
                 // A kind whose registry lists `kind` checks it too; the resolved table names it always.
                 if reg.spec("kind").is_some() {

@@ -4,17 +4,35 @@
 
 use std::collections::BTreeMap;
 
-use somalab_core::{Error, MemorySink, Quiet};
+use somalab_core::{Error, MemorySink, Quiet, Value};
 use somalab_experiments::kinds;
 use somalab_experiments::scenario::Scenario;
 use somalab_experiments::Report;
 
-/// Pairs refused by design, from the body's channel counts, and the words the error must hold.
+/// What a body kind needs besides its defaults: the MJCF body a model file (the example's).
+fn given(body: &str) -> BTreeMap<String, Value> {
+    let mut p = BTreeMap::new();
+    if body == "mjcf" {
+        p.insert("model".into(), Value::Text(example_model()));
+    }
+    p
+}
+
+fn example_model() -> String {
+    format!(
+        "{}/../../examples/mjcf/two-link.xml",
+        env!("CARGO_MANIFEST_DIR")
+    )
+}
+
+/// Pairs refused by design, from the body's channel counts, and the words the error must hold;
+/// a body this build lacks (MuJoCo's, without the `mujoco` feature) is refused with its set-up.
 fn refusal(body: &str, brain: &str) -> Option<&'static str> {
-    let b = kinds::body(body)
-        .unwrap()
-        .build(&BTreeMap::new(), 1)
-        .unwrap();
+    let b = match kinds::body(body).unwrap().build(&given(body), 1) {
+        Ok(b) => b,
+        Err(Error::Unsupported { .. }) => return Some("scripts/setup-mujoco.sh"),
+        Err(e) => panic!("{body}: {e}"),
+    };
     let (sensors, motors) = (b.sensors().len(), b.motors().len());
     match brain {
         // The agent reads two joint angles (and a touch) and drives two joints.
@@ -29,9 +47,14 @@ fn every_brain_drives_every_body_or_says_why_not() {
     for body_kind in kinds::BODIES {
         for brain_kind in kinds::BRAINS {
             let pair = format!("{} × {}", brain_kind.name, body_kind.name);
+            let model = if body_kind.name == "mjcf" {
+                format!("model = \"{}\"\n", example_model())
+            } else {
+                String::new()
+            };
             let text = format!(
                 "[scenario]\nname = \"pair\"\n[run]\nduration = 10.0\ncontrol_hz = 10.0\n\
-                 [body]\nkind = \"{}\"\n[brain]\nkind = \"{}\"\n",
+                 [body]\nkind = \"{}\"\n{model}[brain]\nkind = \"{}\"\n",
                 body_kind.name, brain_kind.name
             );
             let sc =
@@ -43,7 +66,12 @@ fn every_brain_drives_every_body_or_says_why_not() {
                     let want = refusal(body_kind.name, brain_kind.name)
                         .unwrap_or_else(|| panic!("{pair} refused: {e}"));
                     assert!(
-                        matches!(e, Error::Shape { .. } | Error::BadValue { .. }),
+                        matches!(
+                            e,
+                            Error::Shape { .. }
+                                | Error::BadValue { .. }
+                                | Error::Unsupported { .. }
+                        ),
                         "{pair}: {e:?}"
                     );
                     assert!(e.to_string().contains(want), "{pair}: {e}");

@@ -62,6 +62,63 @@ fn bench_physics_times_every_body_and_names_the_mujoco_reference() {
         out.contains("ratio somalab / MuJoCo = ") || out.contains("MuJoCo comparison SKIPPED: "),
         "{out}"
     );
+    // The MuJoCo backend is timed in a build that has it, and says how to get it otherwise.
+    let backend = out
+        .lines()
+        .find(|l| l.starts_with("muscle_arm pendulum, MuJoCo backend"))
+        .unwrap_or_else(|| panic!("no line for the MuJoCo backend:\n{out}"));
+    if cfg!(feature = "mujoco") {
+        let v = numbers(backend);
+        assert!(
+            v.len() >= 2 && v.iter().all(|x| x.is_finite() && *x > 0.0),
+            "{backend}"
+        );
+        if out.contains("ratio somalab / MuJoCo = ") {
+            assert!(
+                out.contains("ratio somalab (MuJoCo backend) / MuJoCo = "),
+                "{out}"
+            );
+        }
+    } else {
+        assert!(backend.contains("--features mujoco"), "{backend}");
+    }
+    // The flagship as a whole process: 150 s simulated in a positive time on rapier; on the
+    // MuJoCo backend too where it is built, and the set-up named where not.
+    let whole = |label: &str| {
+        out.lines()
+            .find(|l| l.trim_start().starts_with(label))
+            .unwrap_or_else(|| panic!("no whole-process line for {label}:\n{out}"))
+            .to_string()
+    };
+    assert!(
+        out.contains("dep-pendulum as a whole process (150 s simulated"),
+        "{out}"
+    );
+    let rapier = numbers(&whole("rapier backend"));
+    assert!(
+        rapier.len() == 2 && rapier.iter().all(|x| x.is_finite() && *x > 0.0),
+        "{rapier:?}"
+    );
+    // The real-time factor is 150 s over the wall time: printed to 0.1 and 0.01 s, they agree
+    // within half a unit of the factor's last digit plus the time's rounding, 150 · 0.005 / t².
+    let (t, factor) = (rapier[0], rapier[1]);
+    assert!(
+        (factor - 150.0 / t).abs() <= 0.05 + 150.0 * 0.005 / (t * t) + 1e-9,
+        "{rapier:?}"
+    );
+    let mujoco = whole("MuJoCo backend");
+    if cfg!(feature = "mujoco") {
+        let v = numbers(&mujoco);
+        assert!(
+            v.len() == 2 && v.iter().all(|x| x.is_finite() && *x > 0.0),
+            "{mujoco}"
+        );
+    } else {
+        assert!(
+            mujoco.contains("cannot be timed") && mujoco.contains("--features mujoco"),
+            "{mujoco}"
+        );
+    }
 }
 
 #[test]

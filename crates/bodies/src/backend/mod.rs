@@ -2,8 +2,12 @@
 //! describe a kinematic tree in engine-neutral terms ([`ChainSpec`]); a backend builds it, moves
 //! it, and applies forces at points. Engine types never leave this module.
 
+#[cfg(feature = "mujoco")]
+pub(crate) mod mujoco;
 pub(crate) mod rapier;
 pub(crate) mod table;
+
+use somalab_core::Error;
 
 /// A point or vector in metres (or m/s, N …), world or link frame as the caller states: the
 /// plain array the engine-neutral interface passes; arithmetic on it uses nalgebra.
@@ -67,6 +71,36 @@ pub struct ChainSpec {
     /// Constraint-solver iterations per physics step (rapier's default 4; each one rebuilds
     /// the multibody's mass matrix, the step's main cost).
     pub solver_iterations: usize,
+}
+
+/// Builds `spec` in the engine named `backend` (`rapier`, or `mujoco` in a build with the
+/// `mujoco` feature).
+pub fn build(spec: &ChainSpec, backend: &str) -> Result<Box<dyn Physics>, Error> {
+    let built: Result<Box<dyn Physics>, String> = match backend {
+        "rapier" => rapier::RapierChain::build(spec).map(|c| Box::new(c) as Box<dyn Physics>),
+        #[cfg(feature = "mujoco")]
+        "mujoco" => mujoco::MujocoChain::build(spec).map(|c| Box::new(c) as Box<dyn Physics>),
+        #[cfg(not(feature = "mujoco"))]
+        "mujoco" => {
+            return Err(Error::Unsupported {
+                what: "body.backend = \"mujoco\"".into(),
+                reason: "this build has no MuJoCo backend: run scripts/setup-mujoco.sh, then \
+                         build with --features mujoco (docs/mujoco.md)"
+                    .into(),
+            })
+        }
+        other => {
+            return Err(Error::BadValue {
+                key: "body.backend".into(),
+                value: format!("\"{other}\""),
+                expected: "\"rapier\" or \"mujoco\"".into(),
+            })
+        }
+    };
+    built.map_err(|reason| Error::Numerical {
+        what: format!("building the links and joints in {backend}"),
+        reason,
+    })
 }
 
 /// What a body needs from a physics engine.

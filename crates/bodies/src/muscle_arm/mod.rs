@@ -21,7 +21,6 @@ use somalab_core::{
     Body, Channel, Error, Inspect, Inspection, ParamSpec, Params, Scene, SimFailure, Value,
 };
 
-use crate::backend::rapier::RapierChain;
 use crate::backend::{ChainSpec, JointSpec, LinkSpec, Physics};
 use crate::nnls::nnls;
 use crate::tendon::{Tendon, TendonParams};
@@ -203,10 +202,7 @@ impl MuscleArm {
             gravity: p.gravity,
             solver_iterations: p.solver_iterations as usize,
         };
-        let physics = RapierChain::build(&spec).map_err(|reason| Error::Numerical {
-            what: "building the arm in rapier".into(),
-            reason,
-        })?;
+        let physics = crate::backend::build(&spec, p.backend.as_str())?;
         let tendon = TendonParams {
             stiffness: p.stiffness,
             damping: p.tendon_damping,
@@ -360,7 +356,7 @@ impl MuscleArm {
         }
         let physics_dt = p.physics_dt;
         let mut arm = MuscleArm {
-            physics: Box::new(physics),
+            physics,
             tendon,
             beta: p.beta,
             muscles: muscles_out,

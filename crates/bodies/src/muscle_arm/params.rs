@@ -57,6 +57,7 @@ somalab_core::typed_params! {
         joint_damping: f64 = num(0.05, 0.0, 10.0, "N·m·s/rad"), "bearing friction of each arm joint";
         elbow_rest: f64 = num(90.0, 0.0, 137.0, "deg"), "elbow angle of the rest pose";
         connect_all: bool = flag(false), "connect the two shoulder muscles the paper disconnected";
+        backend: String = choice("rapier", &["rapier", "mujoco"]), "physics engine of the links and joints: rapier3d-f64 (built in), or MuJoCo 3.3.5 (a build with --features mujoco, docs/mujoco.md); tendons, motors and objects are the same code on both";
         physics_dt: f64 = num(0.001, 1e-4, 0.01, "s"), "physics time step";
         solver_iterations: i64 = int(4, 1, 64, "1"), "rapier's constraint-solver iterations per physics step; fewer are faster (2 halve the step's cost) but move multistable outcomes such as the wheel's direction (a model change)";
         gravity: f64 = num(9.81, 0.0, 30.0, "m/s²"), "gravity along −Z";

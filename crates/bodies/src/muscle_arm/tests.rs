@@ -437,3 +437,89 @@ fn the_hand_is_recorded_and_drawn_where_it_pulls() {
     a.step(0.01).unwrap();
     assert!(hands(&a).is_empty(), "a released hand is not drawn");
 }
+
+/// The same arm with its links and joints in MuJoCo (`body.backend = "mujoco"`): the rest pose,
+/// the statics and the determinism hold, and a driven run follows the rapier one.
+#[cfg(feature = "mujoco")]
+mod on_mujoco {
+    use super::*;
+
+    fn mj(extra: &[(&str, Value)]) -> MuscleArm {
+        let mut all = vec![("backend", Value::Text("mujoco".into()))];
+        all.extend(extra.iter().cloned());
+        arm(&all)
+    }
+
+    #[test]
+    fn the_rest_pose_and_the_statics_are_the_rapier_arms() {
+        let a = mj(&[]);
+        let tip = a.tip();
+        for (x, e) in tip.iter().zip([0.28, 0.0, -0.30]) {
+            assert!((x - e).abs() < 1e-9, "{tip:?}");
+        }
+        let bob = a.bob().unwrap();
+        for (x, e) in bob.iter().zip([0.28, 0.0, -0.60]) {
+            assert!((x - e).abs() < 1e-9, "{bob:?}");
+        }
+        // The pretension solve is the body's, so the start-up tensions are identical.
+        assert_eq!(a.initial_tensions, arm(&[]).initial_tensions);
+        let mut a = a;
+        let q0 = a.joint_angles();
+        a.set_motors(&[0.0; 9]);
+        for _ in 0..100 {
+            a.step(0.01).unwrap();
+        }
+        let q = a.joint_angles();
+        for j in 0..4 {
+            assert!(
+                (q[j] - q0[j]).abs() < 1e-3,
+                "joint {j}: {} → {}",
+                q0[j],
+                q[j]
+            );
+        }
+    }
+
+    #[test]
+    fn a_driven_arm_follows_the_rapier_arm_and_reruns_bit_for_bit() {
+        // 3 s of the same commands (±0.3 of the stroke) and a push on the bob: the tips stay
+        // within 2 mm of each other while they move by centimetres (the engines' integrators
+        // and joint limits differ at the solver's tolerance, not in the model).
+        let drive = |a: &mut MuscleArm| {
+            a.push("bob", [1.0, 0.5, 0.0], 0.1).unwrap();
+            let mut path = Vec::new();
+            for k in 0..300 {
+                let y: Vec<f64> = (0..9)
+                    .map(|i| 0.3 * ((k + 7 * i) as f64 * 0.05).sin())
+                    .collect();
+                a.set_motors(&y);
+                a.step(0.01).unwrap();
+                path.push(a.tip());
+            }
+            (path, a.state())
+        };
+        let (on_mj, s1) = drive(&mut mj(&[]));
+        let (_, s2) = drive(&mut mj(&[]));
+        assert_eq!(
+            s1.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+            s2.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+        );
+        let (on_rapier, _) = drive(&mut arm(&[]));
+        let (mut worst, mut moved) = (0.0f64, 0.0f64);
+        for (a, b) in on_mj.iter().zip(&on_rapier) {
+            let d = (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>().sqrt();
+            worst = worst.max(d);
+            moved = moved.max(
+                (0..3)
+                    .map(|k| (a[k] - on_mj[0][k]).powi(2))
+                    .sum::<f64>()
+                    .sqrt(),
+            );
+        }
+        assert!(moved > 0.01, "the tip moved {moved} m");
+        assert!(
+            worst < 0.002,
+            "the tips parted by {worst} m (moved {moved} m)"
+        );
+    }
+}

@@ -175,4 +175,31 @@ pub fn dep(reps: usize) {
             }
         }
     }
+    scaling(reps);
+}
+
+/// The tick against its size: n motors, 2n sensors (a delay copy of each), C of 2n² values,
+/// from cache-resident to beyond the L2 cache; the floor's ratio says how far from memory
+/// speed each size runs.
+fn scaling(reps: usize) {
+    println!("\nDEP tick against its size (sensors = 2 × motors), median of {reps}:");
+    println!(
+        "  {:>8} {:>7} {:>10} {:>12} {:>12} {:>9}",
+        "sensors", "motors", "C (MB)", "tick", "floor", "ratio"
+    );
+    for n_raw in [9usize, 30, 100, 300, 600] {
+        let n_s = 2 * n_raw;
+        let iters = (2_000_000 / (n_raw * n_s)).clamp(20, 20_000);
+        let case = dep_tick(n_raw, 50, reps, iters);
+        let floor = floor_reference(n_raw * n_s, reps, iters);
+        println!(
+            "  {:>8} {:>7} {:>10.3} {:>9.2} µs {:>9.2} µs {:>9.2}",
+            n_s,
+            n_raw,
+            (n_raw * n_s * 8) as f64 / 1e6,
+            case * 1e6,
+            floor * 1e6,
+            case / floor
+        );
+    }
 }

@@ -7,15 +7,17 @@ use std::collections::BTreeMap;
 use somalab_core::Value;
 use somalab_experiments::kinds;
 
-use super::{python, python_json, time_per_iter, PYTHON_HINT};
+use super::{median, python, python_json, time_per_iter, PYTHON_HINT};
 
 const MUJOCO_BENCH: &str = include_str!("../../../../scripts/mujoco_arm_bench.py");
 const ARM_MJCF: &str = include_str!("../../../../scripts/mjcf/arm_pendulum.xml");
 
 /// The bodies timed: kind, object (muscle arm; `+2it`: with 2 solver iterations instead of
-/// 4), control rate of their catalog scenarios.
+/// 4; `+mujoco`: on the MuJoCo backend, in a build with the `mujoco` feature), control rate of
+/// their catalog scenarios.
 const BODIES: &[(&str, &str, f64)] = &[
     ("muscle_arm", "pendulum", 100.0),
+    ("muscle_arm", "pendulum+mujoco", 100.0),
     ("muscle_arm", "pendulum+2it", 100.0),
     ("muscle_arm", "none", 100.0),
     ("muscle_arm", "bottle_vertical", 100.0),
@@ -35,14 +37,32 @@ fn body_period(kind: &str, object: &str, hz: f64, reps: usize) -> Result<f64, St
         Some((o, _)) => (o, Some(2)),
         None => (object, None),
     };
+    let (object, backend) = match object.split_once("+mujoco") {
+        Some((o, _)) => (o, "mujoco"),
+        None => (object, "rapier"),
+    };
+    if kind == "muscle_arm" {
+        given.insert("backend".to_string(), Value::Text(backend.into()));
+    }
     if !object.is_empty() {
         given.insert("object".to_string(), Value::Text(object.into()));
     }
     if let Some(n) = iterations {
         given.insert("solver_iterations".to_string(), Value::Num(n as f64));
     }
+    period_of(kind, &given, hz, reps)
+}
+
+/// Median seconds per control period of body `kind` built from `given`, under the sine commands
+/// of [`body_period`].
+fn period_of(
+    kind: &str,
+    given: &BTreeMap<String, Value>,
+    hz: f64,
+    reps: usize,
+) -> Result<f64, String> {
     let mut body = kinds::body(kind)
-        .and_then(|k| k.build(&given, 1))
+        .and_then(|k| k.build(given, 1))
         .map_err(|e| e.to_string())?;
     let n = body.motors().len();
     let dt = 1.0 / hz;
@@ -66,6 +86,62 @@ fn body_period(kind: &str, object: &str, hz: f64, reps: usize) -> Result<f64, St
         Some(e) => Err(format!("the body failed: {e}")),
         None => Ok(t),
     }
+}
+
+/// The cost of a body against its size: the soft arm against its segments (three generalised
+/// coordinates each), the mass–spring network against its point masses.
+fn scaling(reps: usize) {
+    println!("\nbody cost against its size, per control period:");
+    let cases: [(&str, &str, &[i64], f64); 2] = [
+        ("soft_arm", "segments", &[1, 2, 4, 8], 10.0),
+        ("mass_spring", "nodes", &[20, 40, 80, 160, 320], 100.0),
+    ];
+    for (kind, key, sizes, hz) in cases {
+        let mut row = format!("  {:22} {key:>10}", format!("{kind} at {hz} Hz"));
+        let mut times = format!("  {:22} {:>10}", "", "per period");
+        for &n in sizes {
+            let mut given = BTreeMap::new();
+            given.insert(key.to_string(), Value::Num(n as f64));
+            row.push_str(&format!(" {n:>10}"));
+            match period_of(kind, &given, hz, reps) {
+                Ok(t) => times.push_str(&format!(" {:>7.1} µs", t * 1e6)),
+                Err(e) => times.push_str(&format!(" (cannot be timed: {e})")),
+            }
+        }
+        println!("{row}\n{times}");
+    }
+}
+
+/// The flagship's simulated time, s (its catalog `run.duration`).
+const FLAGSHIP_SECONDS: f64 = 150.0;
+
+/// Median wall seconds of `somalab run dep-pendulum` on `backend` as a whole process: start-up,
+/// the 150 s closed loop, the recording, the analyses and the figures.
+fn flagship_process(backend: &str, reps: usize) -> Result<f64, String> {
+    let exe = std::env::current_exe().map_err(|e| format!("cannot find this program: {e}"))?;
+    let mut samples = Vec::new();
+    for r in 0..reps {
+        let dir = std::env::temp_dir().join(format!(
+            "somalab-{}-flagship-{backend}-{r}",
+            std::process::id()
+        ));
+        let start = std::time::Instant::now();
+        let out = std::process::Command::new(&exe)
+            .args(["run", "dep-pendulum", "--quiet", "--out"])
+            .arg(&dir)
+            .args(["--set", &format!("body.backend={backend}")])
+            .output()
+            .map_err(|e| format!("cannot start {}: {e}", exe.display()))?;
+        let took = start.elapsed().as_secs_f64();
+        // Only this function wrote there.
+        let _ = std::fs::remove_dir_all(&dir);
+        if !out.status.success() {
+            let err = String::from_utf8_lossy(&out.stderr);
+            return Err(err.trim().lines().last().unwrap_or("it failed").to_string());
+        }
+        samples.push(took);
+    }
+    Ok(median(samples))
 }
 
 /// MuJoCo's median seconds per 10 ms period of the same arm, and its version.
@@ -98,11 +174,16 @@ pub fn physics(reps: usize) {
         "{:42} {:>8} {:>14} {:>16}",
         "body", "rate", "per period", "real-time factor"
     );
-    let mut arm = None;
+    let (mut arm, mut arm_mujoco) = (None, None);
     for &(kind, object, hz) in BODIES {
-        let name = format!("{kind} {}", object.replace("+2it", ", solver_iterations 2"))
-            .trim()
-            .to_string();
+        let name = format!(
+            "{kind} {}",
+            object
+                .replace("+2it", ", solver_iterations 2")
+                .replace("+mujoco", ", MuJoCo backend")
+        )
+        .trim()
+        .to_string();
         match body_period(kind, object, hz, reps) {
             Ok(t) => {
                 println!(
@@ -111,23 +192,51 @@ pub fn physics(reps: usize) {
                     t * 1e6,
                     1.0 / (hz * t)
                 );
-                if (kind, object) == ("muscle_arm", "pendulum") {
-                    arm = Some(t);
+                match (kind, object) {
+                    ("muscle_arm", "pendulum") => arm = Some(t),
+                    ("muscle_arm", "pendulum+mujoco") => arm_mujoco = Some(t),
+                    _ => {}
                 }
             }
             Err(e) => println!("{name:42} cannot be timed: {e}"),
         }
     }
+    scaling(reps);
+    let runs = reps.clamp(1, 3);
+    println!(
+        "\ndep-pendulum as a whole process ({FLAGSHIP_SECONDS} s simulated; recording, analyses \
+         and figures included), median of {runs}:"
+    );
+    for (backend, label) in [("rapier", "rapier backend"), ("mujoco", "MuJoCo backend")] {
+        match flagship_process(backend, runs) {
+            Ok(t) => println!(
+                "  {label:15} {t:6.2} s  {:6.1}× real time",
+                FLAGSHIP_SECONDS / t
+            ),
+            Err(e) => println!("  {label:15} cannot be timed: {e}"),
+        }
+    }
     println!();
     match (arm, mujoco_period(reps)) {
-        (Some(ours), Ok((theirs, version))) => println!(
-            "muscle arm with pendulum against MuJoCo {version} on the same body \
-             (scripts/mjcf/arm_pendulum.xml, 10 × 1 ms steps per period, Python loop at 100 Hz):\n  \
-             somalab {:.1} µs, MuJoCo {:.1} µs, ratio somalab / MuJoCo = {:.2}",
-            ours * 1e6,
-            theirs * 1e6,
-            ours / theirs
-        ),
+        (Some(ours), Ok((theirs, version))) => {
+            println!(
+                "muscle arm with pendulum against MuJoCo {version} on the same body \
+                 (scripts/mjcf/arm_pendulum.xml, 10 × 1 ms steps per period, Python loop at 100 Hz):\n  \
+                 somalab {:.1} µs, MuJoCo {:.1} µs, ratio somalab / MuJoCo = {:.2}",
+                ours * 1e6,
+                theirs * 1e6,
+                ours / theirs
+            );
+            if let Some(m) = arm_mujoco {
+                println!(
+                    "  somalab on its MuJoCo backend (body.backend = \"mujoco\": links and \
+                     joints in MuJoCo, tendons, motors and pendulum drive in somalab) {:.1} µs, \
+                     ratio somalab (MuJoCo backend) / MuJoCo = {:.2}",
+                    m * 1e6,
+                    m / theirs
+                );
+            }
+        }
         (None, _) => println!("MuJoCo comparison skipped: the muscle arm could not be timed"),
         (_, Err(why)) => println!(
             "MuJoCo comparison SKIPPED: {why} ({PYTHON_HINT}, with `pip install mujoco numpy`; now `{}`)",
