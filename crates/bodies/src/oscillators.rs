@@ -291,6 +291,22 @@ mod tests {
     use super::*;
     use std::collections::BTreeMap;
 
+    /// The centres of the balls the bank draws at its present state.
+    fn drawn_balls(b: &Oscillators) -> Vec<[f64; 3]> {
+        let mut p = vec![0.0; b.probes().len()];
+        b.read_probes(&mut p);
+        let mut scene = Scene::default();
+        b.scene(&p, &mut scene);
+        scene
+            .shapes
+            .iter()
+            .filter_map(|s| match s {
+                Shape::Ball { center, .. } => Some(*center),
+                _ => None,
+            })
+            .collect()
+    }
+
     #[test]
     fn each_ball_is_drawn_at_a_tenth_of_a_metre_per_unit_of_its_position() {
         let mut b = bank(0.0, 2.0);
@@ -298,18 +314,7 @@ mod tests {
         for _ in 0..300 {
             b.step(0.01).unwrap();
         }
-        let mut p = vec![0.0; b.probes().len()];
-        b.read_probes(&mut p);
-        let mut scene = Scene::default();
-        b.scene(&p, &mut scene);
-        let balls: Vec<[f64; 3]> = scene
-            .shapes
-            .iter()
-            .filter_map(|s| match s {
-                Shape::Ball { center, .. } => Some(*center),
-                _ => None,
-            })
-            .collect();
+        let balls = drawn_balls(&b);
         assert_eq!(balls.len(), 2);
         for (i, c) in balls.iter().enumerate() {
             assert_eq!(c[2], 0.1 * b.q[i]);
@@ -327,18 +332,7 @@ mod tests {
         b.step(0.01).unwrap();
         assert!((b.qd[1] - 0.1).abs() < 3e-4, "{}", b.qd[1]);
         assert_eq!(b.qd[0], 0.0);
-        let mut p = vec![0.0; b.probes().len()];
-        b.read_probes(&mut p);
-        let mut scene = Scene::default();
-        b.scene(&p, &mut scene);
-        let balls: Vec<[f64; 3]> = scene
-            .shapes
-            .iter()
-            .filter_map(|s| match s {
-                Shape::Ball { center, .. } => Some(*center),
-                _ => None,
-            })
-            .collect();
+        let balls = drawn_balls(&b);
         let parts = b.parts();
         assert_eq!(parts.len(), 2);
         for (i, (name, at)) in parts.iter().enumerate() {

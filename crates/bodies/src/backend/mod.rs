@@ -124,3 +124,96 @@ pub trait Physics: Send {
     /// Every generalized coordinate and velocity, for state hashes and failure checks.
     fn state(&self, out: &mut Vec<f64>);
 }
+
+/// Chains the backends' tests share, so each engine is checked on the same bodies.
+#[cfg(test)]
+pub(crate) mod fixtures {
+    use super::{ChainSpec, JointSpec, LinkSpec, Physics};
+
+    /// The period of the [`pendulum`] in `p` at 1 ms steps after a 5 ms push of 2 N along x
+    /// (0.02 m/s: an amplitude of 3.5 mm, 0.012 rad), from its upward zero crossings, each
+    /// interpolated linearly, over 20 s.
+    pub fn pendulum_period(p: &mut dyn Physics) -> f64 {
+        let mut crossings = Vec::new();
+        let mut prev = 0.0;
+        for k in 0..20_000 {
+            p.clear_forces();
+            if k < 5 {
+                let at = p.point_world(1, [0.0; 3]);
+                p.add_force(1, at, [2.0, 0.0, 0.0]);
+            }
+            p.step();
+            let x = p.point_world(1, [0.0; 3])[0];
+            if k > 10 && prev < 0.0 && x >= 0.0 {
+                crossings.push((k as f64 - x / (x - prev)) * 0.001);
+            }
+            prev = x;
+        }
+        (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64
+    }
+
+    /// The [`slider`] of mass `m` on our own spring of rate `k` in `p`, under gravity: checks
+    /// that its coordinate is its height, and returns the period of its ringing about the sag
+    /// k s = −m g (the joint coordinate is signed along the axis), for comparison with 2π √(m/k).
+    pub fn slider_period(p: &mut dyn Physics, m: f64, k: f64) -> f64 {
+        let sag = -m * 9.81 / k;
+        let (mut ups, mut prev) = (Vec::new(), 0.0);
+        for step in 0..5000 {
+            let (s, _) = p.joint_state(1);
+            let z = p.point_world(1, [0.0; 3])[2];
+            assert!((s - z).abs() < 1e-9, "coordinate {s} vs position {z}");
+            p.clear_forces();
+            p.add_force(1, [0.0, 0.0, z], [0.0, 0.0, -k * s]);
+            p.step();
+            if step > 0 && prev < sag && s >= sag {
+                ups.push(step as f64 * 0.001);
+            }
+            prev = s;
+        }
+        (ups[ups.len() - 1] - ups[0]) / (ups.len() - 1) as f64
+    }
+
+    /// A 0.5 kg bob (a 2 cm ball's inertia) on a 0.3 m spherical joint below the fixed base,
+    /// undamped.
+    pub fn pendulum(dt: f64) -> ChainSpec {
+        let r = 0.02f64;
+        ChainSpec {
+            links: vec![LinkSpec {
+                parent: 0,
+                joint: JointSpec::Spherical,
+                anchor_parent: [0.0; 3],
+                anchor_child: [0.0, 0.0, 0.3],
+                mass: 0.5,
+                com: [0.0; 3],
+                inertia: [0.4 * 0.5 * r * r; 3],
+                damping: 0.0,
+                initial_angle: 0.0,
+            }],
+            dt,
+            gravity: 9.81,
+            solver_iterations: 4,
+        }
+    }
+
+    /// A point-like mass `m` sliding along z from the base, undamped, at 1 ms steps.
+    pub fn slider(m: f64) -> ChainSpec {
+        ChainSpec {
+            links: vec![LinkSpec {
+                parent: 0,
+                joint: JointSpec::Prismatic {
+                    axis: [0.0, 0.0, 1.0],
+                },
+                anchor_parent: [0.0; 3],
+                anchor_child: [0.0; 3],
+                mass: m,
+                com: [0.0; 3],
+                inertia: [1e-6; 3],
+                damping: 0.0,
+                initial_angle: 0.0,
+            }],
+            dt: 0.001,
+            gravity: 9.81,
+            solver_iterations: 4,
+        }
+    }
+}

@@ -207,6 +207,29 @@ impl MujocoChain {
         };
         Some((res, com))
     }
+
+    /// A force at a world point and a torque on `link`'s body, into qfrc_applied (mj_applyFT);
+    /// the base (link 0) takes none.
+    fn apply(&mut self, link: LinkId, point: V3, force: V3, torque: V3) {
+        if link == 0 {
+            return;
+        }
+        let Some(&b) = self.body.get(link) else {
+            return;
+        };
+        // SAFETY: valid model, data and body id; qfrc_applied holds nv values.
+        unsafe {
+            mj_applyFT(
+                self.m(),
+                self.data,
+                force.as_ptr(),
+                torque.as_ptr(),
+                point.as_ptr(),
+                b,
+                (*self.data).qfrc_applied,
+            )
+        };
+    }
 }
 
 impl Physics for MujocoChain {
@@ -234,48 +257,15 @@ impl Physics for MujocoChain {
     }
 
     fn add_force(&mut self, link: LinkId, point: V3, force: V3) {
-        if link == 0 {
-            return;
-        }
-        let Some(&b) = self.body.get(link) else {
-            return;
-        };
-        let torque = [0.0; 3];
-        // SAFETY: valid model, data and body id; qfrc_applied holds nv values.
-        unsafe {
-            mj_applyFT(
-                self.m(),
-                self.data,
-                force.as_ptr(),
-                torque.as_ptr(),
-                point.as_ptr(),
-                b,
-                (*self.data).qfrc_applied,
-            )
-        };
+        self.apply(link, point, force, [0.0; 3]);
     }
 
     fn add_torque(&mut self, link: LinkId, torque: V3) {
         if link == 0 {
             return;
         }
-        let Some(&b) = self.body.get(link) else {
-            return;
-        };
-        let force = [0.0; 3];
         let point = self.point_world(link, [0.0; 3]);
-        // SAFETY: as in `add_force`.
-        unsafe {
-            mj_applyFT(
-                self.m(),
-                self.data,
-                force.as_ptr(),
-                torque.as_ptr(),
-                point.as_ptr(),
-                b,
-                (*self.data).qfrc_applied,
-            )
-        };
+        self.apply(link, point, [0.0; 3], torque);
     }
 
     fn angular_velocity(&self, link: LinkId) -> V3 {
@@ -328,49 +318,16 @@ mod tests {
     use super::super::LinkSpec;
     use super::*;
 
-    /// A 0.5 kg bob on a 0.3 m spherical joint below the fixed base, undamped (as in the rapier
-    /// backend's tests).
+    /// The rapier backend's test pendulum ([`super::super::fixtures::pendulum`]) at 1 ms.
     fn pendulum_spec() -> ChainSpec {
-        let r = 0.02f64;
-        ChainSpec {
-            links: vec![LinkSpec {
-                parent: 0,
-                joint: JointSpec::Spherical,
-                anchor_parent: [0.0; 3],
-                anchor_child: [0.0, 0.0, 0.3],
-                mass: 0.5,
-                com: [0.0; 3],
-                inertia: [0.4 * 0.5 * r * r; 3],
-                damping: 0.0,
-                initial_angle: 0.0,
-            }],
-            dt: 0.001,
-            gravity: 9.81,
-            solver_iterations: 4,
-        }
+        super::super::fixtures::pendulum(0.001)
     }
 
     #[test]
     fn the_small_angle_period_is_the_pendulum_formula_within_one_percent() {
         let mut p = MujocoChain::build(&pendulum_spec()).unwrap();
         assert!((p.point_world(1, [0.0; 3])[2] + 0.3).abs() < 1e-12);
-        let mut crossings = Vec::new();
-        let mut prev = 0.0;
-        for k in 0..20_000 {
-            p.clear_forces();
-            if k < 5 {
-                let at = p.point_world(1, [0.0; 3]);
-                p.add_force(1, at, [2.0, 0.0, 0.0]);
-            }
-            p.step();
-            let x = p.point_world(1, [0.0; 3])[0];
-            if k > 10 && prev < 0.0 && x >= 0.0 {
-                crossings.push((k as f64 - x / (x - prev)) * 0.001);
-            }
-            prev = x;
-        }
-        let measured =
-            (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
+        let measured = super::super::fixtures::pendulum_period(&mut p);
         // The compound pendulum: T = 2π √(I_pivot / (m g L)), I_pivot = m L² + I_bob.
         let (m, l, i) = (0.5, 0.3f64, 0.4 * 0.5 * 0.02f64.powi(2));
         let ideal = std::f64::consts::TAU * ((m * l * l + i) / (m * 9.81 * l)).sqrt();
@@ -459,40 +416,8 @@ mod tests {
     #[test]
     fn a_slider_on_our_spring_rings_as_a_mass_spring() {
         let (m, k) = (0.4, 40.0);
-        let spec = ChainSpec {
-            links: vec![LinkSpec {
-                parent: 0,
-                joint: JointSpec::Prismatic {
-                    axis: [0.0, 0.0, 1.0],
-                },
-                anchor_parent: [0.0; 3],
-                anchor_child: [0.0; 3],
-                mass: m,
-                com: [0.0; 3],
-                inertia: [1e-6; 3],
-                damping: 0.0,
-                initial_angle: 0.0,
-            }],
-            dt: 0.001,
-            gravity: 9.81,
-            solver_iterations: 4,
-        };
-        let mut p = MujocoChain::build(&spec).unwrap();
-        let sag = -m * 9.81 / k;
-        let (mut ups, mut prev) = (Vec::new(), 0.0);
-        for step in 0..5000 {
-            let (s, _) = p.joint_state(1);
-            let z = p.point_world(1, [0.0; 3])[2];
-            assert!((s - z).abs() < 1e-9, "coordinate {s} vs position {z}");
-            p.clear_forces();
-            p.add_force(1, [0.0, 0.0, z], [0.0, 0.0, -k * s]);
-            p.step();
-            if step > 0 && prev < sag && s >= sag {
-                ups.push(step as f64 * 0.001);
-            }
-            prev = s;
-        }
-        let period = (ups[ups.len() - 1] - ups[0]) / (ups.len() - 1) as f64;
+        let mut p = MujocoChain::build(&super::super::fixtures::slider(m)).unwrap();
+        let period = super::super::fixtures::slider_period(&mut p, m, k);
         let ideal = std::f64::consts::TAU * (m / k).sqrt();
         assert!((period / ideal - 1.0).abs() < 0.01, "{period} vs {ideal}");
     }

@@ -224,26 +224,9 @@ impl Physics for RapierChain {
 mod tests {
     use super::*;
 
-    /// A 0.5 kg bob on a 0.3 m spherical joint below the fixed base, undamped.
+    /// The shared pendulum ([`super::super::fixtures::pendulum`]) in rapier.
     fn pendulum(dt: f64) -> RapierChain {
-        let r = 0.02f64;
-        let spec = ChainSpec {
-            links: vec![super::super::LinkSpec {
-                parent: 0,
-                joint: JointSpec::Spherical,
-                anchor_parent: [0.0; 3],
-                anchor_child: [0.0, 0.0, 0.3],
-                mass: 0.5,
-                com: [0.0; 3],
-                inertia: [0.4 * 0.5 * r * r; 3],
-                damping: 0.0,
-                initial_angle: 0.0,
-            }],
-            dt,
-            gravity: 9.81,
-            solver_iterations: 4,
-        };
-        RapierChain::build(&spec).unwrap()
+        RapierChain::build(&super::super::fixtures::pendulum(dt)).unwrap()
     }
 
     fn energy(p: &RapierChain) -> f64 {
@@ -259,25 +242,7 @@ mod tests {
     #[test]
     fn small_angle_period_within_one_percent() {
         let mut p = pendulum(0.001);
-        // A 5 ms push of 2 N gives 0.02 m/s: an amplitude of 3.5 mm (0.012 rad).
-        let mut crossings = Vec::new();
-        let mut prev = 0.0;
-        for k in 0..20_000 {
-            p.clear_forces();
-            if k < 5 {
-                let at = p.point_world(1, [0.0; 3]);
-                p.add_force(1, at, [2.0, 0.0, 0.0]);
-            }
-            p.step();
-            let x = p.point_world(1, [0.0; 3])[0];
-            if k > 10 && prev < 0.0 && x >= 0.0 {
-                // Linear interpolation of the upward zero crossing.
-                crossings.push((k as f64 - x / (x - prev)) * 0.001);
-            }
-            prev = x;
-        }
-        let periods = (crossings.len() - 1) as f64;
-        let measured = (crossings[crossings.len() - 1] - crossings[0]) / periods;
+        let measured = super::super::fixtures::pendulum_period(&mut p);
         let ideal = 2.0 * std::f64::consts::PI * (0.3f64 / 9.81).sqrt();
         assert!(
             (measured / ideal - 1.0).abs() < 0.01,
@@ -317,41 +282,8 @@ mod tests {
         // 0.4 kg sliding along z under gravity on our own 40 N/m spring: it settles where
         // k s = −m g (the joint coordinate is signed along the axis) and rings at √(k/m).
         let (m, k) = (0.4, 40.0);
-        let spec = ChainSpec {
-            links: vec![super::super::LinkSpec {
-                parent: 0,
-                joint: JointSpec::Prismatic {
-                    axis: [0.0, 0.0, 1.0],
-                },
-                anchor_parent: [0.0; 3],
-                anchor_child: [0.0; 3],
-                mass: m,
-                com: [0.0; 3],
-                inertia: [1e-6; 3],
-                damping: 0.0,
-                initial_angle: 0.0,
-            }],
-            dt: 0.001,
-            gravity: 9.81,
-            solver_iterations: 4,
-        };
-        let mut p = RapierChain::build(&spec).unwrap();
-        let mut ups = Vec::new();
-        let sag = -m * 9.81 / k;
-        let mut prev = 0.0;
-        for step in 0..5000 {
-            let (s, _) = p.joint_state(1);
-            let z = p.point_world(1, [0.0; 3])[2];
-            assert!((s - z).abs() < 1e-9, "coordinate {s} vs position {z}");
-            p.clear_forces();
-            p.add_force(1, [0.0, 0.0, z], [0.0, 0.0, -k * s]);
-            p.step();
-            if step > 0 && prev < sag && s >= sag {
-                ups.push(step as f64 * 0.001);
-            }
-            prev = s;
-        }
-        let period = (ups[ups.len() - 1] - ups[0]) / (ups.len() - 1) as f64;
+        let mut p = RapierChain::build(&super::super::fixtures::slider(m)).unwrap();
+        let period = super::super::fixtures::slider_period(&mut p, m, k);
         let ideal = std::f64::consts::TAU * (m / k).sqrt();
         assert!((period / ideal - 1.0).abs() < 0.01, "{period} vs {ideal}");
     }

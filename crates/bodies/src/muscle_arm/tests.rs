@@ -12,9 +12,9 @@ fn arm(extra: &[(&str, Value)]) -> MuscleArm {
     MuscleArm::new(&registry().resolve(&g).unwrap(), 1).unwrap()
 }
 
-#[test]
-fn rapier_pose_matches_analytic_kinematics() {
-    let a = arm(&[]);
+/// The rest pose of model/muscle-arm.md: the tip 0.28 m ahead and 0.30 m below the shoulder,
+/// the bob 0.3 m below the tip.
+fn assert_rest_pose(a: &MuscleArm) {
     let tip = a.tip();
     for (x, e) in tip.iter().zip([0.28, 0.0, -0.30]) {
         assert!((x - e).abs() < 1e-9, "{tip:?}");
@@ -23,6 +23,12 @@ fn rapier_pose_matches_analytic_kinematics() {
     for (x, e) in bob.iter().zip([0.28, 0.0, -0.60]) {
         assert!((x - e).abs() < 1e-9, "{bob:?}");
     }
+}
+
+#[test]
+fn rapier_pose_matches_analytic_kinematics() {
+    let a = arm(&[]);
+    assert_rest_pose(&a);
     let q = a.joint_angles();
     assert!((q[3] - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
 }
@@ -65,10 +71,8 @@ fn force_closure_of_active_set() {
     }
 }
 
-#[test]
-fn static_tendon_equilibrium_holds() {
-    // With y = 0 after tensioning the arm must stay put: joints within 1e-3 rad over 1 s.
-    let mut a = arm(&[]);
+/// With y = 0 after tensioning the arm must stay put: joints within 1e-3 rad over 1 s.
+fn assert_holds_still(a: &mut MuscleArm) {
     let q0 = a.joint_angles();
     a.set_motors(&[0.0; 9]);
     for _ in 0..100 {
@@ -83,6 +87,12 @@ fn static_tendon_equilibrium_holds() {
             q[j]
         );
     }
+}
+
+#[test]
+fn static_tendon_equilibrium_holds() {
+    let mut a = arm(&[]);
+    assert_holds_still(&mut a);
     // And the tensions stay near their start-up values.
     for (f, f0) in a.tensions().iter().zip(&a.initial_tensions) {
         assert!((f - f0).abs() < 2.0, "{f} vs {f0}");
@@ -453,31 +463,11 @@ mod on_mujoco {
     #[test]
     fn the_rest_pose_and_the_statics_are_the_rapier_arms() {
         let a = mj(&[]);
-        let tip = a.tip();
-        for (x, e) in tip.iter().zip([0.28, 0.0, -0.30]) {
-            assert!((x - e).abs() < 1e-9, "{tip:?}");
-        }
-        let bob = a.bob().unwrap();
-        for (x, e) in bob.iter().zip([0.28, 0.0, -0.60]) {
-            assert!((x - e).abs() < 1e-9, "{bob:?}");
-        }
+        assert_rest_pose(&a);
         // The pretension solve is the body's, so the start-up tensions are identical.
         assert_eq!(a.initial_tensions, arm(&[]).initial_tensions);
         let mut a = a;
-        let q0 = a.joint_angles();
-        a.set_motors(&[0.0; 9]);
-        for _ in 0..100 {
-            a.step(0.01).unwrap();
-        }
-        let q = a.joint_angles();
-        for j in 0..4 {
-            assert!(
-                (q[j] - q0[j]).abs() < 1e-3,
-                "joint {j}: {} → {}",
-                q0[j],
-                q[j]
-            );
-        }
+        assert_holds_still(&mut a);
     }
 
     #[test]
