@@ -6,17 +6,19 @@ copies x = [s_t; s_{t-d}], from tick θ+1 on χ = x_t − x_{t−1}, v = x_{t−
 μ = M χ with M = [I, −I], C ← C + (μ vᵀ − C)/τ, per-neuron normalisation
 Ĉ = κ C / (‖C_i‖ + ε), y = tanh(Ĉ x). Written as a NumPy user would (whole-array operations).
 
-Prints one JSON line: the median seconds per tick over --reps runs of --iters ticks, and the
+Prints one JSON line: the median seconds per tick over --reps runs of --iters ticks (inputs
+made before the clock starts, as somalab's bench does), and the
 motor outputs after --check ticks from a fresh start on the input s_t[j] = sin((t + j) · 0.01),
 so the caller can confirm the two compute the same thing.
 
 Usage: python dep_numpy.py [--sensors 300] [--delay 50] [--theta 8] [--tau 100] [--kappa 0.5]
-                           [--reps 5] [--iters 200] [--check 300]
+                           [--reps 5] [--iters 200] [--check 300] [--serve]
 """
 
 import argparse
 import json
 import statistics
+import sys
 import time
 
 import numpy as np
@@ -70,6 +72,10 @@ def main():
     ap.add_argument("--reps", type=int, default=5)
     ap.add_argument("--iters", type=int, default=200)
     ap.add_argument("--check", type=int, default=300)
+    ap.add_argument("--serve", action="store_true",
+                    help="print the check line, then for each line N read from stdin run N/4 ticks "
+                         "untimed, time N ticks and print their seconds per tick, until stdin closes (so that a caller "
+                         "can interleave its own timings with these)")
     a = ap.parse_args()
 
     dep = NumpyDep(a.sensors, a.delay, a.theta, a.tau, a.kappa)
@@ -78,12 +84,30 @@ def main():
     check = y.tolist()
 
     timed = NumpyDep(a.sensors, a.delay, a.theta, a.tau, a.kappa)
+    # The inputs are made before the clock starts: the time is the tick's alone.
+    ticks = min(a.reps * a.iters, 4096)
+    table = [inputs(a.sensors, t) for t in range(ticks)]
     t = 0
+    if a.serve:
+        print(json.dumps({"numpy": np.__version__, "n_s": dep.n_s, "n_m": a.sensors,
+                          "check_ticks": a.check, "y": check}), flush=True)
+        for line in sys.stdin:
+            n = int(line)
+            # A quarter as many untimed first: the caller's run has just filled the caches.
+            for _ in range(n // 4):
+                timed.step(table[t % ticks])
+                t += 1
+            start = time.perf_counter()
+            for _ in range(n):
+                timed.step(table[t % ticks])
+                t += 1
+            print(json.dumps({"s": (time.perf_counter() - start) / n}), flush=True)
+        return
     samples = []
     for _ in range(a.reps):
         start = time.perf_counter()
         for _ in range(a.iters):
-            timed.step(inputs(a.sensors, t))
+            timed.step(table[t % ticks])
             t += 1
         samples.append((time.perf_counter() - start) / a.iters)
     print(json.dumps({

@@ -12,14 +12,15 @@ fn dep_tick(c: &mut Criterion) {
         cfg.delay = 50;
         let mut dep = Dep::new(cfg).expect("valid configuration");
         let mut y = vec![0.0; n_raw];
-        let mut x = vec![0.0; n_raw];
+        // Inputs made before timing (4096 ticks, then again from the start): the time is the
+        // tick's alone.
+        let inputs: Vec<Vec<f64>> = (0..4096)
+            .map(|t| (0..n_raw).map(|j| ((t + j) as f64 * 0.01).sin()).collect())
+            .collect();
         let mut t = 0usize;
         group.bench_function(BenchmarkId::from_parameter(label), |b| {
             b.iter(|| {
-                for (j, v) in x.iter_mut().enumerate() {
-                    *v = ((t + j) as f64 * 0.01).sin();
-                }
-                dep.step(black_box(&x), &mut y);
+                dep.step(black_box(&inputs[t % inputs.len()]), &mut y);
                 t += 1;
                 black_box(&y);
             })

@@ -12,6 +12,7 @@
 
 mod config;
 pub mod deprl;
+mod tanh;
 
 pub use config::{
     registry, DepConfig, Memory, Normalization, Rule, VelocityNorm, MODES, NORMALIZATIONS,
@@ -98,8 +99,9 @@ pub struct Dep {
     cfg: DepConfig,
     n_s: usize,
     n_m: usize,
-    /// Averaged correlation matrix, stored column by column (`c[j·n_m + i] = C_ij`) so that the
-    /// tick's loops run over contiguous columns, every row's sums in lanes side by side.
+    /// Averaged correlation matrix in strips of rows, each strip column after column (see
+    /// [`c_index`]), so that a pass streams through it in memory order, every row's sums in
+    /// lanes side by side.
     c: Vec<f64>,
     /// C row-major, formed on first read after a change.
     c_rows: OnceLock<Vec<f64>>,
@@ -121,6 +123,8 @@ pub struct Dep {
     col_w: Vec<f64>,
     /// One sum per row, reused by the normalisation.
     row_acc: Vec<f64>,
+    /// The column and row factors of the passes over C.
+    pass: PassFactors,
     /// Smoothed input.
     xs: Vec<f64>,
     /// Raw input with delay copies.
@@ -169,6 +173,15 @@ impl Dep {
             Memory::Ema => cfg.theta + 2,
             Memory::Window => cfg.tau + cfg.theta + 2,
         };
+        let col_w: Vec<f64> = (0..n_s)
+            .map(|j| {
+                if j % cfg.n_raw >= n_m {
+                    cfg.extra_gain
+                } else {
+                    1.0
+                }
+            })
+            .collect();
         let mut dep = Dep {
             n_s,
             n_m,
@@ -180,15 +193,8 @@ impl Dep {
             h: vec![0.0; n_m],
             m_rows: sparse_rows(&m, n_m, n_s),
             row_acc: vec![0.0; n_m],
-            col_w: (0..n_s)
-                .map(|j| {
-                    if j % cfg.n_raw >= n_m {
-                        cfg.extra_gain
-                    } else {
-                        1.0
-                    }
-                })
-                .collect(),
+            pass: PassFactors::new(&col_w, n_m),
+            col_w,
             m,
             xs: vec![0.0; n_s],
             x_raw: vec![0.0; n_s],
@@ -207,7 +213,7 @@ impl Dep {
             cfg,
         };
         for i in 0..n_m {
-            dep.c[i * n_m + i] = dep.cfg.c0;
+            dep.c[c_index(n_m, n_s, i, i)] = dep.cfg.c0;
         }
         dep.normalize();
         Ok(dep)
@@ -223,9 +229,9 @@ impl Dep {
         self.c_rows.get_or_init(|| {
             let (n_m, n_s) = (self.n_m, self.n_s);
             let mut out = vec![0.0; n_m * n_s];
-            for (j, col) in self.c.chunks_exact(n_m).enumerate() {
-                for (i, c) in col.iter().enumerate() {
-                    out[i * n_s + j] = *c;
+            for i in 0..n_m {
+                for j in 0..n_s {
+                    out[i * n_s + j] = self.c[c_index(n_m, n_s, i, j)];
                 }
             }
             out
@@ -240,9 +246,9 @@ impl Dep {
         self.c_hat_cache.get_or_init(|| {
             let (n_m, n_s) = (self.n_m, self.n_s);
             let mut out = vec![0.0; n_m * n_s];
-            for (j, (col, wj)) in self.c.chunks_exact(n_m).zip(&self.col_w).enumerate() {
-                for (i, (c, g)) in col.iter().zip(&self.gain).enumerate() {
-                    out[i * n_s + j] = g * wj * c;
+            for (i, g) in self.gain.iter().enumerate() {
+                for (j, wj) in self.col_w.iter().enumerate() {
+                    out[i * n_s + j] = g * wj * self.c[c_index(n_m, n_s, i, j)];
                 }
             }
             out
@@ -290,17 +296,18 @@ impl Dep {
         let kappa = self.cfg.kappa;
         let eps = self.cfg.epsilon;
         // Columns of sensors without a motor (vision, and their delay copies) weigh
-        // `extra_gain` before the normalisation (paper §3.8: ×3).
-        let w = &self.col_w;
+        // `extra_gain` before the normalisation (paper §3.8: ×3): `pass.w2` holds their squares.
         match self.cfg.normalization {
             Normalization::PerNeuron => {
                 let mut norms = std::mem::take(&mut self.row_acc);
-                norms.iter_mut().for_each(|s| *s = -0.0);
-                for (col, wj) in self.c.chunks_exact(n_m).zip(w) {
-                    for (s, c) in norms.iter_mut().zip(col) {
-                        *s += (wj * c).powi(2);
-                    }
-                }
+                let mut unused = std::mem::take(&mut self.q);
+                columns_pass::<false, true, false>(
+                    &mut self.c,
+                    &self.pass,
+                    &mut norms,
+                    &mut unused,
+                );
+                self.q = unused;
                 for (g, n) in self.gain.iter_mut().zip(&norms) {
                     *g = kappa / (n.sqrt() + eps);
                 }
@@ -338,7 +345,10 @@ impl Dep {
         let n_m = self.n_m;
         let mut s = 0.0;
         for mk in &self.m_rows {
-            let r: f64 = mk.iter().map(|&(j, b)| self.c[j * n_m + i] * b).sum();
+            let r: f64 = mk
+                .iter()
+                .map(|&(j, b)| self.c[c_index(n_m, self.n_s, i, j)] * b)
+                .sum();
             s += r * r;
         }
         s.sqrt()
@@ -406,12 +416,18 @@ impl Dep {
                     self.bias_step();
                     return true;
                 }
-                for i in 0..n_m {
-                    for j in 0..n_s {
-                        let c = &mut self.c[j * n_m + i];
-                        *c += u * (self.mu[i] * self.v[j] - *c);
-                    }
-                }
+                self.prepare_pass(Some(u));
+                let (mut unused_n, mut unused_d) = (
+                    std::mem::take(&mut self.row_acc),
+                    std::mem::take(&mut self.q),
+                );
+                columns_pass::<true, false, false>(
+                    &mut self.c,
+                    &self.pass,
+                    &mut unused_n,
+                    &mut unused_d,
+                );
+                (self.row_acc, self.q) = (unused_n, unused_d);
             }
             Memory::Window => {
                 // docs/model/dep.md §2.3: W = min(t − θ, τ) − 2 products, the newest pair skipped.
@@ -426,7 +442,7 @@ impl Dep {
                     self.virtual_motor_velocity();
                     for i in 0..n_m {
                         for j in 0..n_s {
-                            self.c[j * n_m + i] += self.mu[i] * self.v[j];
+                            self.c[c_index(n_m, n_s, i, j)] += self.mu[i] * self.v[j];
                         }
                     }
                 }
@@ -448,18 +464,35 @@ impl Dep {
         }
     }
 
-    /// The EMA update with the per-neuron norms in one pass over C, the gains, then Ĉ x in a
-    /// second (see [`ema_columns`]).
+    /// The EMA update with each row's norm and raw response in one pass over C, then the gains
+    /// and `q = g ∘ d` (see [`columns_pass`]).
     fn ema_learn_and_act(&mut self, u: f64) {
         let (kappa, eps) = (self.cfg.kappa, self.cfg.epsilon);
+        self.prepare_pass(Some(u));
         let mut norms = std::mem::take(&mut self.row_acc);
-        ema_columns(&mut self.c, &self.mu, &self.v, &self.col_w, u, &mut norms);
-        for (g, n) in self.gain.iter_mut().zip(&norms) {
+        columns_pass::<true, true, true>(&mut self.c, &self.pass, &mut norms, &mut self.q);
+        for ((g, n), q) in self.gain.iter_mut().zip(&norms).zip(&mut self.q) {
             *g = kappa / (n.sqrt() + eps);
+            *q *= *g;
         }
         self.row_acc = norms;
-        act_columns(&self.c, &self.gain, &self.col_w, &self.xs, &mut self.q);
         self.changed();
+    }
+
+    /// The column factors of the next pass: `w_j x_j`, and with an EMA step of rate `u` the
+    /// rows' pulls `u μ_i`.
+    fn prepare_pass(&mut self, ema: Option<f64>) {
+        let p = &mut self.pass;
+        for ((wx, w), x) in p.wx.iter_mut().zip(&self.col_w).zip(&self.xs) {
+            *wx = w * x;
+        }
+        if let Some(u) = ema {
+            p.keep = 1.0 - u;
+            for (pull, mu) in p.pull.iter_mut().zip(&self.mu) {
+                *pull = u * mu;
+            }
+            p.v.copy_from_slice(&self.v);
+        }
     }
 
     /// Ĉ x into `q` from C and the gains (or from a restored Ĉ).
@@ -469,7 +502,13 @@ impl Dep {
             row_sums(ch, self.n_s, &mut self.q, |j, a| a * xs[j]);
             return;
         }
-        act_columns(&self.c, &self.gain, &self.col_w, &self.xs, &mut self.q);
+        self.prepare_pass(None);
+        let mut unused = std::mem::take(&mut self.row_acc);
+        columns_pass::<false, false, true>(&mut self.c, &self.pass, &mut unused, &mut self.q);
+        self.row_acc = unused;
+        for (q, g) in self.q.iter_mut().zip(&self.gain) {
+            *q *= g;
+        }
     }
 
     /// Pure DEP step; see the module documentation.
@@ -508,13 +547,14 @@ impl Dep {
             let n: f64 = self.q.iter().map(|q| q * q).sum::<f64>().sqrt();
             let g = self.cfg.kappa / (n + self.cfg.epsilon);
             for i in 0..self.n_m {
-                y[i] = (g * self.q[i] + self.h[i]).tanh();
+                y[i] = g * self.q[i] + self.h[i];
             }
         } else {
             for i in 0..self.n_m {
-                y[i] = (self.q[i] + self.h[i]).tanh();
+                y[i] = self.q[i] + self.h[i];
             }
         }
+        tanh::tanh_in_place(&mut y[..self.n_m]);
         self.yhist.push(y);
         if self.cfg.eigen_every > 0 && self.t % self.cfg.eigen_every == 0 {
             self.refresh_eigenvalues();
@@ -523,130 +563,237 @@ impl Dep {
     }
 }
 
-/// The EMA step `C_ij ← C_ij + u (μ_i v_j − C_ij)` (docs/model/dep.md §2.2) on C stored column by
-/// column, and each row's squared weighted norm `Σ_j (w_j C_ij)²` into `norms`. Every row's sum
-/// runs in column order from −0.0, so it is the row-by-row loop's bit for bit; strips of rows
-/// are the lanes of the inner loop, which the compiler vectorises.
-fn ema_columns(c: &mut [f64], mu: &[f64], v: &[f64], w: &[f64], u: f64, norms: &mut [f64]) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU has AVX2, checked just above.
-        unsafe { avx2::ema_columns(c, mu, v, w, u, norms) };
-        return;
-    }
-    ema_columns_lanes(c, mu, v, w, u, norms);
-}
+/// The strips of rows the passes over C take, widest first: [`STRIPS`]`[0]` rows at a time
+/// while they last, then the next width.
+const STRIPS: [usize; 3] = [16, 4, 1];
 
-/// `q_i = Σ_j ((g_i w_j) C_ij) x_j`, Ĉ x with `Ĉ_ij = (g_i w_j) C_ij`, on C stored column by
-/// column; each row summed in column order from −0.0, strips of rows side by side.
-fn act_columns(c: &[f64], gain: &[f64], w: &[f64], xs: &[f64], q: &mut [f64]) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU has AVX2, checked just above.
-        unsafe { avx2::act_columns(c, gain, w, xs, q) };
-        return;
-    }
-    act_columns_lanes(c, gain, w, xs, q);
-}
-
-/// The kernels built with AVX2 enabled: the same IEEE operations per lane, wider lanes, no
-/// fused multiply-add, so both builds give the same bits.
-#[cfg(target_arch = "x86_64")]
-mod avx2 {
-    #[target_feature(enable = "avx2")]
-    pub(super) fn ema_columns(
-        c: &mut [f64],
-        mu: &[f64],
-        v: &[f64],
-        w: &[f64],
-        u: f64,
-        norms: &mut [f64],
-    ) {
-        super::ema_columns_lanes(c, mu, v, w, u, norms)
-    }
-
-    #[target_feature(enable = "avx2")]
-    pub(super) fn act_columns(c: &[f64], gain: &[f64], w: &[f64], xs: &[f64], q: &mut [f64]) {
-        super::act_columns_lanes(c, gain, w, xs, q)
-    }
-}
-
-/// Strips of 32 rows (eight 4-lane sums in flight hide an addition's latency), then 8, then 1.
-#[inline(always)]
-fn strips(n_m: usize, mut f: impl FnMut(usize, usize)) {
+/// The strip holding row `i` of `n_m`: its first row and its width.
+fn strip_of(n_m: usize, i: usize) -> (usize, usize) {
     let mut i0 = 0;
-    for width in [16, 4, 1] {
-        while i0 + width <= n_m {
-            f(i0, width);
-            i0 += width;
+    for width in STRIPS {
+        let end = i0 + (n_m - i0) / width * width;
+        if i < end {
+            return (i0 + (i - i0) / width * width, width);
+        }
+        i0 = end;
+    }
+    unreachable!("row {i} of {n_m}: the last strip width is 1")
+}
+
+/// Where `C_ij` of an `n_m × n_s` C lives: the strip of width S from row i0 holds its rows'
+/// values column after column, S per column, from `i0 · n_s` on.
+fn c_index(n_m: usize, n_s: usize, i: usize, j: usize) -> usize {
+    let (i0, width) = strip_of(n_m, i);
+    i0 * n_s + j * width + (i - i0)
+}
+
+/// The column factors of a pass over C: what [`columns_pass`] reads besides C.
+#[derive(Debug, Clone)]
+struct PassFactors {
+    /// `1 − u` of the EMA step.
+    keep: f64,
+    /// `u μ_i`, one per row.
+    pull: Vec<f64>,
+    /// The older velocity v, one per column.
+    v: Vec<f64>,
+    /// `w_j²`, the column weights squared.
+    w2: Vec<f64>,
+    /// `w_j x_j`, one per column.
+    wx: Vec<f64>,
+}
+
+impl PassFactors {
+    fn new(col_w: &[f64], n_m: usize) -> Self {
+        Self {
+            keep: 1.0,
+            pull: vec![0.0; n_m],
+            v: vec![0.0; col_w.len()],
+            w2: col_w.iter().map(|w| w * w).collect(),
+            wx: vec![0.0; col_w.len()],
         }
     }
 }
 
-#[inline(always)]
-fn ema_columns_lanes(c: &mut [f64], mu: &[f64], v: &[f64], w: &[f64], u: f64, norms: &mut [f64]) {
-    let n_m = mu.len();
-    strips(n_m, |i0, width| match width {
-        16 => ema_strip::<16>(c, mu, v, w, u, norms, i0),
-        4 => ema_strip::<4>(c, mu, v, w, u, norms, i0),
-        _ => ema_strip::<1>(c, mu, v, w, u, norms, i0),
-    });
-}
-
-#[inline(always)]
-fn ema_strip<const S: usize>(
+/// One pass over C, stored in strips ([`c_index`]), doing what its flags ask:
+///
+/// - `LEARN`: the EMA step `C_ij ← (1 − u) C_ij + (u μ_i) v_j` (docs/model/dep.md §2.2, the
+///   Euler step of Eq. 5 written as a convex blend);
+/// - `NORM`: each row's squared weighted norm `norms_i = Σ_j w_j² C_ij²` of the new C (§4);
+/// - `ACT`: each row's raw response `d_i = Σ_j C_ij (w_j x_j)`, so that `Ĉ x = g ∘ d`.
+///
+/// Every product and its sum are one fused multiply-add (one rounding), and every row's sums
+/// run in column order from −0.0, so the result is the plain loops' (tests.rs) bit for bit
+/// whatever the CPU: with FMA hardware the rows go side by side in vector lanes; without it
+/// `f64::mul_add` computes the same correctly rounded values in software.
+fn columns_pass<const LEARN: bool, const NORM: bool, const ACT: bool>(
     c: &mut [f64],
-    mu: &[f64],
-    v: &[f64],
-    w: &[f64],
-    u: f64,
+    f: &PassFactors,
     norms: &mut [f64],
+    d: &mut [f64],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU has AVX2 and FMA, checked just above.
+        unsafe { fma::columns_pass::<LEARN, NORM, ACT>(c, f, norms, d) };
+        return;
+    }
+    columns_pass_lanes::<LEARN, NORM, ACT>(c, f, norms, d);
+}
+
+/// [`columns_pass`] with AVX2 and FMA: strips of 16 rows in four 4-lane vectors per sum (enough
+/// independent sums to hide a fused multiply-add's latency, few enough to stay in the 16
+/// registers), the rows left over by the portable strips, all with the same operations per lane,
+/// so both builds give the same bits.
+#[cfg(target_arch = "x86_64")]
+mod fma {
+    use super::{pass_strip, PassFactors};
+    use std::arch::x86_64::{
+        __m256d, _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd,
+    };
+
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn columns_pass<const LEARN: bool, const NORM: bool, const ACT: bool>(
+        c: &mut [f64],
+        f: &PassFactors,
+        norms: &mut [f64],
+        d: &mut [f64],
+    ) {
+        let n_m = f.pull.len();
+        let mut i0 = 0;
+        while i0 + 16 <= n_m {
+            strip16::<LEARN, NORM, ACT>(c, f, norms, d, i0);
+            i0 += 16;
+        }
+        while i0 + 4 <= n_m {
+            pass_strip::<4, LEARN, NORM, ACT>(c, f, norms, d, i0);
+            i0 += 4;
+        }
+        while i0 < n_m {
+            pass_strip::<1, LEARN, NORM, ACT>(c, f, norms, d, i0);
+            i0 += 1;
+        }
+    }
+
+    /// [`pass_strip`] for rows `i0..i0 + 16`, written in vector operations.
+    #[target_feature(enable = "avx2,fma")]
+    fn strip16<const LEARN: bool, const NORM: bool, const ACT: bool>(
+        c: &mut [f64],
+        f: &PassFactors,
+        norms: &mut [f64],
+        d: &mut [f64],
+        i0: usize,
+    ) {
+        let (n_m, n_s) = (f.pull.len(), f.v.len());
+        assert!(i0 + 16 <= n_m && c.len() >= n_m * n_s && f.wx.len() >= n_s && f.w2.len() >= n_s);
+        debug_assert_eq!(super::strip_of(n_m, i0), (i0, 16));
+        assert!(norms.len() >= i0 + 16 && d.len() >= i0 + 16);
+        // SAFETY (every pointer access below): rows i0..i0 + 16 of column j < n_s lie within
+        // `c`, and the strip's rows within `pull`, `norms` and `d`, as asserted above.
+        let load = |p: *const f64| unsafe { _mm256_loadu_pd(p) };
+        let pull: [__m256d; 4] = std::array::from_fn(|k| load(f.pull[i0 + 4 * k..].as_ptr()));
+        let keep = _mm256_set1_pd(f.keep);
+        let mut n = [_mm256_set1_pd(-0.0); 4];
+        let mut r = [_mm256_set1_pd(-0.0); 4];
+        for j in 0..n_s {
+            let col = c[i0 * n_s + 16 * j..].as_mut_ptr();
+            let vj = _mm256_set1_pd(f.v[j]);
+            let wxj = _mm256_set1_pd(f.wx[j]);
+            let w2j = f.w2[j];
+            let w2 = _mm256_set1_pd(w2j);
+            for k in 0..4 {
+                // SAFETY: see above.
+                let at = unsafe { col.add(4 * k) };
+                let mut x = load(at);
+                if LEARN {
+                    x = _mm256_fmadd_pd(pull[k], vj, _mm256_mul_pd(keep, x));
+                    // SAFETY: see above.
+                    unsafe { _mm256_storeu_pd(at, x) };
+                }
+                if NORM {
+                    let wx = if w2j == 1.0 { x } else { _mm256_mul_pd(w2, x) };
+                    n[k] = _mm256_fmadd_pd(wx, x, n[k]);
+                }
+                if ACT {
+                    r[k] = _mm256_fmadd_pd(x, wxj, r[k]);
+                }
+            }
+        }
+        for k in 0..4 {
+            // SAFETY: see above.
+            unsafe {
+                if NORM {
+                    _mm256_storeu_pd(norms[i0 + 4 * k..].as_mut_ptr(), n[k]);
+                }
+                if ACT {
+                    _mm256_storeu_pd(d[i0 + 4 * k..].as_mut_ptr(), r[k]);
+                }
+            }
+        }
+    }
+}
+
+/// Portable strips of 16 rows, then 4, then 1 (the compiler vectorises the lanes).
+#[inline(always)]
+fn columns_pass_lanes<const LEARN: bool, const NORM: bool, const ACT: bool>(
+    c: &mut [f64],
+    f: &PassFactors,
+    norms: &mut [f64],
+    d: &mut [f64],
+) {
+    let n_m = f.pull.len();
+    let mut i0 = 0;
+    while i0 + 16 <= n_m {
+        pass_strip::<16, LEARN, NORM, ACT>(c, f, norms, d, i0);
+        i0 += 16;
+    }
+    while i0 + 4 <= n_m {
+        pass_strip::<4, LEARN, NORM, ACT>(c, f, norms, d, i0);
+        i0 += 4;
+    }
+    while i0 < n_m {
+        pass_strip::<1, LEARN, NORM, ACT>(c, f, norms, d, i0);
+        i0 += 1;
+    }
+}
+
+#[inline(always)]
+fn pass_strip<const S: usize, const LEARN: bool, const NORM: bool, const ACT: bool>(
+    c: &mut [f64],
+    f: &PassFactors,
+    norms: &mut [f64],
+    d: &mut [f64],
     i0: usize,
 ) {
-    let n_m = mu.len();
-    let m: [f64; S] = mu[i0..i0 + S].try_into().expect("a strip");
-    let mut acc = [-0.0f64; S];
-    for (j, (vj, wj)) in v.iter().zip(w).enumerate() {
-        let at = j * n_m + i0;
+    let n_s = f.v.len();
+    let pull: [f64; S] = f.pull[i0..i0 + S].try_into().expect("a strip");
+    let keep = f.keep;
+    let mut n = [-0.0f64; S];
+    let mut r = [-0.0f64; S];
+    for (j, ((vj, w2j), wxj)) in f.v.iter().zip(&f.w2).zip(&f.wx).enumerate() {
+        let at = i0 * n_s + j * S;
         let col: &mut [f64; S] = (&mut c[at..at + S]).try_into().expect("a strip");
-        for r in 0..S {
-            col[r] += u * (m[r] * vj - col[r]);
-            acc[r] += (wj * col[r]).powi(2);
+        // w_j² = 1 on every column of a sensor with a motor: w_j² C_ij is C_ij exactly.
+        let unit = *w2j == 1.0;
+        for k in 0..S {
+            if LEARN {
+                col[k] = pull[k].mul_add(*vj, keep * col[k]);
+            }
+            let x = col[k];
+            if NORM {
+                let wx = if unit { x } else { w2j * x };
+                n[k] = wx.mul_add(x, n[k]);
+            }
+            if ACT {
+                r[k] = x.mul_add(*wxj, r[k]);
+            }
         }
     }
-    norms[i0..i0 + S].copy_from_slice(&acc);
-}
-
-#[inline(always)]
-fn act_columns_lanes(c: &[f64], gain: &[f64], w: &[f64], xs: &[f64], q: &mut [f64]) {
-    let n_m = gain.len();
-    strips(n_m, |i0, width| match width {
-        16 => act_strip::<16>(c, gain, w, xs, q, i0),
-        4 => act_strip::<4>(c, gain, w, xs, q, i0),
-        _ => act_strip::<1>(c, gain, w, xs, q, i0),
-    });
-}
-
-#[inline(always)]
-fn act_strip<const S: usize>(
-    c: &[f64],
-    gain: &[f64],
-    w: &[f64],
-    xs: &[f64],
-    q: &mut [f64],
-    i0: usize,
-) {
-    let n_m = gain.len();
-    let g: [f64; S] = gain[i0..i0 + S].try_into().expect("a strip");
-    let mut acc = [-0.0f64; S];
-    for (j, (wj, xj)) in w.iter().zip(xs).enumerate() {
-        let at = j * n_m + i0;
-        let col: &[f64; S] = (&c[at..at + S]).try_into().expect("a strip");
-        for r in 0..S {
-            acc[r] += g[r] * wj * col[r] * xj;
-        }
+    if NORM {
+        norms[i0..i0 + S].copy_from_slice(&n);
     }
-    q[i0..i0 + S].copy_from_slice(&acc);
+    if ACT {
+        d[i0..i0 + S].copy_from_slice(&r);
+    }
 }
 
 /// `out[i] = Σ_j f(j, a[i, j])` for every row of the row-major matrix `a` with `n` columns
@@ -889,7 +1036,7 @@ impl Brain for Dep {
         let h = s.array("h", self.n_m, 1)?.to_vec();
         for i in 0..self.n_m {
             for j in 0..self.n_s {
-                self.c[j * self.n_m + i] = c[i * self.n_s + j];
+                self.c[c_index(self.n_m, self.n_s, i, j)] = c[i * self.n_s + j];
             }
         }
         self.changed();

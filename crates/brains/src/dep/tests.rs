@@ -344,15 +344,27 @@ fn blocked_row_sums_are_bit_for_bit_the_plain_sums() {
 }
 
 /// The paper's tick written plainly, pass after pass (docs/model/dep.md §2.2; EMA memory,
-/// per-neuron normalisation, no delay copies, no smoothing): the fused tick must equal it bit
-/// for bit, including the rows left over after the groups of eight.
+/// per-neuron normalisation, no delay copies, no smoothing), in the tick's own order of
+/// operations when `fused` (the EMA step as a blend, each product and sum one fused
+/// multiply-add, Ĉ x as g ∘ (C (w ∘ x)), the tick's own tanh) or as the textbook formulas read
+/// otherwise (with libm's tanh).
 struct PlainDep {
     c: Vec<f64>,
     hist: Vec<Vec<f64>>,
     t: usize,
+    fused: bool,
 }
 
 impl PlainDep {
+    fn new(n_m: usize, n_s: usize, fused: bool) -> Self {
+        Self {
+            c: vec![0.0; n_m * n_s],
+            hist: Vec::new(),
+            t: 0,
+            fused,
+        }
+    }
+
     fn tick(&mut self, cfg: &DepConfig, w: &[f64], s: &[f64], y: &mut [f64]) {
         let (n_s, n_m, theta) = (cfg.n_raw, cfg.n_motors, cfg.theta);
         self.hist.insert(0, s.to_vec());
@@ -372,49 +384,68 @@ impl PlainDep {
                 let mu = chi[i];
                 for j in 0..n_s {
                     let c = &mut self.c[i * n_s + j];
-                    *c += u * (mu * v[j] - *c);
+                    *c = if self.fused {
+                        (u * mu).mul_add(v[j], (1.0 - u) * *c)
+                    } else {
+                        *c + u * (mu * v[j] - *c)
+                    };
                 }
             }
         }
-        let mut c_hat = vec![0.0; n_m * n_s];
         for i in 0..n_m {
             let row = &self.c[i * n_s..(i + 1) * n_s];
-            let norm: f64 = row.iter().zip(w).map(|(c, wj)| (wj * c).powi(2)).sum();
-            let g = cfg.kappa / (norm.sqrt() + cfg.epsilon);
-            for j in 0..n_s {
-                c_hat[i * n_s + j] = g * w[j] * row[j];
-            }
-        }
-        for i in 0..n_m {
-            let q: f64 = (0..n_s).map(|j| c_hat[i * n_s + j] * s[j]).sum();
-            y[i] = q.tanh();
+            let q = if self.fused {
+                let norm = row
+                    .iter()
+                    .zip(w)
+                    .fold(-0.0, |n, (c, wj)| (wj * wj * c).mul_add(*c, n));
+                let g = cfg.kappa / (norm.sqrt() + cfg.epsilon);
+                let d = row
+                    .iter()
+                    .zip(w.iter().zip(s))
+                    .fold(-0.0, |d, (c, (wj, sj))| c.mul_add(wj * sj, d));
+                g * d
+            } else {
+                let norm: f64 = row.iter().zip(w).map(|(c, wj)| (wj * c).powi(2)).sum();
+                let g = cfg.kappa / (norm.sqrt() + cfg.epsilon);
+                (0..n_s).map(|j| g * w[j] * row[j] * s[j]).sum()
+            };
+            y[i] = if self.fused {
+                super::tanh::tanh(q)
+            } else {
+                q.tanh()
+            };
         }
         self.t += 1;
     }
 }
 
+/// 19 sensors and 17 motors (a strip of twelve rows, one of four and a single row); two sensors
+/// without a motor carry the extra gain.
+fn strips_case() -> (DepConfig, Vec<f64>, impl Fn(usize) -> Vec<f64>) {
+    let mut cfg = DepConfig::canonical(19, 0.9, 40, 3);
+    cfg.n_motors = 17;
+    cfg.extra_gain = 3.0;
+    let w: Vec<f64> = (0..19).map(|j| if j >= 17 { 3.0 } else { 1.0 }).collect();
+    let input = |t: usize| -> Vec<f64> {
+        (0..19)
+            .map(|j| (0.07 * t as f64 * (1.0 + j as f64 * 0.13)).sin() + 0.01 * j as f64)
+            .collect()
+    };
+    (cfg, w, input)
+}
+
 #[test]
 fn the_fused_tick_equals_the_plain_passes_bit_for_bit() {
-    // 13 sensors, 11 motors: one group of eight rows and three single rows; two sensors
-    // without a motor carry the extra gain.
-    let mut cfg = DepConfig::canonical(13, 0.9, 40, 3);
-    cfg.n_motors = 11;
-    cfg.extra_gain = 3.0;
-    let w: Vec<f64> = (0..13).map(|j| if j >= 11 { 3.0 } else { 1.0 }).collect();
+    let (cfg, w, input) = strips_case();
     let mut dep = Dep::new(cfg.clone()).unwrap();
-    let mut plain = PlainDep {
-        c: vec![0.0; 11 * 13],
-        hist: Vec::new(),
-        t: 0,
-    };
-    let (mut y, mut y_ref) = (vec![0.0; 11], vec![0.0; 11]);
+    let mut plain = PlainDep::new(17, 19, true);
+    let (mut y, mut y_ref) = (vec![0.0; 17], vec![0.0; 17]);
     for t in 0..400 {
-        let s: Vec<f64> = (0..13)
-            .map(|j| (0.07 * t as f64 * (1.0 + j as f64 * 0.13)).sin() + 0.01 * j as f64)
-            .collect();
+        let s = input(t);
         dep.step(&s, &mut y);
         plain.tick(&cfg, &w, &s, &mut y_ref);
-        for i in 0..11 {
+        for i in 0..17 {
             assert_eq!(y[i].to_bits(), y_ref[i].to_bits(), "tick {t}, motor {i}");
         }
     }
@@ -425,14 +456,49 @@ fn the_fused_tick_equals_the_plain_passes_bit_for_bit() {
     for (a, b) in dep.c().iter().zip(&plain.c) {
         assert_eq!(a.to_bits(), b.to_bits());
     }
-    // Ĉ read after the tick is the one the plain passes formed.
-    let n = plain.c[..13]
+    // Ĉ read after the tick is g_i w_j C_ij with the tick's gain.
+    let n = plain.c[..19]
         .iter()
         .zip(&w)
-        .map(|(c, wj)| (wj * c).powi(2))
-        .sum::<f64>();
+        .fold(-0.0, |n, (c, wj)| (wj * wj * c).mul_add(*c, n));
     let g = 0.9 / (n.sqrt() + cfg.epsilon);
-    assert_eq!(dep.c_hat()[12].to_bits(), (g * 3.0 * plain.c[12]).to_bits());
+    assert_eq!(dep.c_hat()[18].to_bits(), (g * 3.0 * plain.c[18]).to_bits());
+    // With learning off the tick acts through the same g ∘ (C (w ∘ x)).
+    dep.set_learning(false);
+    let s = input(400);
+    dep.step(&s, &mut y);
+    let row = &plain.c[..19];
+    let d = row
+        .iter()
+        .zip(w.iter().zip(&s))
+        .fold(-0.0, |d, (c, (wj, sj))| c.mul_add(wj * sj, d));
+    assert_eq!(y[0].to_bits(), super::tanh::tanh(g * d).to_bits());
+}
+
+/// The tick's order of operations is only a rounding away from the formulas as written: each
+/// tick adds a few units in the last place per row sum (19 terms, |y| ≤ 1), and the EMA, a
+/// contraction by 1 − 1/τ per tick, keeps at most τ ticks' worth of them, about
+/// 40 × 19 × 2.2e-16 ≈ 2e-13. The test allows 1e-12.
+#[test]
+fn the_fused_tick_is_the_textbook_formulas_to_rounding() {
+    let (cfg, w, input) = strips_case();
+    let mut dep = Dep::new(cfg.clone()).unwrap();
+    let mut textbook = PlainDep::new(17, 19, false);
+    let (mut y, mut y_ref) = (vec![0.0; 17], vec![0.0; 17]);
+    let mut worst = 0.0f64;
+    for t in 0..400 {
+        let s = input(t);
+        dep.step(&s, &mut y);
+        textbook.tick(&cfg, &w, &s, &mut y_ref);
+        for i in 0..17 {
+            worst = worst.max((y[i] - y_ref[i]).abs());
+        }
+    }
+    assert!(worst < 1e-12, "largest difference {worst:e}");
+    assert!(
+        worst > 0.0,
+        "the two orders should round differently somewhere"
+    );
 }
 
 /// τ of the EMA memory changes during a run (in s, through the control period) and the live

@@ -7,7 +7,7 @@ use std::hint::black_box;
 use somalab_brains::{Dep, DepConfig};
 use somalab_core::Brain;
 
-use super::{python, python_json, time_per_iter, PYTHON_HINT};
+use super::{median, python, time_pair, time_per_iter, PythonServer, PYTHON_HINT};
 
 /// The NumPy version of the rule, embedded so the bench runs from any directory.
 const NUMPY_DEP: &str = include_str!("../../../../scripts/dep_numpy.py");
@@ -31,15 +31,16 @@ fn gemv_reference(n_m: usize, n_s: usize, reps: usize, iters: usize) -> f64 {
 }
 
 /// The floor: one read and one write of every element of an `n`-element C (a scaled copy in
-/// place, which the compiler vectorises), the traffic the learning update cannot avoid.
-fn floor_reference(n: usize, reps: usize, iters: usize) -> f64 {
+/// place, which the compiler vectorises), the traffic the learning update cannot avoid; one
+/// pass per call.
+fn floor_pass(n: usize) -> impl FnMut() {
     let mut c: Vec<f64> = (0..n).map(|k| (k as f64 * 0.37).sin()).collect();
-    time_per_iter(reps, iters, || {
+    move || {
         for v in c.iter_mut() {
             *v = *v * 0.999 + 1e-6;
         }
         black_box(&mut c);
-    })
+    }
 }
 
 fn config(n_raw: usize, delay: usize) -> DepConfig {
@@ -54,17 +55,25 @@ fn input(x: &mut [f64], t: usize) {
     }
 }
 
-fn dep_tick(n_raw: usize, delay: usize, reps: usize, iters: usize) -> f64 {
+/// One tick per call, on inputs computed before (`input` for the first `ticks` ticks, at most
+/// 4096, then again from the start): the time is the tick's alone, as in the NumPy reference.
+fn dep_ticks(n_raw: usize, delay: usize, ticks: usize) -> impl FnMut() {
     let mut dep = Dep::new(config(n_raw, delay)).expect("valid bench configuration");
+    let ticks = ticks.clamp(1, 4096);
+    let inputs: Vec<Vec<f64>> = (0..ticks)
+        .map(|t| {
+            let mut x = vec![0.0; n_raw];
+            input(&mut x, t);
+            x
+        })
+        .collect();
     let mut y = vec![0.0; n_raw];
-    let mut x = vec![0.0; n_raw];
     let mut t = 0usize;
-    time_per_iter(reps, iters, || {
-        input(&mut x, t);
-        dep.step(&x, &mut y);
+    move || {
+        dep.step(&inputs[t % ticks], &mut y);
         t += 1;
         black_box(&y);
-    })
+    }
 }
 
 /// Somalab's outputs after `ticks` ticks from a fresh start, for comparing with NumPy's.
@@ -78,8 +87,18 @@ fn dep_outputs(n_raw: usize, delay: usize, ticks: usize) -> Vec<f64> {
     y
 }
 
-/// The NumPy tick's median seconds, after checking it computes what somalab computes.
-fn numpy_reference(n_raw: usize, delay: usize, reps: usize, iters: usize) -> Result<f64, String> {
+/// The NumPy tick against somalab's, interleaved: per repetition `iters` of somalab's ticks,
+/// then `iters` of NumPy's, each after a quarter as many untimed (and one whole repetition of
+/// each discarded, to warm both); the medians
+/// of each and of their per-repetition ratio somalab / NumPy. First checks that the two compute
+/// the same thing.
+fn numpy_pair(
+    n_raw: usize,
+    delay: usize,
+    reps: usize,
+    iters: usize,
+    mut tick: impl FnMut(),
+) -> Result<(f64, f64, f64), String> {
     let check = 300;
     let args: Vec<String> = [
         "--sensors",
@@ -96,7 +115,7 @@ fn numpy_reference(n_raw: usize, delay: usize, reps: usize, iters: usize) -> Res
     .iter()
     .map(|s| s.to_string())
     .collect();
-    let v = python_json("dep_numpy.py", NUMPY_DEP, &args)?;
+    let (mut numpy, v) = PythonServer::start("dep_numpy.py", NUMPY_DEP, &args)?;
     let ys: Vec<f64> = v["y"]
         .as_array()
         .ok_or("no outputs in its answer")?
@@ -119,9 +138,28 @@ fn numpy_reference(n_raw: usize, delay: usize, reps: usize, iters: usize) -> Res
             "its outputs after {check} ticks differ from somalab's by {worst:e}: not the same rule"
         ));
     }
-    v["median_s"]
-        .as_f64()
-        .ok_or_else(|| "no median_s in its answer".to_string())
+    let (mut ours, mut theirs, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
+    for rep in 0..=reps {
+        // Each side runs a quarter of its ticks untimed first: the other side's run has just
+        // filled the caches with its own data.
+        for _ in 0..iters / 4 {
+            tick();
+        }
+        let t = std::time::Instant::now();
+        for _ in 0..iters {
+            tick();
+        }
+        let a = t.elapsed().as_secs_f64() / iters as f64;
+        let b = numpy.ask(&iters.to_string())?["s"]
+            .as_f64()
+            .ok_or("no seconds in its answer")?;
+        if rep > 0 {
+            ours.push(a);
+            theirs.push(b);
+            ratios.push(a / b);
+        }
+    }
+    Ok((median(ours), median(theirs), median(ratios)))
 }
 
 /// Runs the DEP benchmarks and prints a table.
@@ -137,36 +175,44 @@ pub fn dep(reps: usize) {
         let n_s = if delay > 0 { 2 * n_raw } else { n_raw };
         let label = format!("DEP tick, {n_s} sensors × {n_raw} motors");
         let iters = if n_s > 100 { 200 } else { 20_000 };
-        let case = dep_tick(n_raw, delay, reps, iters);
-        let row = |what: &str, reference: f64| {
+        let (case, floor, floor_ratio) = time_pair(
+            reps,
+            iters,
+            dep_ticks(n_raw, delay, reps * iters),
+            floor_pass(n_raw * n_s),
+        );
+        let row = |what: &str, reference: f64, ratio: f64| {
             println!(
                 "{:44} {:>11.3} µs {:>11.3} µs {:>8.2}   ({what})",
                 label,
                 case * 1e6,
                 reference * 1e6,
-                case / reference
+                ratio
             );
         };
-        row(
-            "reference: tanh(A x), same shape",
-            gemv_reference(n_raw, n_s, reps, iters),
-        );
+        let gemv = gemv_reference(n_raw, n_s, reps, iters);
+        row("reference: tanh(A x), same shape", gemv, case / gemv);
         let bytes = n_raw * n_s * 8;
         row(
             &format!(
-                "reference: the floor, one read and one write of C ({:.2} MB)",
+                "reference: the floor, one read and one write of C ({:.2} MB); ratio: median of \
+                 interleaved pairs",
                 bytes as f64 / 1e6
             ),
-            floor_reference(n_raw * n_s, reps, iters),
+            floor,
+            floor_ratio,
         );
         if n_s > 100 {
-            match numpy_reference(n_raw, delay, reps, iters) {
-                Ok(t) => row(
-                    &format!(
-                        "reference: the same rule in NumPy, scripts/dep_numpy.py: somalab {:.1}× faster",
-                        t / case
-                    ),
-                    t,
+            let tick = dep_ticks(n_raw, delay, (reps + 1) * iters);
+            match numpy_pair(n_raw, delay, reps, iters, tick) {
+                Ok((ours, t, ratio)) => println!(
+                    "{:44} {:>11.3} µs {:>11.3} µs {:>8.2}   (reference: the same rule in NumPy, \
+                     scripts/dep_numpy.py, interleaved pairs: somalab {:.1}× faster)",
+                    label,
+                    ours * 1e6,
+                    t * 1e6,
+                    ratio,
+                    1.0 / ratio
                 ),
                 Err(why) => println!(
                     "{label:44} NumPy reference SKIPPED: {why} ({PYTHON_HINT}; now `{}`)",
@@ -179,8 +225,8 @@ pub fn dep(reps: usize) {
 }
 
 /// The tick against its size: n motors, 2n sensors (a delay copy of each), C of 2n² values,
-/// from cache-resident to beyond the L2 cache; the floor's ratio says how far from memory
-/// speed each size runs.
+/// from cache-resident to beyond the L2 cache; the floor's ratio (the median of interleaved
+/// pairs) says how far from memory speed each size runs.
 fn scaling(reps: usize) {
     println!("\nDEP tick against its size (sensors = 2 × motors), median of {reps}:");
     println!(
@@ -190,8 +236,12 @@ fn scaling(reps: usize) {
     for n_raw in [9usize, 30, 100, 300, 600] {
         let n_s = 2 * n_raw;
         let iters = (2_000_000 / (n_raw * n_s)).clamp(20, 20_000);
-        let case = dep_tick(n_raw, 50, reps, iters);
-        let floor = floor_reference(n_raw * n_s, reps, iters);
+        let (case, floor, ratio) = time_pair(
+            reps,
+            iters,
+            dep_ticks(n_raw, 50, reps * iters),
+            floor_pass(n_raw * n_s),
+        );
         println!(
             "  {:>8} {:>7} {:>10.3} {:>9.2} µs {:>9.2} µs {:>9.2}",
             n_s,
@@ -199,7 +249,7 @@ fn scaling(reps: usize) {
             (n_raw * n_s * 8) as f64 / 1e6,
             case * 1e6,
             floor * 1e6,
-            case / floor
+            ratio
         );
     }
 }
