@@ -52,15 +52,25 @@ fn dep_turns_the_wheel_one_way_for_more_than_twenty_seconds() {
         // The paper's claim (Fig. 8): after a push the wheel keeps turning in one direction.
         let s = metric(&m, "wheel.longest_one_way_rotation_s");
         assert!(s >= 20.0, "{name}: {s} s");
-        // The two largest local exponents stand apart from the rest.
-        let (top, rest) = (
-            metric(&m, "lyapunov.top2_mean_during_rotation"),
-            metric(&m, "lyapunov.rest_max_during_rotation"),
+        // The largest local exponent is above zero (Fig. 8A: "slightly above"): the mode grows
+        // tick by tick and the tanh holds it. It cannot exceed ln(κ √(2 n_m)) (R's Frobenius
+        // norm with rows of Ĉ of norm κ and M = [I, −I]: 0.24 and 0.53 for these κ, 9 motors),
+        // so "above zero" means the mode takes most of what the normalisation allows. The next
+        // exponent lies a decade lower in |λ|.
+        let (first, second) = (
+            metric(&m, "lyapunov.largest_during_rotation"),
+            metric(&m, "lyapunov.second_during_rotation"),
         );
-        assert!(top > rest + 1.0, "{name}: {top} vs {rest}");
+        assert!(first > 0.0, "{name}: largest {first}");
+        assert!(second < first - 10f64.ln(), "{name}: {first} vs {second}");
+        // The rotation's sense is not stored in Ĉ: its largest eigenvalue is real, not one of a
+        // complex pair (docs/dep-pendulum.md, the crank wheel).
+        let share = metric(&m, "eigen.leading_complex_share_during_rotation");
+        assert!(share < 0.5, "{name}: complex share {share}");
         if name == "dep-wheel-parallel" {
-            let r = metric(&m, "wheel.reversed_by_torque");
-            assert!(r == 0.0 || r == 1.0);
+            // The documented outcome: after the torque hint the wheel does not go on turning
+            // the other way (docs/dep-pendulum.md).
+            assert_eq!(metric(&m, "wheel.reversed_by_torque"), 0.0, "{name}");
         }
     }
 }
@@ -186,4 +196,37 @@ fn fig4_protocol_keeps_the_rhythm_frozen_and_the_hold_stops_it() {
     let f = metric(&m, "after_push.dominant_frequency_hz");
     assert!((f - 0.8).abs() < 0.08, "{f} Hz");
     assert!(metric(&m, "after_push.std") > held);
+}
+
+/// The wheel's mean speed between `a` and `b` seconds, from a run's record.csv.
+fn wheel_speed_between(dir: &std::path::Path, a: f64, b: f64) -> f64 {
+    let text = std::fs::read_to_string(dir.join("record.csv")).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
+    let (t, w) = (col("t"), col("wheel_speed"));
+    let v: Vec<f64> = lines
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|r| (a..b).contains(&r[t].parse::<f64>().unwrap()))
+        .map(|r| r[w].parse().unwrap())
+        .collect();
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+#[test]
+fn a_hand_on_the_wheel_turns_it_the_other_way_while_it_holds() {
+    // examples/wheel/hand-plus.toml: at its seed the wheel turns − (about −3.5 rad/s) when a
+    // hand takes it at 60 s and turns it at +5.7 rad/s with a gain of 1 N·m·s/rad.
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/wheel/hand-plus.toml"
+    );
+    let d = tmp("wheel-hand");
+    scenario(file, &d, &["run.duration=75"]);
+    let before = wheel_speed_between(&d, 50.0, 60.0);
+    assert!(before < -1.0, "before the hand: {before} rad/s");
+    // The wheel lags the hand by the axle's load over the gain: under 0.5 N·m (the crank
+    // spring's pull from the arm, a few newtons at 8 cm) over 1 N·m·s/rad.
+    let held = wheel_speed_between(&d, 70.0, 75.0);
+    assert!((held - 5.7).abs() < 0.5, "with the hand: {held} rad/s");
 }

@@ -382,6 +382,8 @@ impl MuscleArm {
                     stiffness: p.crank_stiffness,
                     damping: p.crank_damping,
                     torque: p.wheel_torque,
+                    guide_speed: p.wheel_guide_speed,
+                    guide_gain: p.wheel_guide_gain,
                     angle: 0.0,
                     speed: 0.0,
                     axle: None,
@@ -828,6 +830,8 @@ impl Body for MuscleArm {
         }
         if let Some(w) = &self.wheel {
             now.push(("wheel_torque", Value::Num(w.torque)));
+            now.push(("wheel_guide_speed", Value::Num(w.guide_speed)));
+            now.push(("wheel_guide_gain", Value::Num(w.guide_gain)));
         }
         if let Some(v) = &self.vision {
             now.push(("camera_roll", Value::Num(v.roll_target.to_degrees())));
@@ -861,6 +865,19 @@ impl Body for MuscleArm {
             ("wheel_torque", Value::Num(t)) if t.is_finite() && self.wheel.is_some() => {
                 if let Some(w) = self.wheel.as_mut() {
                     w.torque = *t;
+                }
+                Ok(())
+            }
+            ("wheel_guide_speed", Value::Num(v)) if v.abs() <= 100.0 && self.wheel.is_some() => {
+                if let Some(w) = self.wheel.as_mut() {
+                    w.guide_speed = *v;
+                }
+                Ok(())
+            }
+            ("wheel_guide_gain", Value::Num(g))
+                if (0.0..=1000.0).contains(g) && self.wheel.is_some() => {
+                if let Some(w) = self.wheel.as_mut() {
+                    w.guide_gain = *g;
                 }
                 Ok(())
             }
@@ -914,7 +931,7 @@ impl Body for MuscleArm {
                 key: format!("body.{key}"),
                 value: value.to_string(),
                 expected:
-                    "a run-time change of `beta` (≥ 0), `hand_stiffness` (≥ 0 N/m; 0 releases the hand, a positive value grasps the tip where it is), `hand_axis` (\"x\", \"y\" or \"z\"), `hand_frequency` (> 0 Hz), `hand_amplitude` (≥ 0 m; 0 with a stiff hand holds the tip still), with the wheel `wheel_torque` (N·m), with the pendulum `bob_hold` (≥ 0 N·s/m), or with the camera `camera_roll` (deg), `camera_covered` (true/false) and `dummy` (\"none\", \"learned\", \"reversed\", \"unrelated\"); other arm parameters are fixed at build"
+                    "a run-time change of `beta` (≥ 0), `hand_stiffness` (≥ 0 N/m; 0 releases the hand, a positive value grasps the tip where it is), `hand_axis` (\"x\", \"y\" or \"z\"), `hand_frequency` (> 0 Hz), `hand_amplitude` (≥ 0 m; 0 with a stiff hand holds the tip still), with the wheel `wheel_torque` (N·m), `wheel_guide_speed` (−100 to 100 rad/s) and `wheel_guide_gain` (0 to 1000 N·m·s/rad), with the pendulum `bob_hold` (≥ 0 N·s/m), or with the camera `camera_roll` (deg), `camera_covered` (true/false) and `dummy` (\"none\", \"learned\", \"reversed\", \"unrelated\"); other arm parameters are fixed at build"
                         .into(),
             }),
         }

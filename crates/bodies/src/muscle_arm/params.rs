@@ -24,6 +24,8 @@ somalab_core::typed_params! {
         crank_stiffness: f64 = num(2000.0, 1.0, 1e6, "N/m"), "spring joining the tip to the crank pin";
         crank_damping: f64 = num(20.0, 0.0, 1e4, "N·s/m"), "damping of that spring";
         wheel_torque: f64 = num(0.0, -100.0, 100.0, "N·m"), "external torque on the axle (the direction hint; settable during a run)";
+        wheel_guide_speed: f64 = num(0.0, -100.0, 100.0, "rad/s"), "speed a hand on the wheel turns it towards while wheel_guide_gain > 0 (a direction hint by hand; settable during a run)";
+        wheel_guide_gain: f64 = num(0.0, 0.0, 1000.0, "N·m·s/rad"), "that hand's gain: it adds wheel_guide_gain × (wheel_guide_speed − speed) to the axle torque; 0 lets go (settable during a run)";
         slosh: bool = flag(true), "the bottle's water sloshes (false: the same masses held rigidly, a control for the slosh's effect)";
         table_height: f64 = num(0.05, -0.05, 0.2, "m"), "table top above the brush head's rest height, once raised";
         table_rise: f64 = num(2.0, 0.0, 60.0, "s"), "time the table takes to rise from below the brush";

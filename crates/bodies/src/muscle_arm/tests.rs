@@ -513,3 +513,62 @@ mod on_mujoco {
         );
     }
 }
+
+/// A hand on the frontal wheel (`wheel_guide_speed`, `wheel_guide_gain`) turns it at its speed:
+/// the wheel lags the hand by the axle's load over the gain, I ω̇ = g (ω* − ω) − load, so ten
+/// times the gain leaves a tenth of the lag (the load, the idle arm dragged round
+/// through the crank spring, is the same in both). The implicit step keeps the stiffer hand,
+/// beyond the explicit limit 2 I/h (40 N·m·s/rad with 1 ms physics steps), stable; letting
+/// go leaves the wheel to its friction.
+#[test]
+fn a_guiding_hand_turns_the_wheel_at_its_speed() {
+    let mut a = arm(&[("object", Value::Text("wheel_frontal".into()))]);
+    let at = a
+        .probes()
+        .iter()
+        .position(|c| c.name == "wheel_speed")
+        .unwrap();
+    let mut out = vec![0.0; a.probes().len()];
+    let mut lag_over = |a: &mut MuscleArm, seconds: f64| {
+        let mut worst = 0.0f64;
+        let mut last = 0.0;
+        for k in 0..(seconds * 100.0) as usize {
+            a.step(0.01).unwrap();
+            a.read_probes(&mut out);
+            last = out[at];
+            if k >= 100 {
+                worst = worst.max((last + 3.0).abs());
+            }
+        }
+        (worst, last)
+    };
+    a.set_param("wheel_guide_speed", &Value::Num(-3.0)).unwrap();
+    a.set_param("wheel_guide_gain", &Value::Num(100.0)).unwrap();
+    let (soft, _) = lag_over(&mut a, 3.0);
+    a.set_param("wheel_guide_gain", &Value::Num(1000.0))
+        .unwrap();
+    let (stiff, _) = lag_over(&mut a, 3.0);
+    assert!(
+        soft > 0.0 && soft < 0.05,
+        "lag at 100 N·m·s/rad: {soft} rad/s"
+    );
+    assert!(
+        stiff < soft / 5.0,
+        "lag {stiff} at 1000 against {soft} at 100"
+    );
+    a.set_param("wheel_guide_gain", &Value::Num(0.0)).unwrap();
+    let (_, free) = lag_over(&mut a, 3.0);
+    assert!(
+        free.abs() < 2.0,
+        "let go, the wheel still turns at {free} rad/s"
+    );
+    // Not on a body without the wheel, and never a negative gain.
+    assert!(a.set_param("wheel_guide_gain", &Value::Num(-1.0)).is_err());
+    assert!(a
+        .set_param("wheel_guide_speed", &Value::Num(f64::NAN))
+        .is_err());
+    let mut bare = arm(&[("object", Value::Text("none".into()))]);
+    assert!(bare
+        .set_param("wheel_guide_speed", &Value::Num(1.0))
+        .is_err());
+}

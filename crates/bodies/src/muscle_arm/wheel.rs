@@ -1,6 +1,7 @@
 //! The crank wheel (docs/model/muscle-arm.md §4.3): a 1-DOF rotor with inertia, viscous and Coulomb axle
-//! friction and an optional axle torque, its crank pin joined to the arm's tip by a stiff
-//! spring (the spec's "loose" connection), integrated with the arm's substeps.
+//! friction, an optional axle torque and an optional guiding hand, its crank pin joined to the
+//! arm's tip by a stiff spring (the spec's "loose" connection), integrated with the arm's
+//! substeps.
 
 use crate::backend::V3;
 use crate::backend::{LinkId, Physics};
@@ -25,6 +26,11 @@ pub struct Wheel {
     pub damping: f64,
     /// External axle torque, N·m.
     pub torque: f64,
+    /// The speed a guiding hand turns the wheel towards, rad/s.
+    pub guide_speed: f64,
+    /// The guiding hand's gain, N·m·s/rad: it adds `guide_gain (guide_speed − speed)` to the
+    /// axle torque; 0 lets go.
+    pub guide_gain: f64,
     /// Crank angle (unwrapped), rad.
     pub angle: f64,
     /// Crank speed, rad/s.
@@ -77,7 +83,14 @@ impl Wheel {
         let tau = rxf[0] * axis[0] + rxf[1] * axis[1] + rxf[2] * axis[2] + self.torque
             - self.friction * self.speed
             - self.coulomb * (self.speed / 0.05).tanh();
-        self.speed += tau / self.inertia * h;
+        if self.guide_gain > 0.0 {
+            // The hand's pull towards its speed, implicit in the speed so that any gain is
+            // stable: I (ω' − ω)/h = τ + g (ω* − ω').
+            let (g, i) = (self.guide_gain, self.inertia);
+            self.speed = (self.speed + h / i * (tau + g * self.guide_speed)) / (1.0 + h * g / i);
+        } else {
+            self.speed += tau / self.inertia * h;
+        }
         self.angle += self.speed * h;
     }
 }

@@ -75,15 +75,30 @@ pub fn wheel(sec: &Section, rec: &Recording, end: f64, m: &mut Metrics) -> Resul
     let w = rec.window(from, stop);
     if let (Some(c), Some(mm)) = (w.matrix("C_hat"), rec.constant("M")) {
         let spectra = somalab_analysis::spectrum::spectrum_over_time(c, mm);
-        let mut top2 = Vec::new();
-        let mut rest = Vec::new();
+        let (mut first, mut second, mut top2, mut rest) = (vec![], vec![], vec![], vec![]);
+        let mut complex = Vec::new();
         for (_, ev) in &spectra {
             let l = somalab_analysis::spectrum::lyapunov(ev);
             if l.len() >= 3 {
+                first.push(l[0]);
+                second.push(l[1]);
                 top2.push(0.5 * (l[0] + l[1]));
                 rest.push(l[2]);
+                complex.push(f64::from(leading_is_complex(ev)));
             }
         }
+        m.add(
+            "lyapunov.largest_during_rotation",
+            stats::mean(&first),
+            "1/tick",
+            "mean of the largest ln|λ(R)| over the rotation window (paper Fig. 8A: slightly above 0)",
+        );
+        m.add(
+            "lyapunov.second_during_rotation",
+            stats::mean(&second),
+            "1/tick",
+            "mean of the second largest ln|λ(R)| over the rotation window (paper: also slightly above 0, the pair of the rotation)",
+        );
         m.add(
             "lyapunov.top2_mean_during_rotation",
             stats::mean(&top2),
@@ -96,12 +111,25 @@ pub fn wheel(sec: &Section, rec: &Recording, end: f64, m: &mut Metrics) -> Resul
             "1/tick",
             "mean of the third largest ln|λ(R)|, the largest of the rest (paper: below 0)",
         );
+        m.add(
+            "eigen.leading_complex_share_during_rotation",
+            stats::mean(&complex),
+            "1",
+            "share of the Ĉ snapshots in the rotation window whose largest eigenvalue of R is one of a complex pair (a rotation stored in Ĉ) rather than real",
+        );
         let why = format!(
             "no Ĉ snapshot between {from:.1} and {stop:.1} s (the rotation window): run longer \
              or lower record.matrix_every"
         );
-        m.explain("lyapunov.top2_mean_during_rotation", &why);
-        m.explain("lyapunov.rest_max_during_rotation", &why);
+        for key in [
+            "lyapunov.largest_during_rotation",
+            "lyapunov.second_during_rotation",
+            "lyapunov.top2_mean_during_rotation",
+            "lyapunov.rest_max_during_rotation",
+            "eigen.leading_complex_share_during_rotation",
+        ] {
+            m.explain(key, &why);
+        }
     }
     if hint_at >= 0.0 {
         let before = speed_over(hint_at - 10.0, hint_at);
@@ -134,4 +162,12 @@ pub fn wheel(sec: &Section, rec: &Recording, end: f64, m: &mut Metrics) -> Resul
         );
     }
     Ok(())
+}
+
+/// Whether the eigenvalue of largest modulus has an imaginary part beyond rounding, i.e.
+/// belongs to a complex-conjugate pair.
+fn leading_is_complex(ev: &[(f64, f64)]) -> bool {
+    ev.iter()
+        .max_by(|a, b| a.0.hypot(a.1).total_cmp(&b.0.hypot(b.1)))
+        .is_some_and(|&(re, im)| im.abs() > 1e-9 * re.hypot(im).max(1e-300))
 }
