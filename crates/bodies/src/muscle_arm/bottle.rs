@@ -17,10 +17,17 @@ pub const WATER: f64 = 0.5;
 pub const SHELL: f64 = 0.05;
 /// Contact stiffness of the walls and caps, N/m.
 const CONTACT_K: f64 = 2e4;
-/// Damping ratio of a contact: restitution e = exp(−ζπ/√(1−ζ²)) = 0.2 gives ζ = 0.456.
-const CONTACT_ZETA: f64 = 0.456;
-/// Modal damping ratio of the slosh springs.
-const MODE_ZETA: f64 = 0.05;
+
+/// How the water loses energy: in its waves and where it hits the walls and caps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SloshDamping {
+    /// Modal damping ratio of the slosh springs (0.05 for a calm wave; breaking waves at
+    /// large amplitude dissipate more).
+    pub mode_zeta: f64,
+    /// Damping ratio of a wall or cap contact; the restitution is e = exp(−ζπ/√(1−ζ²)),
+    /// 0.456 gives e = 0.2, 1 an impact without rebound.
+    pub contact_zeta: f64,
+}
 /// Mass of the carrier link that lets a mass slide in a plane (two prismatic joints in series).
 const CARRIER_MASS: f64 = 1e-3;
 
@@ -29,6 +36,8 @@ const CARRIER_MASS: f64 = 1e-3;
 pub enum Mount {
     /// Axis along the forearm (world X at rest), 6 cm under the tip.
     Horizontal,
+    /// Axis horizontal and across the forearm (world Y at rest), 6 cm under the tip.
+    Across,
     /// Axis vertical, hanging from its neck at the tip.
     Vertical,
 }
@@ -65,6 +74,11 @@ pub struct Bottle {
     pub fixed: (f64, V3),
     /// Every mass the bottle hangs on the forearm at rest: (kg, point in the forearm frame).
     pub loads: Vec<(f64, V3)>,
+    /// Damping ratio of the wall and cap contacts.
+    pub contact_zeta: f64,
+    /// How many slosh channels the body reports (`slosh0` …): the DOFs built, also when the
+    /// water is frozen and `dofs` is empty.
+    pub channels: usize,
 }
 
 /// Natural pulsation of the first lateral mode of an upright cylinder, fill depth `h`:
@@ -115,6 +129,7 @@ impl Bottle {
     #[allow(clippy::too_many_arguments)]
     pub fn build(
         mount: Mount,
+        losses: SloshDamping,
         g: f64,
         fore: LinkId,
         first: LinkId,
@@ -126,9 +141,14 @@ impl Bottle {
         let at = |d: f64| [0, 1, 2].map(|k| tip[k] + d * down[k]);
         let mut links = Vec::new();
         let mut dofs = Vec::new();
-        let damping = |m: f64, k: f64| 2.0 * MODE_ZETA * (k * m).sqrt();
+        let damping = |m: f64, k: f64| 2.0 * losses.mode_zeta * (k * m).sqrt();
         match mount {
-            Mount::Horizontal => {
+            Mount::Horizontal | Mount::Across => {
+                let (forward, lateral) = if mount == Mount::Across {
+                    (lateral, forward)
+                } else {
+                    (forward, lateral)
+                };
                 let centre = at(RADIUS + 0.02);
                 // A shallow layer of mean depth πR/4 over the bottle's length.
                 let h = std::f64::consts::PI * RADIUS / 4.0;
@@ -159,6 +179,7 @@ impl Bottle {
                     axis_f: lateral,
                 });
                 let fixed = WATER + SHELL - m_ax - m_tr;
+                let channels = dofs.len();
                 (
                     Bottle {
                         mount,
@@ -166,6 +187,8 @@ impl Bottle {
                         axis_f: forward,
                         fixed: (fixed, centre),
                         loads: vec![(fixed, centre), (m_ax, centre), (m_tr, centre)],
+                        contact_zeta: losses.contact_zeta,
+                        channels,
                     },
                     links,
                 )
@@ -205,6 +228,7 @@ impl Bottle {
                     stops: [0.0, LENGTH - h],
                     axis_f: up,
                 });
+                let channels = dofs.len();
                 (
                     Bottle {
                         mount,
@@ -216,6 +240,8 @@ impl Bottle {
                             (m_lat, surface),
                             (m_free, centre_of_rest),
                         ],
+                        contact_zeta: losses.contact_zeta,
+                        channels,
                     },
                     links,
                 )
@@ -229,7 +255,7 @@ impl Bottle {
         for d in &self.dofs {
             let (s, sd) = physics.joint_state(d.link);
             let mut f = -d.stiffness * s - d.damping * sd;
-            let c = 2.0 * CONTACT_ZETA * (CONTACT_K * d.mass).sqrt();
+            let c = 2.0 * self.contact_zeta * (CONTACT_K * d.mass).sqrt();
             if s > d.stops[1] {
                 f += (-CONTACT_K * (s - d.stops[1]) - c * sd).min(0.0);
             } else if s < d.stops[0] {

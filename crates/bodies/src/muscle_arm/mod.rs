@@ -143,15 +143,20 @@ impl MuscleArm {
         ];
         let world_in_f = |k: usize| [rf[(k, 0)], rf[(k, 1)], rf[(k, 2)]];
         let bottle = match p.object.as_str() {
-            "bottle_horizontal" | "bottle_vertical" => {
-                let mount = if p.object.as_str() == "bottle_vertical" {
-                    bottle::Mount::Vertical
-                } else {
-                    bottle::Mount::Horizontal
+            "bottle_horizontal" | "bottle_across" | "bottle_vertical" => {
+                let mount = match p.object.as_str() {
+                    "bottle_vertical" => bottle::Mount::Vertical,
+                    "bottle_across" => bottle::Mount::Across,
+                    _ => bottle::Mount::Horizontal,
                 };
                 let down = world_in_f(2).map(|x| -x);
+                let losses = bottle::SloshDamping {
+                    mode_zeta: p.slosh_zeta,
+                    contact_zeta: p.slosh_contact_zeta,
+                };
                 let (mut b, slosh) = bottle::Bottle::build(
                     mount,
+                    losses,
                     p.gravity,
                     link::FORE,
                     links.len() + 1,
@@ -330,7 +335,7 @@ impl MuscleArm {
             }
         }
         if let Some(b) = &bottle {
-            for i in 0..b.dofs.len() {
+            for i in 0..b.channels {
                 probes.push(Channel::new(format!("slosh{i}"), "m", (-0.3, 0.3)));
             }
         }
@@ -729,10 +734,13 @@ impl Body for MuscleArm {
             k += 7;
         }
         if let Some(b) = &self.bottle {
+            // Frozen water (slosh = false) keeps its channels, at rest.
+            out[k..k + b.channels].fill(0.0);
             for s in b.displacements(self.physics.as_ref()) {
                 out[k] = s;
                 k += 1;
             }
+            k += b.channels - b.dofs.len();
         }
         if let Some(v) = &self.vision {
             out[k..k + 3].copy_from_slice(&v.truth);

@@ -12,11 +12,12 @@ somalab_core::typed_params! {
                 "none",
                 "pendulum",
                 "bottle_horizontal",
+                "bottle_across",
                 "bottle_vertical",
                 "brush",
                 "wheel_frontal",
                 "wheel_parallel",
-            ]), "what hangs from the tip (a pendulum, or a half-filled bottle along the forearm or upright, §4.2), a brush on a table (§4.4), or the crank wheel the tip is joined to (§4.3)";
+            ]), "what hangs from the tip (a pendulum, or a half-filled bottle along the forearm, across it or upright, §4.2), a brush on a table (§4.4), or the crank wheel the tip is joined to (§4.3)";
         wheel_inertia: f64 = num(0.02, 1e-4, 10.0, "kg·m²"), "wheel inertia about its axle";
         crank_radius: f64 = num(0.08, 0.01, 0.5, "m"), "crank pin distance from the axle";
         wheel_friction: f64 = num(0.005, 0.0, 10.0, "N·m·s/rad"), "viscous axle friction";
@@ -27,6 +28,8 @@ somalab_core::typed_params! {
         wheel_guide_speed: f64 = num(0.0, -100.0, 100.0, "rad/s"), "speed a hand on the wheel turns it towards while wheel_guide_gain > 0 (a direction hint by hand; settable during a run)";
         wheel_guide_gain: f64 = num(0.0, 0.0, 1000.0, "N·m·s/rad"), "that hand's gain: it adds wheel_guide_gain × (wheel_guide_speed − speed) to the axle torque; 0 lets go (settable during a run)";
         slosh: bool = flag(true), "the bottle's water sloshes (false: the same masses held rigidly, a control for the slosh's effect)";
+        slosh_zeta: f64 = num(0.05, 0.0, 1.0, "1"), "damping ratio of the bottle's slosh modes (docs/model/muscle-arm.md §4.2; larger for breaking waves)";
+        slosh_contact_zeta: f64 = num(0.456, 0.0, 1.0, "1"), "damping ratio where the water hits the bottle's walls and caps: restitution exp(−ζπ/√(1−ζ²)), 0.456 gives 0.2, 1 no rebound (a plastic impact)";
         table_height: f64 = num(0.05, -0.05, 0.2, "m"), "table top above the brush head's rest height, once raised";
         table_rise: f64 = num(2.0, 0.0, 60.0, "s"), "time the table takes to rise from below the brush";
         table_friction: f64 = num(0.5, 0.0, 2.0, "1"), "Coulomb friction coefficient μ of bristles on the table";

@@ -219,7 +219,7 @@ fn slosh_after_push(object: &str, force: [f64; 3], seconds: f64) -> (MuscleArm, 
 fn bottles_rest_where_they_start() {
     // The start-up tensions balance the bottle: left alone, the tip stays within 1 mm and the
     // upright bottle's free water sinks m g / k_c = 0.2 mm into the bottom's contact spring.
-    for object in ["bottle_horizontal", "bottle_vertical"] {
+    for object in ["bottle_horizontal", "bottle_across", "bottle_vertical"] {
         let (a, rows) = slosh_after_push(object, [0.0; 3], 2.0);
         let tip = a.tip();
         for (x, e) in tip.iter().zip([0.28, 0.0, -0.30]) {
@@ -245,6 +245,57 @@ fn horizontal_slosh_rings_near_its_mode() {
         / (crossings.len() - 1) as f64;
     let f = 1.0 / period;
     assert!((f / 1.08 - 1.0).abs() < 0.1, "{f} Hz");
+}
+
+#[test]
+fn a_bottle_across_the_forearm_sloshes_across_it() {
+    // The same bottle turned a quarter about the vertical: its axial mass (slosh0) now takes a
+    // sideways shove (world y) and rings near the 1.1 Hz mode, and the fore–aft shove that
+    // rang it along the forearm moves it less than a fifth as much.
+    let peak = |object: &str, force: [f64; 3]| {
+        let (_, rows) = slosh_after_push(object, force, 3.0);
+        rows.iter().map(|r| r[0].abs()).fold(0.0, f64::max)
+    };
+    let along = peak("bottle_horizontal", [20.0, 0.0, 0.0]);
+    let across_sideways = peak("bottle_across", [0.0, 20.0, 0.0]);
+    let across_fore_aft = peak("bottle_across", [20.0, 0.0, 0.0]);
+    assert!(across_sideways > 0.005, "{across_sideways} m");
+    assert!(
+        across_fore_aft < across_sideways / 5.0,
+        "{across_fore_aft} vs {across_sideways}"
+    );
+    assert!(along > 0.005, "{along} m");
+}
+
+#[test]
+fn frozen_water_keeps_its_channels_at_rest() {
+    // slosh = false holds the same masses rigidly; the record keeps the slosh columns (at 0),
+    // so a scenario's figures and analyses run unchanged on the control.
+    for object in ["bottle_horizontal", "bottle_across", "bottle_vertical"] {
+        let live = arm(&[("object", Value::Text(object.into()))]);
+        let mut frozen = arm(&[
+            ("object", Value::Text(object.into())),
+            ("slosh", Value::Bool(false)),
+        ]);
+        let names = |a: &MuscleArm| {
+            a.probes()
+                .iter()
+                .map(|c| c.name.clone())
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(names(&live), names(&frozen), "{object}");
+        frozen.push("tip", [20.0, 0.0, 0.0], 0.05).unwrap();
+        let mut out = vec![0.0; frozen.probes().len()];
+        for _ in 0..50 {
+            frozen.step(0.01).unwrap();
+            frozen.read_probes(&mut out);
+            for (c, v) in frozen.probes().iter().zip(&out) {
+                if c.name.starts_with("slosh") {
+                    assert_eq!(*v, 0.0, "{object}: {}", c.name);
+                }
+            }
+        }
+    }
 }
 
 #[test]

@@ -41,6 +41,7 @@ pub fn bottle(
         .as_str()
     {
         "vertical" => [0.0, 0.0, 1.0],
+        "across" => [0.0, 1.0, 0.0],
         _ => [1.0, 0.0, 0.0],
     };
     let tip: Vec<Vec<f64>> = ["tip_x", "tip_y", "tip_z"]

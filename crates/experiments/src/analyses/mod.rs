@@ -184,7 +184,7 @@ somalab_core::typed_params! {
 somalab_core::typed_params! {
     /// The own keys of `[[analysis]] kind = "bottle"`.
     pub struct BottleAnalysis in "analysis" {
-        bottle_axis: String = choice("forearm", &["forearm", "vertical"]), "the bottle's axis at rest: along the forearm (world x) or upright";
+        bottle_axis: String = choice("forearm", &["forearm", "across", "vertical"]), "the bottle's axis at rest: along the forearm (world x), across it (world y) or upright";
     }
 }
 
