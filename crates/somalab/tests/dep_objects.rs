@@ -230,3 +230,23 @@ fn a_hand_on_the_wheel_turns_it_the_other_way_while_it_holds() {
     let held = wheel_speed_between(&d, 70.0, 75.0);
     assert!((held - 5.7).abs() < 0.5, "with the hand: {held} rad/s");
 }
+
+#[test]
+fn the_handshake_analysis_follows_the_hands_frequency() {
+    // A 0.9 Hz hand on the bare arm: the tip follows it mechanically, so its phase locks to
+    // the hand's 0.9 Hz (the analysis takes the body's hand_frequency), and against the
+    // scenario's 0.8 Hz it would drift by 2π every 10 s and average out.
+    let d = tmp("handshake-0.9");
+    let m = scenario(
+        "dep-handshake",
+        &d,
+        &[
+            "body.object=none",
+            "body.hand_frequency=0.9",
+            "brain.kappa=0.2",
+            "run.duration=70",
+        ],
+    );
+    let plv = metric(&m, "handshake.phase_locking");
+    assert!(plv > 0.9, "locking to the 0.9 Hz hand: {plv}");
+}

@@ -1,25 +1,38 @@
 //! The handshake analysis (Der & Martius 2017 §3.4).
 
 use somalab_analysis::{frequency, hilbert, stats};
+use somalab_bodies::muscle_arm::params::MuscleArmParams;
 use somalab_core::{Error, Recording};
 
 use super::Metrics;
-use crate::config::Section;
+use crate::config::{Scenario, Section};
 
 /// The handshake (Der & Martius 2017 §3.4): phase locking of the arm to the hand while it
 /// drives, and how many periods the arm keeps the hand's rhythm after the release.
 pub fn handshake(
+    sc: &Scenario,
     sec: &Section,
     rec: &Recording,
     dt: f64,
     end: f64,
     m: &mut Metrics,
 ) -> Result<(), Error> {
-    let (from, release, f) = (
-        super::HandshakeAnalysis::from_params(&sec.params)?.from,
-        super::HandshakeAnalysis::from_params(&sec.params)?.release,
-        super::HandshakeAnalysis::from_params(&sec.params)?.frequency,
-    );
+    let own = super::HandshakeAnalysis::from_params(&sec.params)?;
+    let (from, release) = (own.from, own.release);
+    // The hand's frequency is the body's unless the analysis names another.
+    let f = if own.frequency > 0.0 {
+        own.frequency
+    } else {
+        MuscleArmParams::from_params(&sc.body_resolved)
+            .map_err(|_| {
+                Error::missing(
+                    "analysis `handshake`",
+                    "a muscle arm with a hand, or the analysis's `frequency`",
+                    "set body.kind = \"muscle_arm\", or analysis frequency = the hand's in Hz",
+                )
+            })?
+            .hand_frequency
+    };
     let ch = sec.word("channels", "tip_y");
     if !(from < release && release < end) {
         return Err(Error::BadValue {

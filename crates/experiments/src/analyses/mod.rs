@@ -153,7 +153,7 @@ somalab_core::typed_params! {
     pub struct HandshakeAnalysis in "analysis" {
         from: f64 = num(10.0, 0.0, 1e9, "s"), "start of the driven window";
         release: f64 = num(60.0, 0.0, 1e9, "s"), "time the hand lets go";
-        frequency: f64 = num(0.8, 0.01, 100.0, "Hz"), "the hand's frequency";
+        frequency: f64 = num(0.0, 0.0, 100.0, "Hz"), "the hand's frequency the arm's phase is compared with; 0 (the default) takes the body's hand_frequency";
     }
 }
 
@@ -350,7 +350,7 @@ pub fn analyse(sc: &Scenario, rec: &Recording) -> Result<Metrics, Error> {
                 }
             }
             "eigen" => eigen(sc, &w, sec, &mut m)?,
-            "handshake" => handshake::handshake(sec, rec, dt, end, &mut m)?,
+            "handshake" => handshake::handshake(sc, sec, rec, dt, end, &mut m)?,
             "wheel" => wheel::wheel(sec, rec, end, &mut m)?,
             "bottle" => bottle::bottle(sec, &w, dt, last, &mut m)?,
             "wipe" => wipe::wipe(&w, last, &mut m)?,
