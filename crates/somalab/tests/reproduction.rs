@@ -110,6 +110,47 @@ fn pendulum_pilots_the_arm() {
     );
 }
 
+/// The paper's circular mode (§3.2: "an attached pendulum pilots the arm into a circular
+/// motion") on every seed 1–5, with dep-pendulum-circular's shorter delay (0.34 s). The issue's
+/// thresholds: the bob's path from above rounder than 0.6 (minor over major semi-axis), one
+/// complex pair carrying over half of R's |Im λ| (a rotation stored in Ĉ), taut tendons (under
+/// 2 % slack tendon-ticks), a moderate swing (10°–60°) and the arm within 20 % of √(g/L)/2π.
+#[test]
+fn pendulum_pilots_the_arm_into_a_circle_on_every_seed() {
+    let runs: Vec<(u64, Metrics)> = std::thread::scope(|s| {
+        let handles: Vec<_> = (1..=5u64)
+            .map(|seed| {
+                s.spawn(move || {
+                    let set = format!("run.seed={seed}");
+                    (seed, metrics("dep-pendulum-circular", &[set.as_str()]))
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    for (seed, m) in &runs {
+        let circ = get(m, "pendulum.circularity");
+        assert!(circ > 0.6, "seed {seed}: circularity {circ}");
+        let pair = get(m, "eigen.dominant_pair_share");
+        assert!(pair > 0.5, "seed {seed}: pair share {pair}");
+        let slack = get(m, "slack.share");
+        assert!(slack < 0.02, "seed {seed}: slack {slack}");
+        let swing = get(m, "pendulum.swing_amplitude_deg");
+        assert!(
+            (10.0..=60.0).contains(&swing),
+            "seed {seed}: swing {swing}°"
+        );
+        let (f, f0) = (
+            get(m, "arm.dominant_frequency_hz"),
+            get(m, "pendulum.natural_frequency_hz"),
+        );
+        assert!(
+            (f / f0 - 1.0).abs() < 0.2,
+            "seed {seed}: arm {f} Hz vs {f0} Hz"
+        );
+    }
+}
+
 /// Piloting proper: the emergent frequency follows the string (docs/model/muscle-arm.md §8: 0.3 m against
 /// 0.5 m, nominal 0.91 and 0.70 Hz).
 #[test]
