@@ -84,7 +84,9 @@ pub fn wheel(sec: &Section, rec: &Recording, end: f64, m: &mut Metrics) -> Resul
                 second.push(l[1]);
                 top2.push(0.5 * (l[0] + l[1]));
                 rest.push(l[2]);
-                complex.push(f64::from(leading_is_complex(ev)));
+                complex.push(f64::from(somalab_analysis::spectrum::leading_is_complex(
+                    ev,
+                )));
             }
         }
         m.add(
@@ -162,12 +164,4 @@ pub fn wheel(sec: &Section, rec: &Recording, end: f64, m: &mut Metrics) -> Resul
         );
     }
     Ok(())
-}
-
-/// Whether the eigenvalue of largest modulus has an imaginary part beyond rounding, i.e.
-/// belongs to a complex-conjugate pair.
-fn leading_is_complex(ev: &[(f64, f64)]) -> bool {
-    ev.iter()
-        .max_by(|a, b| a.0.hypot(a.1).total_cmp(&b.0.hypot(b.1)))
-        .is_some_and(|&(re, im)| im.abs() > 1e-9 * re.hypot(im).max(1e-300))
 }
