@@ -119,6 +119,20 @@ pub fn muscles() -> Vec<MuscleSpec> {
     ]
 }
 
+/// A rotator with its insertion's fore–aft offset on the upper arm scaled by `lever` (the
+/// body's `rotator_lever`); every other muscle unchanged. The humeral-rotation moment arm is
+/// the offset's lever about the upper arm's axis, so it scales with `lever` (§2.2).
+pub fn with_rotator_lever(mut m: MuscleSpec, lever: f64) -> MuscleSpec {
+    if matches!(m.name, "internal_rotator" | "external_rotator") {
+        for (l, point) in &mut m.path {
+            if *l == link::UPPER {
+                point[0] *= lever;
+            }
+        }
+    }
+    m
+}
+
 /// Poses of the torso, upper arm and forearm for joint angles `q` (flexion, abduction,
 /// rotation, elbow): `(rotation, origin)` per link index 0…4 (hubs share the shoulder origin).
 pub fn forward_kinematics(q: &[f64; 4]) -> [(Matrix3<f64>, V3); 5] {

@@ -222,6 +222,7 @@ impl MuscleArm {
         let specs: Vec<_> = muscles()
             .into_iter()
             .filter(|m| m.active || connect_all)
+            .map(|m| geometry::with_rotator_lever(m, p.rotator_lever))
             .collect();
 
         // Start-up tensioning: every tendon at least at pretension, gravity balanced (NNLS).

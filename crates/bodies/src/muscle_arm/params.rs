@@ -62,6 +62,7 @@ somalab_core::typed_params! {
         joint_damping: f64 = num(0.05, 0.0, 10.0, "N·m·s/rad"), "bearing friction of each arm joint";
         elbow_rest: f64 = num(90.0, 0.0, 137.0, "deg"), "elbow angle of the rest pose";
         connect_all: bool = flag(false), "connect the two shoulder muscles the paper disconnected";
+        rotator_lever: f64 = num(1.0, 0.25, 3.0, "1"), "scale of the internal and external rotators' insertion offset on the upper arm (3 cm fore and aft): their humeral-rotation moment arm, 2.9 cm at rest, and so the arm's sideways stiffness scale with it (docs/dep-pendulum.md, the shoulder's moment arms)";
         backend: String = choice("rapier", &["rapier", "mujoco"]), "physics engine of the links and joints: rapier3d-f64 (built in), or MuJoCo 3.3.5 (a build with --features mujoco, docs/mujoco.md); tendons, motors and objects are the same code on both";
         physics_dt: f64 = num(0.001, 1e-4, 0.01, "s"), "physics time step";
         solver_iterations: i64 = int(4, 1, 64, "1"), "rapier's constraint-solver iterations per physics step; fewer are faster (2 halve the step's cost) but move multistable outcomes such as the wheel's direction (a model change)";

@@ -623,3 +623,24 @@ fn a_guiding_hand_turns_the_wheel_at_its_speed() {
         .set_param("wheel_guide_speed", &Value::Num(1.0))
         .is_err());
 }
+
+#[test]
+fn the_rotators_lever_scales_their_moment_arm_and_the_arm_still_holds() {
+    // Doubling the rotators' insertion offset about doubles their humeral-rotation moment arm
+    // (a lever about the upper arm's axis; the line of pull turns a little as the insertion
+    // moves away from the origin on the torso, so slightly less than twice), and the start-up
+    // tensioning still finds taut tendons that hold the arm still.
+    let q = [0.0, 0.0, 0.0, std::f64::consts::FRAC_PI_2];
+    let rotation_arm = |lever: f64| {
+        let m = muscles()
+            .into_iter()
+            .find(|m| m.name == "internal_rotator")
+            .map(|m| geometry::with_rotator_lever(m, lever))
+            .unwrap();
+        geometry::moment_arms(&q, &[m.path.as_slice()])[0][2]
+    };
+    let (one, two) = (rotation_arm(1.0), rotation_arm(2.0));
+    assert!((1.9..2.0).contains(&(two / one)), "{one} m → {two} m");
+    let mut a = arm(&[("rotator_lever", Value::Num(2.0))]);
+    assert_holds_still(&mut a);
+}
