@@ -1039,8 +1039,18 @@ impl Brain for Dep {
                 self.c[c_index(self.n_m, self.n_s, i, j)] = c[i * self.n_s + j];
             }
         }
-        self.changed();
-        self.restored_c_hat = Some(c_hat);
+        // The gains from the restored C, as the stored brain had them: if they reproduce the
+        // stored Ĉ, the restored brain acts through the same pass, bit for bit. A Ĉ made
+        // otherwise (another κ or normalisation) is kept and acts as it was stored.
+        self.normalize();
+        let same = self
+            .c_hat()
+            .iter()
+            .zip(&c_hat)
+            .all(|(a, b)| (a - b).abs() <= 1e-12 * a.abs().max(b.abs()).max(1e-300));
+        if !same {
+            self.restored_c_hat = Some(c_hat);
+        }
         self.m_rows = sparse_rows(&m, self.n_m, self.n_s);
         self.m = m;
         self.h = h;

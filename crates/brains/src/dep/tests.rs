@@ -243,6 +243,19 @@ fn snapshot_roundtrip() {
     let mut b = Dep::new(DepConfig::canonical(2, 0.5, 20, 2)).unwrap();
     b.restore(&back).unwrap();
     assert_eq!(a.c_hat(), b.c_hat());
+    // Frozen, the restored brain acts as the stored one, bit for bit (three sensors: the
+    // response then sums products in an order that a restored Ĉ alone would change).
+    let x = |t: usize| {
+        let a = t as f64;
+        vec![(a * 0.07).sin(), (a * 0.05).cos(), 0.3 * (a * 0.11).sin()]
+    };
+    let mut a = Dep::new(DepConfig::canonical(3, 0.7, 40, 3)).unwrap();
+    run_open_loop(&mut a, 250, x);
+    let mut b = Dep::new(DepConfig::canonical(3, 0.7, 40, 3)).unwrap();
+    b.restore(&a.snapshot()).unwrap();
+    a.set_learning(false);
+    b.set_learning(false);
+    assert_eq!(run_open_loop(&mut a, 250, x), run_open_loop(&mut b, 250, x));
     let mut c = Dep::new(DepConfig::canonical(3, 0.5, 20, 2)).unwrap();
     assert!(c.restore(&back).is_err());
 }
