@@ -104,7 +104,7 @@ fn scaling(reps: usize) {
             given.insert(key.to_string(), Value::Num(n as f64));
             row.push_str(&format!(" {n:>10}"));
             match period_of(kind, &given, hz, reps) {
-                Ok(t) => times.push_str(&format!(" {:>7.1} µs", t * 1e6)),
+                Ok(t) => times.push_str(&format!(" {:>7} µs", three_figures(t * 1e6))),
                 Err(e) => times.push_str(&format!(" (cannot be timed: {e})")),
             }
         }
@@ -165,6 +165,17 @@ fn mujoco_period(reps: usize) -> Result<(f64, String), String> {
     Ok((t, v["mujoco"].as_str().unwrap_or("?").to_string()))
 }
 
+/// `v` with at least three significant figures and one decimal, so that a body cheaper than
+/// 0.05 µs per period does not print as 0.
+fn three_figures(v: f64) -> String {
+    let decimals = if v > 0.0 && v.is_finite() {
+        (2 - v.log10().floor() as i64).clamp(1, 12) as usize
+    } else {
+        1
+    };
+    format!("{v:.decimals$}")
+}
+
 /// Runs the physics benchmarks and prints a table.
 pub fn physics(reps: usize) {
     println!(
@@ -187,9 +198,9 @@ pub fn physics(reps: usize) {
         match body_period(kind, object, hz, reps) {
             Ok(t) => {
                 println!(
-                    "{name:42} {:>5.0} Hz {:>11.1} µs {:>15.1}×",
+                    "{name:42} {:>5.0} Hz {:>11} µs {:>15.1}×",
                     hz,
-                    t * 1e6,
+                    three_figures(t * 1e6),
                     1.0 / (hz * t)
                 );
                 match (kind, object) {
@@ -242,5 +253,18 @@ pub fn physics(reps: usize) {
             "MuJoCo comparison SKIPPED: {why} ({PYTHON_HINT}, with `pip install mujoco numpy`; now `{}`)",
             python()
         ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::three_figures;
+
+    #[test]
+    fn small_periods_keep_three_figures() {
+        assert_eq!(three_figures(0.0481), "0.0481");
+        assert_eq!(three_figures(2.346), "2.35");
+        assert_eq!(three_figures(281.4), "281.4");
+        assert_eq!(three_figures(0.0), "0.0");
     }
 }
