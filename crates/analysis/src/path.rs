@@ -24,6 +24,36 @@ pub fn principal_axes(x: &[f64], y: &[f64]) -> (f64, f64) {
     ((2.0 * l1).sqrt(), (2.0 * l2).sqrt())
 }
 
+/// The shape of each orbit of a quasi-periodic 2-D path: the median, over consecutive windows
+/// of `period` samples (one orbit each), of the window's minor/major semi-axis ratio. The
+/// whole path's ratio (`principal_axes`) also grows when a thin ellipse precesses, filling a
+/// disc over many periods; one orbit's does not. `None` for a window under 3 samples or a path
+/// shorter than one window.
+pub fn orbit_axis_ratio(x: &[f64], y: &[f64], period: usize) -> Option<f64> {
+    let n = x.len().min(y.len());
+    if period < 3 || n < period {
+        return None;
+    }
+    let mut ratios: Vec<f64> = (0..n / period)
+        .map(|k| {
+            let w = k * period..(k + 1) * period;
+            let (major, minor) = principal_axes(&x[w.clone()], &y[w]);
+            if major > 0.0 {
+                minor / major
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    ratios.sort_by(f64::total_cmp);
+    let m = ratios.len();
+    Some(if m % 2 == 1 {
+        ratios[m / 2]
+    } else {
+        0.5 * (ratios[m / 2 - 1] + ratios[m / 2])
+    })
+}
+
 /// Principal axes of a 3-D path, mean removed: the variances along them, largest first, and
 /// the unit direction of each (eigen-decomposition of the 3 × 3 covariance).
 pub fn principal_axes_3d(p: [&[f64]; 3]) -> ([f64; 3], [[f64; 3]; 3]) {
@@ -82,6 +112,32 @@ mod tests {
         assert!(line_angle_deg(dirs[0], [1.0, 2.0, 2.0]) < 0.1);
         assert!(var[1] < 1e-4 && var[2] < 1e-4);
         assert!((line_angle_deg([1.0, 0.0, 0.0], [0.0, -3.0, 0.0]) - 90.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_precessing_ellipse_is_thin_orbit_by_orbit() {
+        // x + iy = (a cos ωt + i b sin ωt)·e^{iΩt}, a 4:1 ellipse whose axes turn once in 40
+        // orbits: over all of them the path fills a disc, each orbit keeps its 0.25.
+        let (a, b, period) = (2.0, 0.5, 100usize);
+        let (mut x, mut y) = (Vec::new(), Vec::new());
+        for k in 0..40 * period {
+            let t = k as f64 / period as f64 * std::f64::consts::TAU;
+            let (u, v) = (a * t.cos(), b * t.sin());
+            let turn = t / 40.0;
+            x.push(u * turn.cos() - v * turn.sin());
+            y.push(u * turn.sin() + v * turn.cos());
+        }
+        let (major, minor) = principal_axes(&x, &y);
+        assert!(minor / major > 0.95, "whole path {}", minor / major);
+        let r = orbit_axis_ratio(&x, &y, period).unwrap();
+        // Within one orbit the axes turn by 9°, which fattens the moment ellipse a little.
+        assert!((r - 0.25).abs() < 0.02, "per orbit {r}");
+        // A circle stays a circle, a line a line.
+        let c: Vec<f64> = (0..1000).map(|k| (k as f64 * 0.0628).cos()).collect();
+        let s: Vec<f64> = (0..1000).map(|k| (k as f64 * 0.0628).sin()).collect();
+        assert!((orbit_axis_ratio(&c, &s, 100).unwrap() - 1.0).abs() < 0.01);
+        assert!(orbit_axis_ratio(&c, &c, 100).unwrap() < 1e-6);
+        assert_eq!(orbit_axis_ratio(&c[..50], &s[..50], 100), None);
     }
 
     #[test]

@@ -19,7 +19,7 @@ macro_rules! entry {
 /// `(name, file text)` of every catalog scenario.
 pub const CATALOG: &[(&str, &str)] = &[
     entry!("dep-pendulum"),
-    entry!("dep-pendulum-circular"),
+    entry!("dep-pendulum-planar"),
     entry!("dep-rest"),
     entry!("dep-oscillators"),
     entry!("dep-delay-oscillators"),

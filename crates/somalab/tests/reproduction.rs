@@ -83,15 +83,15 @@ fn delay_copies_select_a_standing_mode() {
     assert_eq!(get(&m, "eigen.leading_complex_share"), 0.0);
 }
 
-/// The flagship (paper §3.2, Figs. 5–6): the pendulum pilots the arm into a self-excited swing
-/// at the pendulum's frequency. Thresholds from the issue: amplitude > 5°, the arm's dominant
-/// frequency within 20 % of √(g/L)/2π (a 30° swing on a compliant arm runs ≈ 11 % slow), a
-/// steady force–motor lag (std below two control ticks), taut tendons, and one dominant mode of
-/// R. The mode on this body is a standing (planar) swing, so its leading eigenvalue is real
-/// (docs/model/dep.md §9.4); see docs/dep-pendulum.md.
+/// The planar variant (paper §3.2, Figs. 5–6, with the paper's 0.5 s delay): the pendulum
+/// pilots the arm into a self-excited swing at the pendulum's frequency. Thresholds: an
+/// amplitude above 5°, the arm's dominant frequency within 20 % of √(g/L)/2π (a 30° swing on a
+/// compliant arm runs ≈ 11 % slow), a steady force–motor lag (std below two control ticks),
+/// taut tendons, and one dominant mode of R. The mode is a standing (planar) swing, so its leading eigenvalue is
+/// real (docs/model/dep.md §9.4); see docs/dep-pendulum.md.
 #[test]
-fn pendulum_pilots_the_arm() {
-    let m = metrics("dep-pendulum", &[]);
+fn the_planar_variant_locks_to_the_pendulum() {
+    let m = metrics("dep-pendulum-planar", &[]);
     let amp = get(&m, "pendulum.swing_amplitude_deg");
     assert!(amp > 5.0 && amp < 60.0, "amplitude {amp}");
     let f = get(&m, "arm.dominant_frequency_hz");
@@ -110,11 +110,13 @@ fn pendulum_pilots_the_arm() {
     );
 }
 
-/// The paper's circular mode (§3.2: "an attached pendulum pilots the arm into a circular
-/// motion") on every seed 1–5, with dep-pendulum-circular's shorter delay (0.34 s). The issue's
-/// thresholds: the bob's path from above rounder than 0.6 (minor over major semi-axis), one
+/// The flagship: the paper's circular mode (§3.2: "an attached pendulum pilots the arm into a
+/// circular motion") on every seed 1–5, with dep-pendulum's delay of 0.45 s. The thresholds:
+/// the bob's path from above rounder than 0.6 (minor over major semi-axis) both over the last
+/// 30 s and orbit by orbit (a precessing thin ellipse fills out the first, not the second), one
 /// complex pair carrying over half of R's |Im λ| (a rotation stored in Ĉ), taut tendons (under
-/// 2 % slack tendon-ticks), a moderate swing (10°–60°) and the arm within 20 % of √(g/L)/2π.
+/// 2 % slack tendon-ticks), a moderate swing (10°–60°), the arm within 20 % of √(g/L)/2π, and
+/// a steady force–motor lag (std below two control ticks).
 #[test]
 fn pendulum_pilots_the_arm_into_a_circle_on_every_seed() {
     let runs: Vec<(u64, Metrics)> = std::thread::scope(|s| {
@@ -122,7 +124,7 @@ fn pendulum_pilots_the_arm_into_a_circle_on_every_seed() {
             .map(|seed| {
                 s.spawn(move || {
                     let set = format!("run.seed={seed}");
-                    (seed, metrics("dep-pendulum-circular", &[set.as_str()]))
+                    (seed, metrics("dep-pendulum", &[set.as_str()]))
                 })
             })
             .collect();
@@ -131,6 +133,10 @@ fn pendulum_pilots_the_arm_into_a_circle_on_every_seed() {
     for (seed, m) in &runs {
         let circ = get(m, "pendulum.circularity");
         assert!(circ > 0.6, "seed {seed}: circularity {circ}");
+        let orbit = get(m, "pendulum.orbit_circularity");
+        assert!(orbit > 0.6, "seed {seed}: each orbit's circularity {orbit}");
+        let lag = get(m, "lag.force_motor_std_s");
+        assert!(lag < 0.02, "seed {seed}: lag std {lag} s");
         let pair = get(m, "eigen.dominant_pair_share");
         assert!(pair > 0.5, "seed {seed}: pair share {pair}");
         let slack = get(m, "slack.share");
@@ -152,15 +158,16 @@ fn pendulum_pilots_the_arm_into_a_circle_on_every_seed() {
 }
 
 /// Piloting proper: the emergent frequency follows the string (docs/model/muscle-arm.md §8: 0.3 m against
-/// 0.5 m, nominal 0.91 and 0.70 Hz).
+/// 0.5 m, nominal 0.91 and 0.70 Hz). The planar variant, whose 0.5 s delay is not tuned to the
+/// string; the flagship's 0.34 s is, and a 0.5 m string does not follow it (docs/dep-pendulum.md).
 #[test]
 fn frequency_follows_the_string() {
     let short = get(
-        &metrics("dep-pendulum", &["run.duration=120"]),
+        &metrics("dep-pendulum-planar", &["run.duration=120"]),
         "arm.dominant_frequency_hz",
     );
     let long_m = metrics(
-        "dep-pendulum",
+        "dep-pendulum-planar",
         &["run.duration=120", "body.pendulum_length=0.5"],
     );
     let long = get(&long_m, "arm.dominant_frequency_hz");

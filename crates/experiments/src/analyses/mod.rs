@@ -593,6 +593,20 @@ fn pendulum(
         "dominant frequency of the string angle",
     );
     m.explain("pendulum.frequency_hz", &why::no_peak(w, 0.1, 10.0));
+    let orbit = f.and_then(|f| path::orbit_axis_ratio(&ax, &ay, (1.0 / (f * dt)).round() as usize));
+    m.add(
+        "pendulum.orbit_circularity",
+        orbit.unwrap_or(f64::NAN),
+        "1",
+        "median over consecutive one-period windows (1/pendulum.frequency_hz) of the minor/major semi-axis of the bob's path in the window: the shape of one orbit (1 = circle, 0 = line), which a precessing ellipse keeps low while its path over many periods fills out (pendulum.circularity)",
+    );
+    let no_orbit = match f {
+        None => why::no_peak(w, 0.1, 10.0),
+        Some(f) => format!(
+            "the window holds less than one period of the string angle (1/{f:.3} Hz): run longer"
+        ),
+    };
+    m.explain("pendulum.orbit_circularity", &no_orbit);
     let d = hilbert::phase_difference(&ax, &ay, (2.0 / dt) as usize);
     if !d.is_empty() {
         let (mean, _) = stats::circular(&d);
