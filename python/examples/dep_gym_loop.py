@@ -1,6 +1,7 @@
 """DEP driving a somalab body through Gymnasium: the muscle arm with its pendulum, DEP at
-κ = 0.215 from C = 0 (the flagship's brain, delay copies 0.34 s back), against the same body with the motors at rest. Both
-get the flagship's push of the bob at 0.5 s and its sensor noise (σ = 1e-4).
+κ = 0.225 from C = 0 with delay copies 0.45 s back (the flagship's brain), against the same body
+with the motors at rest. Both get the flagship's push of the bob at 0.5 s and its sensor noise
+(σ = 1e-4).
 
     python python/examples/dep_gym_loop.py
 
@@ -33,7 +34,7 @@ def bob_rms(env, act, seconds=60.0, seed=1):
 
 def main():
     env = gym.make("somalab/MuscleArmPendulum-v0", max_episode_steps=None, sensor_noise=1e-4)
-    brain = somalab.Brain.from_scenario("dep-pendulum")  # DEP, κ = 0.215, τ = 1 s, from C = 0
+    brain = somalab.Brain.from_scenario("dep-pendulum")  # DEP, κ = 0.225, τ = 1 s, from C = 0
     dep = bob_rms(env, lambda x: brain.step(x))
     R = brain.inspect("C_hat") @ brain.inspect("M").T
     rest = bob_rms(env, lambda x: np.zeros(env.action_space.shape))

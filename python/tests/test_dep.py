@@ -148,4 +148,4 @@ def test_every_brain_kind_is_reachable_and_listed():
     assert (kappa["min"], kappa["max"], kappa["type"]) == (0.0, 1e4, "float")
     b = somalab.Brain.from_scenario("dep-pendulum")
     assert (b.kind, b.n_inputs, b.n_outputs) == ("dep", 9, 9)
-    assert b.get_param("kappa") == 0.215 and b.get_param("delay") == 0.34
+    assert b.get_param("kappa") == 0.225 and b.get_param("delay") == 0.45
