@@ -4,7 +4,8 @@
 //! and the 48 body sensors of §4.6 (per segment 3 stretch, 3 pressure, 3 accelerometer, 3 gyro).
 //!
 //! The model is an in-house 3n-DOF Lagrangian chain (§4.5): M(q) q̈ = τ, with the mass matrix
-//! built from finite-difference plate Jacobians and every line force mapped by virtual work.
+//! built from closed-form plate Jacobians (the left Jacobian of SO(3)) and every line force
+//! mapped by virtual work.
 //! The velocity-product terms h(q, q̇) are dropped (allowed by §4.5: centripetal terms are about
 //! 2 % of g at the arm's speeds); the tests show that the unforced arm still loses energy
 //! monotonically.
@@ -14,7 +15,10 @@ mod geometry;
 #[cfg(test)]
 mod tests;
 
-pub use geometry::{forward, line_length, on_plate, rotation, segment_pose};
+pub use geometry::{
+    forward, left_jacobian, line_length, on_plate, rotation, segment_pose,
+    segment_pose_derivatives, Pose, Tangent,
+};
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use somalab_core::{Error, Rng, SimFailure};
@@ -247,13 +251,13 @@ struct Work {
     tmp: DMatrix<f64>,
     q: Vec<f64>,
     segments: Vec<(Matrix3<f64>, Vector3<f64>)>,
-    /// Each segment's pose with q_j raised and lowered by the difference step, and the q they
-    /// were made at: the next substep's line forces difference the same poses.
-    up: Vec<(Matrix3<f64>, Vector3<f64>)>,
-    down: Vec<(Matrix3<f64>, Vector3<f64>)>,
+    /// How each segment's pose moves with its three coordinates ([`segment_pose_derivatives`]),
+    /// and the q they were made at: the next substep's line forces use the same ones.
+    tangents: Vec<[Tangent; 3]>,
     at: Vec<f64>,
-    plus: Vec<(Vector3<f64>, Matrix3<f64>)>,
-    minus: Vec<(Vector3<f64>, Matrix3<f64>)>,
+    /// 1 − exp(−dt/τ_k) of each muscle's pressure lag, and the dt it was made for.
+    lag_step: Vec<f64>,
+    lag_dt: f64,
 }
 
 impl Work {
@@ -266,11 +270,10 @@ impl Work {
             tmp: DMatrix::zeros(3, dof),
             q: vec![0.0; dof],
             segments: Vec::with_capacity(segments),
-            up: Vec::with_capacity(dof),
-            down: Vec::with_capacity(dof),
+            tangents: Vec::with_capacity(segments),
             at: Vec::with_capacity(dof),
-            plus: Vec::with_capacity(segments),
-            minus: Vec::with_capacity(segments),
+            lag_step: Vec::with_capacity(dof),
+            lag_dt: f64::NAN,
         }
     }
 }
@@ -309,8 +312,6 @@ pub struct SoftArm {
     rng_imu: Rng,
     rng_tracker: Rng,
 }
-
-const FD_STEP: f64 = 1e-7;
 
 /// Plate poses from segment `from` on into `out` (indices as [`forward`]'s), with segment
 /// `from`'s own pose replaced by `first` when given. The chain starts at the base for `from` = 0,
@@ -663,73 +664,59 @@ impl SoftArm {
             }
     }
 
-    /// Plate poses and their Jacobians by central differences of the forward kinematics.
+    /// Plate poses and their Jacobians, in closed form.
     ///
-    /// Perturbing q_j moves only segment s = j/3 and the plates after it, so each difference
-    /// recomputes that one segment's pose and composes it with the cached poses of the others,
-    /// starting from the unperturbed plate before it. The composition is the one [`forward`]
-    /// performs, operation for operation, so the result is bit for bit that of differencing
-    /// the whole chain.
+    /// Moving q_j (segment s = j/3) moves plate s and every plate after it rigidly with segment
+    /// s's distal plate. With Q the orientation of the plate before segment s and (ω_j, δ_j) how
+    /// the segment's own pose moves ([`segment_pose_derivatives`]), plate b ≥ s moves by
+    /// Q δ_j + (Q ω_j) × (p_b − p_s) and turns by Q ω_j; the plates before s do not move.
     fn kinematics(&mut self) {
         let n = self.cfg.segments;
         let mut q = std::mem::take(&mut self.work.q);
         let mut segs = std::mem::take(&mut self.work.segments);
-        let mut plus = std::mem::take(&mut self.work.plus);
-        let mut minus = std::mem::take(&mut self.work.minus);
+        let mut tangents = std::mem::take(&mut self.work.tangents);
         q.clear();
         q.extend_from_slice(self.q.as_slice());
         segs.clear();
-        segs.extend(
-            q.chunks(3)
-                .map(|s| segment_pose(s[0], s[1], s[2], self.chord)),
-        );
+        tangents.clear();
+        for c in q.chunks(3) {
+            let (pose, t) = segment_pose_derivatives(c[0], c[1], c[2], self.chord);
+            segs.push(pose);
+            tangents.push(t);
+        }
         compose(&segs, 0, None, &self.base, &[], &mut self.poses);
-        self.work.up.clear();
-        self.work.down.clear();
         for j in 0..3 * n {
             let s = j / 3;
-            let q0 = q[j];
-            q[j] = q0 + FD_STEP;
-            let up = segment_pose(q[3 * s], q[3 * s + 1], q[3 * s + 2], self.chord);
-            q[j] = q0 - FD_STEP;
-            let down = segment_pose(q[3 * s], q[3 * s + 1], q[3 * s + 2], self.chord);
-            q[j] = q0;
-            self.work.up.push(up);
-            self.work.down.push(down);
-            compose(&segs, s, Some(up), &self.base, &self.poses, &mut plus);
-            compose(&segs, s, Some(down), &self.base, &self.poses, &mut minus);
-            // Plates before segment s do not move with q_j.
+            let before = if s == 0 {
+                self.base
+            } else {
+                self.poses[s - 1].1
+            };
+            let (w, shift) = tangents[s][j % 3];
+            let (w, shift) = (before * w, before * shift);
+            let ps = self.poses[s].0;
             for b in 0..n {
-                if b < s {
-                    for k in 0..3 {
-                        self.jv[b][(k, j)] = 0.0;
-                        self.jw[b][(k, j)] = 0.0;
-                    }
-                    continue;
-                }
-                let dv = (plus[b].0 - minus[b].0) / (2.0 * FD_STEP);
-                let dr = (plus[b].1 - minus[b].1) / (2.0 * FD_STEP);
-                let w = dr * self.poses[b].1.transpose();
-                let dw = Vector3::new(
-                    0.5 * (w[(2, 1)] - w[(1, 2)]),
-                    0.5 * (w[(0, 2)] - w[(2, 0)]),
-                    0.5 * (w[(1, 0)] - w[(0, 1)]),
-                );
-                for k in 0..3 {
-                    self.jv[b][(k, j)] = dv[k];
-                    self.jw[b][(k, j)] = dw[k];
-                }
+                let (dv, dw) = if b < s {
+                    (Vector3::zeros(), Vector3::zeros())
+                } else {
+                    (shift + w.cross(&(self.poses[b].0 - ps)), w)
+                };
+                self.jv[b].set_column(j, &dv);
+                self.jw[b].set_column(j, &dw);
             }
         }
         self.work.at.clear();
         self.work.at.extend_from_slice(&q);
         self.work.q = q;
         self.work.segments = segs;
-        self.work.plus = plus;
-        self.work.minus = minus;
+        self.work.tangents = tangents;
     }
 
     /// M = Σ_b m_b J_vᵀJ_v + J_ωᵀ (R I Rᵀ) J_ω into `m`, with `tmp` (3 × dof) as scratch.
+    ///
+    /// Plate b moves only with the coordinates of segments 0..=b, so it adds to the leading
+    /// 3(b + 1) × 3(b + 1) block only; the lower triangle is summed column pair by column pair
+    /// (the matrices are small: loops beat general products here) and mirrored.
     fn fill_mass_matrix(&self, m: &mut DMatrix<f64>, tmp: &mut DMatrix<f64>) {
         let r = self.cfg.plate_radius;
         let mp = self.cfg.plate_mass;
@@ -738,19 +725,32 @@ impl SoftArm {
             mp * r * r / 4.0,
             mp * r * r / 2.0,
         ));
+        let dof = m.nrows();
         m.fill(0.0);
+        let out = m.as_mut_slice();
+        let col = |c: &[f64], i: usize| Vector3::new(c[3 * i], c[3 * i + 1], c[3 * i + 2]);
         for b in 0..self.cfg.segments {
             let rot = self.poses[b].1;
             let iw = rot * inertia * rot.transpose();
-            // Plate b moves only with the coordinates of segments 0..=b: the other columns of
-            // its Jacobians are zero, and so is what they would add to M.
+            let mass = self.body_mass(b);
             let k = 3 * (b + 1);
-            let (jv, jw) = (self.jv[b].columns(0, k), self.jw[b].columns(0, k));
-            let mut block = m.view_mut((0, 0), (k, k));
-            block.gemm_tr(self.body_mass(b), &jv, &jv, 1.0);
-            let mut t = tmp.columns_mut(0, k);
-            t.gemm(1.0, &iw, &jw, 0.0);
-            block.gemm_tr(1.0, &jw, &t, 1.0);
+            let (jv, jw) = (self.jv[b].as_slice(), self.jw[b].as_slice());
+            let turned = tmp.as_mut_slice();
+            for j in 0..k {
+                let t = iw * col(jw, j);
+                turned[3 * j..3 * j + 3].copy_from_slice(t.as_slice());
+            }
+            for j in 0..k {
+                let (vj, tj) = (col(jv, j), col(turned, j));
+                for i in j..k {
+                    out[j * dof + i] += mass * col(jv, i).dot(&vj) + col(jw, i).dot(&tj);
+                }
+            }
+        }
+        for j in 0..dof {
+            for i in j + 1..dof {
+                out[i * dof + j] = out[j * dof + i];
+            }
         }
     }
 
@@ -763,47 +763,34 @@ impl SoftArm {
     }
 
     /// Generalised forces of the lines of segment `s` (muscles pull, springs push), by virtual
-    /// work with ∂L/∂q from central differences; also records the muscles' L̇.
+    /// work with ∂L/∂q_j = n̂ · (δ_j + ω_j × R x) for a line from x on the proximal plate to x on
+    /// the distal one along the unit vector n̂ ([`segment_pose_derivatives`]); also records the
+    /// muscles' L̇.
     fn line_forces(&mut self, s: usize, tau: &mut DVector<f64>) {
         let q = [self.q[3 * s], self.q[3 * s + 1], self.q[3 * s + 2]];
         let qd = [self.qd[3 * s], self.qd[3 * s + 1], self.qd[3 * s + 2]];
-        let points = &self.line_points;
-        let lengths = |(rot, p): (Matrix3<f64>, Vector3<f64>)| -> [f64; 6] {
-            let mut out = [0.0; 6];
-            for (o, x) in out.iter_mut().zip(points) {
-                *o = (p + rot * x - x).norm();
-            }
-            out
-        };
-        // The poses the last kinematics differenced, when they were made at this q (they are
-        // after every substep); otherwise made here, by the same function.
+        // The pose and tangents the last kinematics made, when made at this q (they are after
+        // every substep); otherwise made here, by the same function.
         let cached = self
             .work
             .at
             .get(3 * s..3 * s + 3)
             .is_some_and(|a| a.iter().zip(&q).all(|(x, y)| x.to_bits() == y.to_bits()));
-        let pose = |j: Option<(usize, f64)>| {
-            let mut v = q;
-            if let Some((k, h)) = j {
-                v[k] += h;
-            }
-            segment_pose(v[0], v[1], v[2], self.chord)
-        };
-        let centre = lengths(if cached {
-            self.work.segments[s]
+        let ((rot, shift), tangents) = if cached {
+            (self.work.segments[s], self.work.tangents[s])
         } else {
-            pose(None)
-        });
+            segment_pose_derivatives(q[0], q[1], q[2], self.chord)
+        };
+        let mut centre = [0.0; 6];
         let mut grad = [[0.0; 3]; 6];
-        for j in 0..3 {
-            let (up, down) = if cached {
-                (self.work.up[3 * s + j], self.work.down[3 * s + j])
-            } else {
-                (pose(Some((j, FD_STEP))), pose(Some((j, -FD_STEP))))
-            };
-            let (lp, lm) = (lengths(up), lengths(down));
-            for l in 0..6 {
-                grad[l][j] = (lp[l] - lm[l]) / (2.0 * FD_STEP);
+        for (l, x) in self.line_points.iter().enumerate() {
+            let turned = rot * x;
+            let span = shift + turned - x;
+            let length = span.norm();
+            centre[l] = length;
+            let along = span / length;
+            for (j, (w, delta)) in tangents.iter().enumerate() {
+                grad[l][j] = along.dot(&(delta + w.cross(&turned)));
             }
         }
         let l0 = self.chord;
@@ -892,9 +879,16 @@ impl SoftArm {
         self.time += dt;
         // Pressures: exact first-order step towards the command, then the optional slew limit
         // and volume coupling.
+        if self.work.lag_dt.to_bits() != dt.to_bits() {
+            self.work.lag_step.clear();
+            self.work
+                .lag_step
+                .extend(self.tau.iter().map(|t| 1.0 - (-dt / t).exp()));
+            self.work.lag_dt = dt;
+        }
         for k in 0..3 * n {
             let target = self.command[k];
-            let mut dp = (target - self.pressure[k]) * (1.0 - (-dt / self.tau[k]).exp());
+            let mut dp = (target - self.pressure[k]) * self.work.lag_step[k];
             if self.cfg.slew_limit > 0.0 {
                 let cap = self.cfg.slew_limit * dt;
                 dp = dp.clamp(-cap, cap);

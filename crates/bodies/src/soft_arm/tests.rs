@@ -217,3 +217,79 @@ fn bad_parameters_are_rejected_by_name() {
     .unwrap();
     assert!(e.to_string().contains("p_max"), "{e}");
 }
+
+#[test]
+fn plate_jacobians_match_differences_of_the_whole_chain() {
+    // A bent, stretched pose, away from the straight arm's symmetries.
+    let mut arm = quiet(SoftArmConfig::default());
+    let n = arm.config().segments;
+    for (k, v) in arm.q.iter_mut().enumerate() {
+        *v = [0.3, -0.2, 0.004][k % 3] * (1.0 + 0.37 * (k / 3) as f64);
+    }
+    arm.kinematics();
+    let q: Vec<f64> = arm.q.iter().copied().collect();
+    let (mut plus, mut minus) = (Vec::new(), Vec::new());
+    // Central differences of `forward` with a larger step than the arm's own: the two agree
+    // to the truncation error, O(h²) of the poses' curvature (≈ 1e-8 at h = 1e-5).
+    let h = 1e-5;
+    for j in 0..3 * n {
+        let mut qp = q.clone();
+        qp[j] += h;
+        geometry::forward(&qp, arm.chord, &arm.base, &mut plus);
+        qp[j] -= 2.0 * h;
+        geometry::forward(&qp, arm.chord, &arm.base, &mut minus);
+        for b in 0..n {
+            let dv = (plus[b].0 - minus[b].0) / (2.0 * h);
+            let w = (plus[b].1 - minus[b].1) / (2.0 * h) * arm.poses[b].1.transpose();
+            let dw = Vector3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)]);
+            for k in 0..3 {
+                assert!(
+                    (arm.jv[b][(k, j)] - dv[k]).abs() < 1e-7,
+                    "J_v plate {b} q{j} row {k}: {} against {}",
+                    arm.jv[b][(k, j)],
+                    dv[k]
+                );
+                assert!(
+                    (arm.jw[b][(k, j)] - dw[k]).abs() < 1e-6,
+                    "J_ω plate {b} q{j} row {k}: {} against {}",
+                    arm.jw[b][(k, j)],
+                    dw[k]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn the_mass_matrix_is_the_plates_kinetic_energy() {
+    // M from its definition, Σ_b m_b J_vᵀJ_v + J_ωᵀ (R I Rᵀ) J_ω with full products, at a bent
+    // pose with a payload on the tip plate.
+    let mut arm = quiet(SoftArmConfig {
+        payload: 0.05,
+        ..SoftArmConfig::default()
+    });
+    for (k, v) in arm.q.iter_mut().enumerate() {
+        *v = [0.25, 0.4, -0.002][k % 3] * (1.0 - 0.2 * (k / 3) as f64);
+    }
+    arm.kinematics();
+    let (r, mp) = (arm.cfg.plate_radius, arm.cfg.plate_mass);
+    let inertia = Matrix3::from_diagonal(&Vector3::new(
+        mp * r * r / 4.0,
+        mp * r * r / 4.0,
+        mp * r * r / 2.0,
+    ));
+    let dof = 3 * arm.cfg.segments;
+    let mut expected = DMatrix::<f64>::zeros(dof, dof);
+    for b in 0..arm.cfg.segments {
+        let rot = arm.poses[b].1;
+        let iw = DMatrix::from_column_slice(3, 3, (rot * inertia * rot.transpose()).as_slice());
+        expected += arm.body_mass(b) * arm.jv[b].transpose() * &arm.jv[b]
+            + arm.jw[b].transpose() * iw * &arm.jw[b];
+    }
+    let m = arm.mass_matrix();
+    assert!(
+        (&m - &expected).norm() < 1e-12 * expected.norm(),
+        "{m} against {expected}"
+    );
+    assert_eq!(m, m.transpose());
+}
