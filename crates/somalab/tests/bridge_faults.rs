@@ -2,8 +2,8 @@
 //! dep-pendulum --realtime` and `somalab serve` loses 5 % of the packets each way, delays,
 //! reorders, duplicates and corrupts others, invents some, and goes silent for 2 s. Neither
 //! side may fail, the watchdog must fire within its period, every anomaly must be counted, and
-//! the pendulum mode must still form. Alone in its test binary: it runs for a minute of wall
-//! time, and nothing else should compete for the cores meanwhile.
+//! the pendulum mode must still form. Alone in its test binary: it runs for a minute and a half
+//! of wall time, and nothing else should compete for the cores meanwhile.
 
 mod support;
 
@@ -15,8 +15,11 @@ use support::{metric, run, scenario, tmp};
 #[test]
 fn a_hostile_network_neither_breaks_the_loop_nor_the_pendulum_mode() {
     let d = tmp("faults");
-    let duration = "run.duration=60";
-    // The mode as it forms in process, for the same 60 s.
+    // 90 s: the flagship's circle forms through a precessing ellipse at 0.84 Hz, and the 2 s
+    // silence at 20 s delays it past 60 s (as a 2 s freeze and a push do in process;
+    // docs/dep-pendulum.md), so the last 30 s of a 60 s run would still hold the ellipse.
+    let duration = "run.duration=90";
+    // The mode as it forms in process, for the same 90 s.
     let inproc = scenario("dep-pendulum", &d.join("run"), &[duration]);
 
     let served = d.join("serve");
@@ -119,7 +122,7 @@ fn a_hostile_network_neither_breaks_the_loop_nor_the_pendulum_mode() {
     // Each tick's sensor packet is answered or counted lost, up to the last one answered; the
     // brain stepped through short gaps on held values, so its record has a row for every
     // tick but those of the silence.
-    let ticks = 6000u64;
+    let ticks = 9000u64;
     let manifest: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(served.join("manifest.json")).unwrap())
             .unwrap();
