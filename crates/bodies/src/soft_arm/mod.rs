@@ -313,29 +313,16 @@ pub struct SoftArm {
     rng_tracker: Rng,
 }
 
-/// Plate poses from segment `from` on into `out` (indices as [`forward`]'s), with segment
-/// `from`'s own pose replaced by `first` when given. The chain starts at the base for `from` = 0,
-/// otherwise at `before[from − 1]`; entries of `out` before `from` are copied from `before`.
+/// Plate poses into `out` (indices as [`forward`]'s) from each segment's own pose, starting at
+/// the base.
 fn compose(
     segs: &[(Matrix3<f64>, Vector3<f64>)],
-    from: usize,
-    first: Option<(Matrix3<f64>, Vector3<f64>)>,
     base: &Matrix3<f64>,
-    before: &[(Vector3<f64>, Matrix3<f64>)],
     out: &mut Vec<(Vector3<f64>, Matrix3<f64>)>,
 ) {
     out.clear();
-    out.extend_from_slice(&before[..from]);
-    let (mut p, mut r) = if from == 0 {
-        (Vector3::zeros(), *base)
-    } else {
-        before[from - 1]
-    };
-    for (b, seg) in segs.iter().enumerate().skip(from) {
-        let (rot, d) = match first {
-            Some(f) if b == from => f,
-            _ => *seg,
-        };
+    let (mut p, mut r) = (Vector3::zeros(), *base);
+    for &(rot, d) in segs {
         p += r * d;
         r *= rot;
         out.push((p, r));
@@ -684,7 +671,7 @@ impl SoftArm {
             segs.push(pose);
             tangents.push(t);
         }
-        compose(&segs, 0, None, &self.base, &[], &mut self.poses);
+        compose(&segs, &self.base, &mut self.poses);
         for j in 0..3 * n {
             let s = j / 3;
             let before = if s == 0 {
