@@ -4,11 +4,24 @@
 use nalgebra::DMatrix;
 use somalab_core::record::MatrixStream;
 
+/// The most QR sweeps the Schur decomposition may take for an `n × n` matrix: LAPACK's
+/// `dhseqr` allows 30 per eigenvalue; three times that leaves room for slow deflation, and a
+/// matrix past it (or not finite) has no spectrum rather than an endless loop.
+pub fn schur_iterations(n: usize) -> usize {
+    90 * n.max(1)
+}
+
 /// Eigenvalues `(re, im)` of a square row-major matrix of size n, sorted by modulus (largest
-/// first), conjugate pairs kept together (positive imaginary part first).
-pub fn eigenvalues(data: &[f64], n: usize) -> Vec<(f64, f64)> {
+/// first), conjugate pairs kept together (positive imaginary part first); `None` when the
+/// matrix is not finite or its Schur decomposition does not converge within
+/// [`schur_iterations`].
+pub fn eigenvalues(data: &[f64], n: usize) -> Option<Vec<(f64, f64)>> {
+    if data.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
     let m = DMatrix::from_row_slice(n, n, data);
-    let mut ev: Vec<(f64, f64)> = m
+    let schur = nalgebra::linalg::Schur::try_new(m, f64::EPSILON, schur_iterations(n))?;
+    let mut ev: Vec<(f64, f64)> = schur
         .complex_eigenvalues()
         .iter()
         .map(|z| (z.re, z.im))
@@ -22,7 +35,7 @@ pub fn eigenvalues(data: &[f64], n: usize) -> Vec<(f64, f64)> {
             b.1.total_cmp(&a.1)
         }
     });
-    ev
+    Some(ev)
 }
 
 /// `R = Ĉ Mᵀ` for row-major `Ĉ` and `M` of shape `n_m × n_s`; returns `n_m × n_m` row-major.
@@ -36,15 +49,23 @@ pub fn response(c_hat: &[f64], m: &[f64], n_m: usize, n_s: usize) -> Vec<f64> {
     r
 }
 
-/// Eigenvalues of R for every snapshot of a `C_hat` stream: `(t, eigenvalues)`.
-pub fn spectrum_over_time(c_hat: &MatrixStream, m: &MatrixStream) -> Vec<(f64, Vec<(f64, f64)>)> {
+/// Eigenvalues of R for the snapshots of a `C_hat` stream: `(t, eigenvalues)` of each whose
+/// decomposition converged, and how many did not ([`eigenvalues`]).
+pub fn spectrum_over_time(
+    c_hat: &MatrixStream,
+    m: &MatrixStream,
+) -> (Vec<(f64, Vec<(f64, f64)>)>, usize) {
     let m = m.at(0);
     let mut out = Vec::with_capacity(c_hat.len());
+    let mut failed = 0;
     c_hat.data.for_units(0, c_hat.len(), |k, snapshot| {
         let r = response(snapshot, &m, c_hat.rows, c_hat.cols);
-        out.push((c_hat.times[k], eigenvalues(&r, c_hat.rows)));
+        match eigenvalues(&r, c_hat.rows) {
+            Some(ev) => out.push((c_hat.times[k], ev)),
+            None => failed += 1,
+        }
     });
-    out
+    (out, failed)
 }
 
 /// Groups a time series into consecutive windows of `width` seconds and averages the

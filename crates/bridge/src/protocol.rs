@@ -394,8 +394,11 @@ impl Hello {
         let n_m = u16_at(p, 2) as usize;
         let n_p = u16_at(p, 4) as usize;
         let control_hz = f64_at(p, 8);
-        if !(control_hz.is_finite() && control_hz > 0.0) {
-            return Err(bad(format!("control rate {control_hz} Hz is not positive")));
+        use somalab_core::limits::{CONTROL_HZ_MAX, CONTROL_HZ_MIN};
+        if !(CONTROL_HZ_MIN..=CONTROL_HZ_MAX).contains(&control_hz) {
+            return Err(bad(format!(
+                "control rate {control_hz} Hz is outside [{CONTROL_HZ_MIN}, {CONTROL_HZ_MAX}] Hz,                  the rates run.control_hz takes"
+            )));
         }
         if n_s == 0 || n_m == 0 {
             return Err(bad(format!(

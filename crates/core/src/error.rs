@@ -112,6 +112,21 @@ pub enum Error {
         /// The operating system's message.
         message: String,
     },
+    /// An input whose sizes imply more memory, work or output than the documented bounds
+    /// ([`crate::limits`]).
+    #[error("{what} needs {need}, past the bound of {bound}; {fix}")]
+    TooLarge {
+        /// What would be allocated or done.
+        what: String,
+        /// The keys that set its size.
+        keys: String,
+        /// The need, with its unit.
+        need: String,
+        /// The bound in force, with its unit.
+        bound: String,
+        /// How to proceed.
+        fix: String,
+    },
     /// The simulation went NaN or exploded.
     #[error("{0}")]
     Sim(SimFailure),

@@ -11,6 +11,7 @@ pub mod channel;
 pub mod error;
 pub mod experiment;
 pub mod inspect;
+pub mod limits;
 pub mod metrics;
 pub mod observer;
 pub mod param;

@@ -81,10 +81,7 @@ pub fn load(name_or_path: &str) -> Result<(String, String), Error> {
     }
     let p = std::path::Path::new(name_or_path);
     if p.extension().is_some_and(|e| e == "toml") || p.exists() {
-        let text = std::fs::read_to_string(p).map_err(|e| Error::BadFile {
-            file: name_or_path.into(),
-            reason: format!("cannot read it ({e})"),
-        })?;
+        let text = somalab_core::limits::read_text(p, somalab_core::limits::FILE_BYTES)?;
         return Ok((text, name_or_path.to_string()));
     }
     Err(Error::BadValue {

@@ -147,6 +147,15 @@ pub fn build(sc: &Scenario) -> Result<Experiment, Error> {
     }
     let context = brain_context(sc, body.as_ref());
     let brain = kinds::brain(&sc.brain_kind)?.build(&sc.brain, &context)?;
+    somalab_core::limits::check_loop(
+        sc.duration(),
+        sc.run_params.control_hz,
+        brain.as_ref(),
+        body.sensors().len() + body.motors().len() + body.probes().len(),
+        &sc.record,
+        sc.analyses.iter().any(|a| a.kind == "eigen" || a.kind == "wheel")
+            || sc.figures.iter().any(|f| f.kind.starts_with("eigen")),
+    )?;
     Experiment::new(
         body,
         brain,

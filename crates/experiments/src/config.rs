@@ -11,7 +11,7 @@ somalab_core::typed_params! {
     /// `[run]`: how long, how fast, which seed, how noisy.
     pub struct RunParams in "run" {
         duration: f64 = num(60.0, 1e-3, 1e6, "s"), "simulated time";
-        control_hz: f64 = num(100.0, 1.0, 1e4, "Hz"), "control rate";
+        control_hz: f64 = num(100.0, somalab_core::limits::CONTROL_HZ_MIN, somalab_core::limits::CONTROL_HZ_MAX, "Hz"), "control rate";
         seed: i64 = int(1, 0, i64::MAX, "1"), "seed of the ChaCha8 generator";
         sensor_noise: f64 = num(1e-4, 0.0, 1.0, "1"), "Gaussian sensor noise σ added by the wiring";
     }

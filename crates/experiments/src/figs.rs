@@ -266,7 +266,7 @@ pub fn draw(sc: &Scenario, rec: &Recording, sink: &mut dyn Sink) -> Result<(), E
                         "add \"M\" to [record] constants",
                     )
                 })?;
-                let spectra = spectrum::spectrum_over_time(c, m);
+                let (spectra, _) = spectrum::spectrum_over_time(c, m);
                 let cumulative = sec.kind == "eigen_cumulative";
                 let means = spectrum::window_means(&spectra, 1.0, |ev| {
                     if cumulative {

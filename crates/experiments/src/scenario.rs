@@ -403,6 +403,27 @@ fn section(
     })
 }
 
+/// Whether `name` is one plain path component that can name a run directory: not empty, not
+/// `.`/`..`, no `/`, `\\`, NUL or control character, not hidden (a leading `.` is reserved for
+/// partial directories), at most 200 bytes. `key` names where the name came from.
+pub fn check_dir_name(key: &str, name: &str) -> Result<(), Error> {
+    let bad = name.is_empty()
+        || name.len() > 200
+        || name.starts_with('.')
+        || name.contains(['/', '\\'])
+        || name.chars().any(char::is_control);
+    if bad {
+        return Err(Error::BadValue {
+            key: key.into(),
+            value: format!("{name:?}"),
+            expected: "a plain name of at most 200 bytes without '/', '\\' or control \
+                       characters, not starting with '.' (it names a directory under runs/)"
+                .into(),
+        });
+    }
+    Ok(())
+}
+
 /// Checks a snapshot name (`store`, `recall`, `load`): it becomes the file
 /// `snapshots/NAME.json` of the run directory, so only letters, digits, `-`, `_` and inner `.`.
 pub fn check_snapshot_name(key: &str, name: &str) -> Result<(), Error> {
@@ -680,6 +701,8 @@ impl Scenario {
                 .to_string(),
             n => n,
         };
+        // The name makes the default run directory runs/NAME-TIMESTAMP: one plain component.
+        check_dir_name("scenario.name", &name)?;
         let run_t = table(&doc, "run")?;
         let run = run_registry().resolve(
             &run_t

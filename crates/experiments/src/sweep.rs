@@ -122,6 +122,19 @@ fn decimals(text: &str) -> usize {
     t.split_once('.').map_or(0, |(_, f)| f.len())
 }
 
+/// "-0" and "-0.00" read as 0.
+fn zero_unsigned(text: String) -> String {
+    if text
+        .trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        text.trim_start_matches('-').to_string()
+    } else {
+        text
+    }
+}
+
 /// `KEY=V1,V2,…` or `KEY=START:STOP:STEP`.
 pub fn parse_axis(arg: &str) -> Result<Axis, Error> {
     let (key, spec) = split_key(arg, "--grid", "KEY=V1,V2,… or KEY=START:STOP:STEP")?;
@@ -169,22 +182,22 @@ pub fn parse_axis(arg: &str) -> Result<Axis, Error> {
             ));
         }
         let d = decimals(a).max(decimals(s));
-        (0..=n as usize)
-            .map(|i| {
-                let v = start + i as f64 * step;
-                let text = format!("{v:.d$}");
-                // "-0" and "-0.00" read as 0.
-                if text
-                    .trim_start_matches('-')
-                    .chars()
-                    .all(|c| c == '0' || c == '.')
-                {
-                    text.trim_start_matches('-').to_string()
-                } else {
-                    text
-                }
-            })
-            .collect()
+        let points: Vec<f64> = (0..=n as usize).map(|i| start + i as f64 * step).collect();
+        let fixed: Vec<String> = points.iter().map(|v| zero_unsigned(format!("{v:.d$}"))).collect();
+        let distinct = fixed.windows(2).all(|w| w[0] != w[1]);
+        if distinct {
+            fixed
+        } else {
+            // Too few decimals to tell the values apart (a step in exponent notation, or
+            // finer than 1e-12): each value at 15 significant digits, shortest text.
+            points
+                .iter()
+                .map(|v| {
+                    let rounded: f64 = format!("{v:.14e}").parse().unwrap_or(*v);
+                    zero_unsigned(format!("{rounded}"))
+                })
+                .collect()
+        }
     } else {
         spec.split(',').map(|v| v.trim().to_string()).collect()
     };
@@ -265,6 +278,16 @@ pub fn count(sampling: &Sampling, seeds: usize) -> usize {
         Sampling::Random { n, .. } => *n,
     };
     per.saturating_mul(seeds.max(1))
+}
+
+/// The number of points `sampling × seeds` expands to, as a float that cannot overflow (for
+/// the resource bound, checked before anything is expanded).
+pub fn count_f64(sampling: &Sampling, seeds: usize) -> f64 {
+    let per = match sampling {
+        Sampling::Grid(axes) => axes.iter().map(|a| a.values.len() as f64).product(),
+        Sampling::Random { n, .. } => *n as f64,
+    };
+    per * seeds.max(1) as f64
 }
 
 /// Refuses a key swept twice.

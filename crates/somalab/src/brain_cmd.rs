@@ -11,10 +11,7 @@ use somalab_core::{Error, Snapshot, Value};
 use somalab_experiments::kinds;
 
 fn read(path: &Path) -> Result<String, Error> {
-    std::fs::read_to_string(path).map_err(|e| Error::BadFile {
-        file: path.display().to_string(),
-        reason: format!("cannot read it ({e})"),
-    })
+    somalab_core::limits::read_text(path, somalab_core::limits::FILE_BYTES)
 }
 
 /// Runs the brain of `brain_file` over `sensors`, writing motor commands to `out`.

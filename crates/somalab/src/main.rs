@@ -14,6 +14,10 @@ use somalab_experiments::scenario::{Scenario, Side};
 #[derive(Parser)]
 #[command(name = "somalab", version = VERSION, about = "Self-organizing, model-free sensorimotor control of robot bodies")]
 struct Cli {
+    /// Raise every resource bound 64× (memory, output, work per simulated minute, sweep points,
+    /// video frames; README.md, "Reliability"): the input then takes what it needs.
+    #[arg(long, global = true)]
+    allow_large: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -64,6 +68,16 @@ enum Command {
         /// Close after this many seconds of wall time and print the real-time factor reached.
         #[arg(long, value_name = "SECONDS")]
         quit_after: Option<f64>,
+    },
+    /// Remove the partial directories (`.NAME.partial-*`) that killed runs left in DIR, listing
+    /// each; those still being written, or not provably somalab's, stay.
+    Clean {
+        /// The directory holding them (e.g. runs/, or a sweep's runs/).
+        dir: PathBuf,
+        /// Also remove partial directories made on other hosts (whose processes this host
+        /// cannot see): only once their jobs are over.
+        #[arg(long)]
+        other_hosts: bool,
     },
     /// Check a scenario and print it with every default filled in, without running it.
     Check {
@@ -260,6 +274,11 @@ enum Command {
         /// With --slurm: write the sbatch script, do not submit it.
         #[arg(long, requires = "slurm")]
         dry_run: bool,
+        /// Remove the partial directories that killed runs of this sweep's points left (listing
+        /// each) before running; other hosts' only when no Slurm job of the sweep is queued or
+        /// running.
+        #[arg(long)]
+        clean_partials: bool,
     },
 }
 
@@ -500,6 +519,19 @@ fn main_inner(cli: Cli) -> Result<(), Error> {
             let w = entries.iter().map(|e| e.0.len()).max().unwrap_or(0);
             for (name, desc) in entries {
                 println!("{name:w$}  {desc}");
+            }
+            Ok(())
+        }
+        Command::Clean { dir, other_hosts } => {
+            let done = somalab::rundir::clean_partials(&dir, None, other_hosts);
+            for p in &done.removed {
+                println!("removed {}", p.display());
+            }
+            for (p, why) in &done.kept {
+                println!("kept {}: {why}", p.display());
+            }
+            if done.removed.is_empty() && done.kept.is_empty() {
+                println!("no partial directories in {}", dir.display());
             }
             Ok(())
         }
@@ -876,6 +908,7 @@ fn main_inner(cli: Cli) -> Result<(), Error> {
             mem,
             array_parallelism,
             dry_run,
+            clean_partials,
         } => {
             let Some(target) = scenario else {
                 return Err(Error::BadValue {
@@ -913,6 +946,7 @@ fn main_inner(cli: Cli) -> Result<(), Error> {
             };
             if slurm {
                 sweep::slurm::check(&slurm_options)?;
+                sweep::slurm::check_paths(&plan.dir)?;
             }
             sweep::write_spec(&plan)?;
             if slurm {
@@ -936,7 +970,7 @@ fn main_inner(cli: Cli) -> Result<(), Error> {
             }
             let jobs =
                 jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-            let o = sweep::run_points(&plan, jobs, quiet)?;
+            let o = sweep::run_points(&plan, jobs, quiet, clean_partials)?;
             let rows = sweep::collect(&plan)?;
             if !quiet {
                 println!(
@@ -1139,6 +1173,7 @@ fn quiet_on_closed_pipe() {
 fn main() -> ExitCode {
     quiet_on_closed_pipe();
     let cli = Cli::parse();
+    somalab_core::limits::set_allow_large(cli.allow_large);
     match main_inner(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

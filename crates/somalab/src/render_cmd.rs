@@ -176,7 +176,23 @@ pub fn render(opts: &RenderOptions, mut say: impl FnMut(&str)) -> Result<Rendere
             format!("a time in ({from}, {end}] s, after --from"),
         ));
     }
-    let n_frames = ((to - from) * opts.fps).round().max(1.0) as usize;
+    let frames = ((to - from) * opts.fps).round().max(1.0);
+    use somalab_core::limits::{check, Measure, RENDER_FRAMES, RENDER_PIXELS};
+    check(
+        "the video",
+        "--from, --to and --fps (or the recording's last time)",
+        Measure::Count,
+        frames,
+        RENDER_FRAMES,
+    )?;
+    check(
+        "the video's pixels over all frames",
+        "--width, --height, --fps, --from and --to",
+        Measure::Count,
+        frames * opts.width as f64 * opts.height as f64,
+        RENDER_PIXELS,
+    )?;
+    let n_frames = frames as usize;
     let frame_times: Vec<f64> = (0..n_frames).map(|k| from + k as f64 / opts.fps).collect();
     let probe_row = |t: f64, out: &mut Vec<f64>| {
         let r = rec.row(row_at(&times, t));
@@ -270,9 +286,7 @@ pub fn render(opts: &RenderOptions, mut say: impl FnMut(&str)) -> Result<Rendere
         "rendering {n_frames} frames of {w}×{h} at {} fps: {how}",
         opts.fps
     ));
-    let name = out.file_name().and_then(|n| n.to_str()).unwrap_or("render");
-    let ext = if mp4 { "mp4" } else { "gif" };
-    let tmp = out.with_file_name(format!(".{name}.partial-{}.{ext}", std::process::id()));
+    let tmp = crate::rundir::temp_sibling(&out, if mp4 { "mp4" } else { "gif" });
     let result = if mp4 {
         encode_mp4(&tmp, &frame_times, w, h, opts.fps, |t| {
             draw(t, &mut row, &mut scene)
@@ -324,7 +338,8 @@ fn destination(opts: &RenderOptions) -> Result<(PathBuf, bool, String), Error> {
         ),
         (false, _) => (out, false, "GIF through the image crate".to_string()),
     };
-    if out.exists() {
+    crate::rundir::check_out_file("--out", &out)?;
+    if std::fs::symlink_metadata(&out).is_ok() {
         return Err(bad(
             "--out",
             out.display(),

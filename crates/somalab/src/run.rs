@@ -294,7 +294,7 @@ pub(crate) fn commit_outcome(
         &json_text("metrics.json", &report.metrics.to_json())?,
     )?;
     let manifest = loop_manifest(sc, &report, &sink, wall_s, command_line, iso, bridge);
-    pending.write("manifest.json", &json_text("manifest.json", &manifest)?)?;
+    pending.write_manifest(&manifest)?;
     drop(sink);
     Ok((pending.commit()?, report))
 }
@@ -331,11 +331,17 @@ pub fn save_live(
 /// Runs a parsed scenario and writes its run directory.
 pub fn run(sc: &Scenario, opts: &RunOptions, command_line: &str) -> Result<RunSummary, Error> {
     let (stamp, iso) = timestamps();
-    let target = opts
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-{stamp}", sc.name)));
-    let pending = PendingDir::start(target)?;
+    let pending = match &opts.out {
+        Some(out) => PendingDir::start(out.clone())?,
+        None => {
+            // A path made from a name, not given by the user: it stays one directory under runs/.
+            crate::rundir::check_dir_name("scenario.name", &sc.name)?;
+            PendingDir::start_as(
+                "scenario.name",
+                PathBuf::from("runs").join(format!("{}-{stamp}", sc.name)),
+            )?
+        }
+    };
     for p in &pending.stale {
         eprintln!(
             "note: {} is left from an earlier run of this directory that was killed; \
@@ -373,7 +379,7 @@ pub fn run(sc: &Scenario, opts: &RunOptions, command_line: &str) -> Result<RunSu
         Err(e) => {
             let manifest = task_manifest(sc, Some(&e), &sink, wall_s, command_line, iso);
             pending.write("metrics.json", b"{}\n")?;
-            pending.write("manifest.json", &json_text("manifest.json", &manifest)?)?;
+            pending.write_manifest(&manifest)?;
             drop(sink);
             let dir = pending.commit()?;
             return Ok(RunSummary {
@@ -406,7 +412,7 @@ pub fn run(sc: &Scenario, opts: &RunOptions, command_line: &str) -> Result<RunSu
             ),
         ),
     };
-    pending.write("manifest.json", &json_text("manifest.json", &manifest)?)?;
+    pending.write_manifest(&manifest)?;
     let dir = pending.commit()?;
     if let Report::Loop(r) = &report {
         if let Some(e) = &r.analysis_error {

@@ -136,11 +136,18 @@ fn a_200_run_sweep_survives_ctrl_c_and_a_kill_and_matches_a_fresh_one() {
         "{stdout}"
     );
     assert_eq!(finished_runs(&out), 200);
-    assert_eq!(
-        partials(&out),
-        0,
-        "the killed sweep's partial runs are gone"
-    );
+    // The killed runs' partial directories stay, named, until the user asks them removed.
+    let left = partials(&out);
+    if left > 0 {
+        assert!(err.contains("--clean-partials"), "{err}");
+    }
+    let mut args = sweep_args(&out);
+    args.push("--clean-partials".into());
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    let (code, _, err) = run(&refs);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(err.matches("removed ").count(), left, "{err}");
+    assert_eq!(partials(&out), 0, "--clean-partials removes them");
 
     // A fresh sweep of the same spec gives the same table, row for row.
     let fresh = d.join("fresh");

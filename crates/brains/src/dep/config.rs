@@ -130,7 +130,7 @@ somalab_core::typed_params! {
         time_dist: f64 = num(0.08, 0.0, 100.0, "s"), "time distance θ between the two velocities";
         delay: f64 = num(0.0, 0.0, 100.0, "s"), "lag of the delay copies [s_t; s_{t−d}]; 0 = none";
         normalization: String = choice("per_neuron", NORMALIZATIONS), "how Ĉ is normalised (docs/model/dep.md §4)";
-        epsilon: f64 = num(1e-12, 0.0, 1.0, "1"), "gain regularizer ε in κ/(‖·‖+ε)";
+        epsilon: f64 = num(1e-12, 1e-300, 1.0, "1"), "gain regularizer ε in κ/(‖·‖+ε), above 0 (at 0, Ĉ = 0/0 while C = 0)";
         velocity_norm: String = choice("none", &["none", "paper", "chi"]), "velocity normalisation (docs/model/dep.md §3)";
         r: f64 = num(1e-5, 0.0, 1.0, "1"), "regularizer of the paper's v/(‖v‖²+r)";
         chi_c: f64 = num(1e-3, 0.0, 1.0, "1"), "regularizer of LpzRobots' χ/(‖χ‖+c)";
@@ -200,6 +200,28 @@ pub fn registry() -> Registry {
             )
             .translated(),
         )
+}
+
+/// Refuses DEP buffers past the memory bound ([`somalab_core::limits`]): `hist` ticks of the
+/// smoothed inputs, `delay` ticks of raw sensors and the matrices C, Ĉ and M, for `n_raw` raw
+/// sensors (doubled by delay copies). `keys` set the sizes.
+pub(crate) fn memory_check(
+    n_raw: usize,
+    delayed: bool,
+    hist: f64,
+    delay: f64,
+    keys: &str,
+) -> Result<(), Error> {
+    let n_raw = n_raw as f64;
+    let n_s = if delayed { 2.0 * n_raw } else { n_raw };
+    let bytes = 8.0 * (n_s * hist + n_raw * (delay + 1.0) + 6.0 * n_raw * n_s);
+    somalab_core::limits::check(
+        "DEP's histories and matrices",
+        keys,
+        somalab_core::limits::Measure::Memory,
+        bytes,
+        somalab_core::limits::MEMORY_BYTES,
+    )
 }
 
 fn ticks(seconds: f64, dt: f64) -> usize {
@@ -279,6 +301,15 @@ impl DepConfig {
             }
             epsilon = 10f64.powf(-f64::from_param(p, "regularization")?);
         }
+        let deprl = v.mode.as_str() == "deprl";
+        // The buffers' sizes before they are rounded to ticks (which would saturate).
+        let keys = if deprl {
+            "brain.tau, brain.time_dist or brain.delay (× run.control_hz)"
+        } else {
+            "brain.time_dist or brain.delay (× run.control_hz)"
+        };
+        let hist = (v.time_dist / dt).round() + 2.0 + if deprl { (tau_s / dt).round() } else { 0.0 };
+        memory_check(n_raw, v.delay > 0.0, hist, (v.delay / dt).round(), keys)?;
         let tau = ticks(tau_s, dt).max(1);
         let theta = ticks(v.time_dist, dt);
         let delay = ticks(v.delay, dt);
@@ -299,7 +330,6 @@ impl DepConfig {
                 found: 0,
             });
         }
-        let deprl = v.mode.as_str() == "deprl";
         let velocity_norm = match v.velocity_norm.as_str() {
             "paper" => VelocityNorm::Paper { r: v.r },
             "chi" => VelocityNorm::Chi { c: v.chi_c },

@@ -102,7 +102,7 @@ impl DepRlParams {
         if self.buffer_size == 0 {
             return Err(bad("buffer_size", "0".into(), "at least 1 entry".into()));
         }
-        if self.tau + self.time_dist > self.buffer_size {
+        if self.tau.saturating_add(self.time_dist) > self.buffer_size {
             return Err(bad(
                 "buffer_size",
                 self.buffer_size.to_string(),
@@ -167,6 +167,14 @@ impl DepRl {
                 found: n_motors * n_env,
             });
         }
+        let per = n_env as f64 * n_motors as f64;
+        somalab_core::limits::check(
+            "DEP-RL's buffers and matrices",
+            "buffer_size, the motors and the environments",
+            somalab_core::limits::Measure::Memory,
+            8.0 * per * (2.0 * params.buffer_size as f64 + 2.0 * n_motors as f64 + 4.0),
+            somalab_core::limits::MEMORY_BYTES,
+        )?;
         let per = n_env * n_motors;
         Ok(DepRl {
             n_env,

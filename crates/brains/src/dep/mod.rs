@@ -170,9 +170,16 @@ impl Dep {
             }
         }
         let xcap = match cfg.memory {
-            Memory::Ema => cfg.theta + 2,
-            Memory::Window => cfg.tau + cfg.theta + 2,
+            Memory::Ema => cfg.theta.saturating_add(2),
+            Memory::Window => cfg.tau.saturating_add(cfg.theta).saturating_add(2),
         };
+        config::memory_check(
+            cfg.n_raw,
+            cfg.delay > 0,
+            xcap as f64,
+            cfg.delay as f64,
+            "brain.tau, brain.time_dist or brain.delay (in ticks)",
+        )?;
         let col_w: Vec<f64> = (0..n_s)
             .map(|j| {
                 if j % cfg.n_raw >= n_m {
@@ -850,10 +857,18 @@ pub fn response_matrix(c_hat: &[f64], m: &[f64], n_m: usize, n_s: usize) -> DMat
     ch * mm.transpose()
 }
 
-/// Eigenvalues `(re, im)` of a real square matrix, sorted by modulus, largest first.
+/// Eigenvalues `(re, im)` of a real square matrix, sorted by modulus, largest first; empty
+/// when the matrix is not finite or its Schur decomposition does not converge within 90 QR
+/// sweeps per eigenvalue (three times LAPACK's `dhseqr` allowance), so no tick waits on it.
 pub fn eigenvalues(r: &DMatrix<f64>) -> Vec<(f64, f64)> {
-    let mut ev: Vec<(f64, f64)> = r
-        .clone()
+    if r.iter().any(|v| !v.is_finite()) {
+        return Vec::new();
+    }
+    let n = r.nrows().max(1);
+    let Some(schur) = nalgebra::linalg::Schur::try_new(r.clone(), f64::EPSILON, 90 * n) else {
+        return Vec::new();
+    };
+    let mut ev: Vec<(f64, f64)> = schur
         .complex_eigenvalues()
         .iter()
         .map(|z| (z.re, z.im))
@@ -947,14 +962,30 @@ impl Brain for Dep {
             }
             // θ longer than the history holds: learning waits until it reaches back θ ticks.
             ("time_dist", Value::Num(s)) if self.cfg.memory == Memory::Ema => {
-                let theta = (s / self.cfg.dt).round() as usize;
+                let theta = (s / self.cfg.dt).round();
+                config::memory_check(
+                    self.cfg.n_raw,
+                    self.cfg.delay > 0,
+                    theta + 2.0,
+                    self.cfg.delay as f64,
+                    "brain.time_dist (× run.control_hz)",
+                )?;
+                let theta = theta as usize;
                 self.xhist.grow(theta + 2);
                 self.cfg.theta = theta;
             }
             // A longer lag reads the oldest sensor values held until the history reaches back
             // d ticks, as a run's first d ticks read s₀.
             ("delay", Value::Num(s)) if self.cfg.delay > 0 => {
-                let d = (s / self.cfg.dt).round() as usize;
+                let d = (s / self.cfg.dt).round();
+                config::memory_check(
+                    self.cfg.n_raw,
+                    true,
+                    self.xhist.cap as f64,
+                    d,
+                    "brain.delay (× run.control_hz)",
+                )?;
+                let d = d as usize;
                 if d == 0 {
                     return Err(Error::BadValue {
                         key: format!("brain.{key}"),

@@ -642,7 +642,7 @@ fn eigen(_sc: &Scenario, w: &Recording, sec: &Section, m: &mut Metrics) -> Resul
             "lower record.matrix_every or raise the analysis's `last`",
         ));
     }
-    let spectra = spectrum::spectrum_over_time(c, mm);
+    let (spectra, unconverged) = spectrum::spectrum_over_time(c, mm);
     let shares: Vec<f64> = spectra
         .iter()
         .map(|(_, ev)| spectrum::dominant_pair_share(ev))
@@ -726,5 +726,29 @@ fn eigen(_sc: &Scenario, w: &Recording, sec: &Section, m: &mut Metrics) -> Resul
         "1/tick",
         "mean of the largest local Lyapunov exponent ln|λ_1| (docs/model/dep.md §8.2)",
     );
+    m.add(
+        "eigen.unconverged_snapshots",
+        unconverged as f64,
+        "1",
+        "Ĉ snapshots left out because R was not finite or its Schur decomposition did not converge within its iteration cap",
+    );
+    if spectra.is_empty() {
+        let why = format!(
+            "none of the {unconverged} Ĉ snapshots gave a spectrum: R was not finite or its \
+             Schur decomposition did not converge within {} QR sweeps",
+            spectrum::schur_iterations(c.rows)
+        );
+        for name in [
+            "dominant_pair_share",
+            "leading_complex_share",
+            "leading_share",
+            "max_modulus",
+            "max_arg_deg",
+            "third_modulus",
+            "max_lyapunov",
+        ] {
+            m.explain(&format!("eigen.{name}"), &why);
+        }
+    }
     Ok(())
 }

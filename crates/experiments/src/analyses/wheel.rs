@@ -74,7 +74,7 @@ pub fn wheel(sec: &Section, rec: &Recording, end: f64, m: &mut Metrics) -> Resul
     // Local Lyapunov exponents of R over the rotation window.
     let w = rec.window(from, stop);
     if let (Some(c), Some(mm)) = (w.matrix("C_hat"), rec.constant("M")) {
-        let spectra = somalab_analysis::spectrum::spectrum_over_time(c, mm);
+        let (spectra, _) = somalab_analysis::spectrum::spectrum_over_time(c, mm);
         let (mut first, mut second, mut top2, mut rest) = (vec![], vec![], vec![], vec![]);
         let mut complex = Vec::new();
         for (_, ev) in &spectra {

@@ -39,8 +39,8 @@ fn presses() -> Arc<AtomicUsize> {
                 if c.fetch_add(1, Ordering::SeqCst) == 0 {
                     eprintln!(
                         "\nstopping: no new runs start; the ones in flight finish (Ctrl-C again \
-                         to leave now: their partial directories are then left behind and \
-                         removed by the next resume)"
+                         to leave now: their partial directories are then left behind; \
+                         --clean-partials on the next resume removes them)"
                     );
                 } else {
                     std::process::exit(130);
@@ -62,15 +62,55 @@ pub fn finished(plan: &Plan, point: &Point) -> bool {
     plan.run_dir(point).join("manifest.json").is_file()
 }
 
-/// Runs every unfinished point of `plan` on `jobs` threads, with one progress bar.
-pub fn run_points(plan: &Plan, jobs: usize, quiet: bool) -> Result<SweepOutcome, Error> {
-    let removed = crate::rundir::remove_dead_partials(&plan.dir.join("runs"));
-    if !removed.is_empty() && !quiet {
-        eprintln!(
-            "removed {} partial run director{} left by a sweep that was killed",
-            removed.len(),
-            if removed.len() == 1 { "y" } else { "ies" }
-        );
+/// Whether a Slurm job of the sweep in `dir` may still be writing from other hosts: one is
+/// recorded and `squeue` lists it (or cannot be asked).
+pub fn slurm_job_active(dir: &std::path::Path) -> bool {
+    if !dir.join("slurm/job_id").is_file() {
+        return false;
+    }
+    match super::slurm::queue_states(dir) {
+        Some(states) => !states.is_empty(),
+        None => true,
+    }
+}
+
+/// Runs every unfinished point of `plan` on `jobs` threads, with one progress bar. Partial
+/// directories that killed runs of its points left are reported, and removed only when
+/// `clean_partials` asks (those of other hosts only when no Slurm job of the sweep is queued
+/// or running).
+pub fn run_points(
+    plan: &Plan,
+    jobs: usize,
+    quiet: bool,
+    clean_partials: bool,
+) -> Result<SweepOutcome, Error> {
+    let runs = plan.dir.join("runs");
+    let ids: std::collections::BTreeSet<String> = plan.points.iter().map(|p| p.id()).collect();
+    if clean_partials {
+        let other_hosts = !slurm_job_active(&plan.dir);
+        let done = crate::rundir::clean_partials(&runs, Some(&ids), other_hosts);
+        for p in &done.removed {
+            eprintln!("removed {}", p.display());
+        }
+        for (p, why) in &done.kept {
+            eprintln!("kept {}: {why}", p.display());
+        }
+    } else if !quiet {
+        let left: Vec<_> = crate::rundir::partials_in(&runs, None)
+            .into_iter()
+            .filter(|p| ids.contains(&p.target_name))
+            .filter(|p| p.liveness() != crate::rundir::Liveness::Alive)
+            .collect();
+        if !left.is_empty() {
+            eprintln!(
+                "note: {} partial run director{} of this sweep's points are left from runs that \
+                 were killed or run elsewhere (e.g. {}); their points run again, and the \
+                 directories stay: add --clean-partials to remove them",
+                left.len(),
+                if left.len() == 1 { "y" } else { "ies" },
+                left[0].path.display()
+            );
+        }
     }
     let todo: Vec<&Point> = plan.points.iter().filter(|p| !finished(plan, p)).collect();
     let total = plan.points.len();

@@ -134,6 +134,24 @@ fn sampling(args: &SweepArgs) -> Result<Sampling, Error> {
     Ok(s)
 }
 
+/// A seed as TOML holds it: an integer up to 2^63 − 1, above that its digits as a string
+/// (TOML's integers are 64-bit signed; a cast would store 2^64 − 1 as −1).
+fn seed_value(seed: u64) -> toml::Value {
+    match i64::try_from(seed) {
+        Ok(i) => toml::Value::Integer(i),
+        Err(_) => toml::Value::String(seed.to_string()),
+    }
+}
+
+/// A seed written by [`seed_value`] (or by hand): a non-negative integer or its digits.
+fn read_seed(v: &toml::Value) -> Option<u64> {
+    match v {
+        toml::Value::Integer(i) => u64::try_from(*i).ok(),
+        toml::Value::String(s) => s.trim().parse().ok(),
+        _ => None,
+    }
+}
+
 fn spec_text(args: &SweepArgs, s: &Sampling, seeds: &[u64], n: usize, file: &str) -> String {
     let mut t = toml::Table::new();
     let mut sw = toml::Table::new();
@@ -145,7 +163,7 @@ fn spec_text(args: &SweepArgs, s: &Sampling, seeds: &[u64], n: usize, file: &str
     );
     sw.insert(
         "seeds".into(),
-        toml::Value::Array(seeds.iter().map(|v| (*v as i64).into()).collect()),
+        toml::Value::Array(seeds.iter().map(|v| seed_value(*v)).collect()),
     );
     sw.insert("points".into(), (n as i64).into());
     match s {
@@ -167,7 +185,7 @@ fn spec_text(args: &SweepArgs, s: &Sampling, seeds: &[u64], n: usize, file: &str
         Sampling::Random { n, ranges, seed } => {
             let mut r = toml::Table::new();
             r.insert("n".into(), (*n as i64).into());
-            r.insert("seed".into(), (*seed as i64).into());
+            r.insert("seed".into(), seed_value(*seed));
             for x in ranges {
                 r.insert(
                     x.key.clone(),
@@ -189,7 +207,7 @@ fn from_file(args: &SweepArgs) -> Result<Option<SweepArgs>, Error> {
     if path.extension().is_none_or(|e| e != "toml") || !path.is_file() {
         return Ok(None);
     }
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = somalab_core::limits::read_text(path, somalab_core::limits::FILE_BYTES)?;
     let Ok(doc) = text.parse::<toml::Table>() else {
         return Ok(None);
     };
@@ -247,9 +265,9 @@ fn from_file(args: &SweepArgs) -> Result<Option<SweepArgs>, Error> {
             .as_array()
             .ok_or_else(|| bad("seeds", "a list of whole numbers"))?
             .iter()
-            .map(|v| v.as_integer().map(|i| i.to_string()))
+            .map(|v| read_seed(v).map(|i| i.to_string()))
             .collect::<Option<_>>()
-            .ok_or_else(|| bad("seeds", "a list of whole numbers"))?;
+            .ok_or_else(|| bad("seeds", "a list of whole numbers from 0 to 2^64 − 1"))?;
         out.seeds = Some(list.join(","));
     }
     for a in sw
@@ -277,12 +295,18 @@ fn from_file(args: &SweepArgs) -> Result<Option<SweepArgs>, Error> {
     }
     out.grid.extend(args.grid.iter().cloned());
     if let Some(r) = sw.get("random").and_then(|v| v.as_table()) {
-        out.random = r
-            .get("n")
-            .and_then(|v| v.as_integer())
-            .map(|n| n.max(0) as usize);
-        if let Some(seed) = r.get("seed").and_then(|v| v.as_integer()) {
-            out.sample_seed = seed.max(0) as u64;
+        out.random = match r.get("n") {
+            None => None,
+            Some(v) => Some(
+                v.as_integer()
+                    .and_then(|n| usize::try_from(n).ok())
+                    .ok_or_else(|| bad("random.n", "a whole number of points, at least 1"))?,
+            ),
+        };
+        if let Some(v) = r.get("seed") {
+            out.sample_seed = read_seed(v).ok_or_else(|| {
+                bad("random.seed", "a whole number from 0 to 2^64 − 1 (as digits in quotes above 2^63 − 1)")
+            })?;
         }
         for (k, v) in r.iter().filter(|(k, _)| *k != "n" && *k != "seed") {
             let lh: Option<Vec<f64>> = v.as_array().map(|a| {
@@ -312,6 +336,13 @@ pub fn plan(args: &SweepArgs) -> Result<Plan, Error> {
         Some(a) => sweep::parse_seeds(a)?,
         None => vec![base.seed()],
     };
+    somalab_core::limits::check(
+        "the sweep",
+        "--grid, --random or --seeds",
+        somalab_core::limits::Measure::Count,
+        sweep::count_f64(&s, seeds.len()),
+        somalab_core::limits::SWEEP_POINTS,
+    )?;
     let n = sweep::count(&s, seeds.len());
     if n > args.max_points && !args.yes {
         return Err(Error::BadValue {
@@ -371,8 +402,18 @@ fn at_point(p: &Point, e: Error) -> Error {
 /// refused, and nothing in it is touched.
 fn check_dir(plan: &Plan) -> Result<(), Error> {
     let d = &plan.dir;
-    if !d.exists() {
-        return Ok(());
+    match std::fs::symlink_metadata(d) {
+        Err(_) => return Ok(()),
+        Ok(m) if !m.file_type().is_dir() => {
+            return Err(Error::BadValue {
+                key: "--out".into(),
+                value: d.display().to_string(),
+                expected: "a new directory, an empty one or an earlier sweep's: this is not a \
+                           directory (a file, a link, a FIFO or a device), and it is left as it is"
+                    .into(),
+            })
+        }
+        Ok(_) => {}
     }
     let spec = d.join("sweep.toml");
     if spec.is_file() {

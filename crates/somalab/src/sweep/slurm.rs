@@ -78,6 +78,23 @@ pub fn check(o: &SlurmOptions) -> Result<(), Error> {
     Ok(())
 }
 
+/// Refuses, before the sweep directory is written, a directory the job array cannot use: one
+/// whose absolute path holds whitespace (`#SBATCH` lines cannot quote it).
+pub fn check_paths(dir: &Path) -> Result<(), Error> {
+    let abs = std::path::absolute(dir).map_err(|e| Error::io(dir, e))?;
+    let resolved = std::fs::canonicalize(&abs).unwrap_or(abs);
+    if resolved.to_string_lossy().contains(char::is_whitespace) {
+        return Err(Error::BadValue {
+            key: "--out".into(),
+            value: resolved.display().to_string(),
+            expected: "a path without spaces (#SBATCH lines cannot quote them); nothing was \
+                       written"
+                .into(),
+        });
+    }
+    Ok(())
+}
+
 fn quoted(p: &Path) -> String {
     format!("'{}'", p.display().to_string().replace('\'', "'\\''"))
 }
@@ -137,17 +154,11 @@ pub fn script(plan: &Plan, o: &SlurmOptions, exe: &Path, dir: &Path) -> Result<S
 /// Writes `DIR/slurm/sweep.sbatch` and, unless a dry run, submits it with `sbatch`; returns
 /// the script's path and the job id.
 pub fn submit(plan: &Plan, o: &SlurmOptions) -> Result<(PathBuf, Option<String>), Error> {
+    check_paths(&plan.dir)?;
     let dir = std::fs::canonicalize(&plan.dir).map_err(|e| Error::io(&plan.dir, e))?;
     let exe = std::env::current_exe()
         .and_then(std::fs::canonicalize)
         .map_err(|e| Error::Other(format!("cannot find the somalab binary to call: {e}")))?;
-    if dir.to_string_lossy().contains(char::is_whitespace) {
-        return Err(Error::BadValue {
-            key: "--out".into(),
-            value: dir.display().to_string(),
-            expected: "a path without spaces (#SBATCH lines cannot quote them)".into(),
-        });
-    }
     let text = script(plan, o, &exe, &dir)?;
     let slurm = dir.join("slurm");
     std::fs::create_dir_all(&slurm).map_err(|e| Error::io(&slurm, e))?;

@@ -137,19 +137,15 @@ pub fn status(plan: &Plan) -> Result<SweepStatus, Error> {
             }
         }
     }
-    let runs = plan.dir.join("runs");
-    s.in_flight = std::fs::read_dir(&runs)
-        .map(|r| {
-            r.filter_map(Result::ok)
-                .filter(|e| {
-                    let name = e.file_name().to_string_lossy().into_owned();
-                    name.rsplit_once(".partial-")
-                        .and_then(|(_, pid)| pid.parse::<u32>().ok())
-                        .is_some_and(|pid| Path::new(&format!("/proc/{pid}")).exists())
-                })
-                .count()
+    s.in_flight = crate::rundir::partials_in(&plan.dir.join("runs"), None)
+        .iter()
+        .filter(|p| match p.liveness() {
+            crate::rundir::Liveness::Alive => true,
+            // Written on another node: in flight while the sweep's job is queued or running.
+            crate::rundir::Liveness::Unknown => super::exec::slurm_job_active(&plan.dir),
+            crate::rundir::Liveness::Dead => false,
         })
-        .unwrap_or(0);
+        .count();
     Ok(s)
 }
 
