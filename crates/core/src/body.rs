@@ -54,6 +54,11 @@ pub trait Body: Inspect + Send {
     fn parts(&self) -> Vec<(String, [f64; 3])> {
         Vec::new()
     }
+    /// Refuses a control period `dt` (s) this body cannot be stepped at, before a run starts
+    /// (so that `check` refuses what the first [`Body::step`] would); any period by default.
+    fn check_control_period(&self, _dt: f64) -> Result<(), Error> {
+        Ok(())
+    }
     /// Changes a parameter while running.
     fn set_param(&mut self, key: &str, _value: &Value) -> Result<(), Error> {
         Err(Error::Unsupported {

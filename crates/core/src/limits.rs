@@ -198,9 +198,15 @@ mod tests {
     #[test]
     fn a_need_past_the_bound_or_not_finite_is_refused_naming_the_keys() {
         assert!(check("x", "brain.tau", Measure::Memory, 1e6, MEMORY_BYTES).is_ok());
-        let e = check("DEP's history", "brain.tau", Measure::Memory, 1e12, MEMORY_BYTES)
-            .unwrap_err()
-            .to_string();
+        let e = check(
+            "DEP's history",
+            "brain.tau",
+            Measure::Memory,
+            1e12,
+            MEMORY_BYTES,
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("brain.tau") && e.contains("2.000 GiB"), "{e}");
         assert!(check("x", "k", Measure::Count, f64::NAN, 10.0).is_err());
         assert!(check("x", "k", Measure::Count, f64::INFINITY, 10.0).is_err());

@@ -136,6 +136,7 @@ pub fn build(sc: &Scenario) -> Result<Experiment, Error> {
     analyses::schedule::check(sc)?;
     let body = kinds::body(&sc.body_kind)?.build(&sc.body, sc.seed())?;
     check_against_body(sc, body.as_ref())?;
+    body.check_control_period(sc.dt())?;
     for (i, e) in sc.events.iter().enumerate() {
         if let Action::Load { path, snapshot, .. } = &e.action {
             check_snapshot(sc, body.as_ref(), snapshot).map_err(|err| Error::BadValue {
@@ -147,13 +148,16 @@ pub fn build(sc: &Scenario) -> Result<Experiment, Error> {
     }
     let context = brain_context(sc, body.as_ref());
     let brain = kinds::brain(&sc.brain_kind)?.build(&sc.brain, &context)?;
+    check_brain_events(sc, &context)?;
     somalab_core::limits::check_loop(
         sc.duration(),
         sc.run_params.control_hz,
         brain.as_ref(),
         body.sensors().len() + body.motors().len() + body.probes().len(),
         &sc.record,
-        sc.analyses.iter().any(|a| a.kind == "eigen" || a.kind == "wheel")
+        sc.analyses
+            .iter()
+            .any(|a| a.kind == "eigen" || a.kind == "wheel")
             || sc.figures.iter().any(|f| f.kind.starts_with("eigen")),
     )?;
     Experiment::new(
@@ -165,6 +169,39 @@ pub fn build(sc: &Scenario) -> Result<Experiment, Error> {
         Schedule::new(sc.events.clone()),
         sc.record.clone(),
     )
+}
+
+/// The brain's events (sets, freezes, stores, recalls, loads), fired in time order on a
+/// separate copy of the brain: what the brain would refuse mid-run is refused now.
+fn check_brain_events(sc: &Scenario, context: &kinds::BrainContext) -> Result<(), Error> {
+    let mut events: Vec<(usize, &somalab_core::Event)> = sc
+        .events
+        .iter()
+        .enumerate()
+        .filter(|(_, e)| !e.action.acts_on_body() && !e.action.acts_on_wiring())
+        .collect();
+    if events.is_empty() {
+        return Ok(());
+    }
+    events.sort_by(|a, b| a.1.at.total_cmp(&b.1.at));
+    let mut probe = kinds::brain(&sc.brain_kind)?.build(&sc.brain, context)?;
+    let mut snapshots = std::collections::BTreeMap::new();
+    for (i, e) in events {
+        somalab_core::experiment::fire_on_brain(&e.action, e.at, probe.as_mut(), &mut snapshots)
+            .map_err(|err| match err {
+                Error::BadValue {
+                    key,
+                    value,
+                    expected,
+                } => Error::BadValue {
+                    key: format!("event[{i}]: {key}"),
+                    value,
+                    expected,
+                },
+                other => other,
+            })?;
+    }
+    Ok(())
 }
 
 /// Runs the closed loop for the scenario's duration, hands the recording (with the brain's

@@ -183,7 +183,10 @@ pub fn parse_axis(arg: &str) -> Result<Axis, Error> {
         }
         let d = decimals(a).max(decimals(s));
         let points: Vec<f64> = (0..=n as usize).map(|i| start + i as f64 * step).collect();
-        let fixed: Vec<String> = points.iter().map(|v| zero_unsigned(format!("{v:.d$}"))).collect();
+        let fixed: Vec<String> = points
+            .iter()
+            .map(|v| zero_unsigned(format!("{v:.d$}")))
+            .collect();
         let distinct = fixed.windows(2).all(|w| w[0] != w[1]);
         if distinct {
             fixed

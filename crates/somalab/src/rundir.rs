@@ -65,7 +65,9 @@ fn unique_suffix() -> String {
         .unwrap_or(0);
     let local = 0u8;
     let mut z = nanos
-        ^ COUNTER.fetch_add(1, Ordering::Relaxed).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        ^ COUNTER
+            .fetch_add(1, Ordering::Relaxed)
+            .wrapping_mul(0x9E37_79B9_7F4A_7C15)
         ^ ((&local as *const u8 as u64) << 1)
         ^ u64::from(std::process::id()).rotate_left(40);
     // SplitMix64's finaliser spreads every input bit over the output.
@@ -242,7 +244,9 @@ impl Partial {
         match &self.owner {
             Some((host, pid)) if *host == host_name() => {
                 let proc = Path::new("/proc");
-                if *pid == std::process::id() || !proc.is_dir() || proc.join(pid.to_string()).exists()
+                if *pid == std::process::id()
+                    || !proc.is_dir()
+                    || proc.join(pid.to_string()).exists()
                 {
                     Liveness::Alive
                 } else {
@@ -360,9 +364,7 @@ impl PendingDir {
             let tmp = parent.join(format!(".{name}{PARTIAL}{}", unique_suffix()));
             match std::fs::create_dir(&tmp) {
                 Ok(()) => break tmp,
-                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && tries < 16 => {
-                    tries += 1
-                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && tries < 16 => tries += 1,
                 Err(e) => return Err(io(&tmp, e)),
             }
         };
@@ -597,4 +599,3 @@ pub fn timestamps() -> (String, String) {
         format!("{y:04}-{m:02}-{d:02}T{hh:02}:{mm:02}:{ss:02}Z"),
     )
 }
-

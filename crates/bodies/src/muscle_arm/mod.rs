@@ -245,8 +245,11 @@ impl MuscleArm {
         let df = nnls(&a, &rhs, 100);
         let residual = (&a * &df - &rhs).norm();
         if residual > 1e-6 {
-            return Err(Error::Numerical {
-                what: "tensioning the muscles at the start".into(),
+            // The body's keys ask for a pose it cannot stand in: an input to change, refused
+            // by `check` (exit 2) like any other.
+            return Err(Error::Unsupported {
+                what: "the rest pose that body.elbow_rest and the objects set"
+                    .into(),
                 reason: format!(
                     "they cannot hold the rest pose against gravity (torque residual \
                      {residual:.3e} N·m); use fewer or lighter objects, or set body.connect_all = true"

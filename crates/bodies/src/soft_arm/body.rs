@@ -225,6 +225,22 @@ impl Body for SoftArmBody {
         self.arm.command(self.command);
     }
 
+    fn check_control_period(&self, dt: f64) -> Result<(), Error> {
+        let period = self.arm.config().control_dt;
+        if (dt - period).abs() > 1e-9 * period {
+            return Err(Error::BadValue {
+                key: "run.control_hz".into(),
+                value: format!("{}", 1.0 / dt),
+                expected: format!(
+                    "{} Hz: the soft arm integrates body.control_dt = {period} s per step (set \
+                     both together)",
+                    1.0 / period
+                ),
+            });
+        }
+        Ok(())
+    }
+
     fn step(&mut self, dt: f64) -> Result<(), SimFailure> {
         let period = self.arm.config().control_dt;
         if (dt - period).abs() > 1e-9 * period {

@@ -308,7 +308,8 @@ impl DepConfig {
         } else {
             "brain.time_dist or brain.delay (× run.control_hz)"
         };
-        let hist = (v.time_dist / dt).round() + 2.0 + if deprl { (tau_s / dt).round() } else { 0.0 };
+        let hist =
+            (v.time_dist / dt).round() + 2.0 + if deprl { (tau_s / dt).round() } else { 0.0 };
         memory_check(n_raw, v.delay > 0.0, hist, (v.delay / dt).round(), keys)?;
         let tau = ticks(tau_s, dt).max(1);
         let theta = ticks(v.time_dist, dt);

@@ -305,7 +305,10 @@ fn from_file(args: &SweepArgs) -> Result<Option<SweepArgs>, Error> {
         };
         if let Some(v) = r.get("seed") {
             out.sample_seed = read_seed(v).ok_or_else(|| {
-                bad("random.seed", "a whole number from 0 to 2^64 − 1 (as digits in quotes above 2^63 − 1)")
+                bad(
+                    "random.seed",
+                    "a whole number from 0 to 2^64 − 1 (as digits in quotes above 2^63 − 1)",
+                )
             })?;
         }
         for (k, v) in r.iter().filter(|(k, _)| *k != "n" && *k != "seed") {
