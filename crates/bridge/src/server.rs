@@ -428,6 +428,15 @@ impl Server {
                 });
             }
         }
+        // The same bounds as a run of this scenario at the robot's rate.
+        somalab_core::limits::check_loop(
+            self.sc.duration(),
+            hello.control_hz,
+            brain.as_ref(),
+            hello.sensors.len() + hello.motors.len() + hello.probes.len(),
+            &self.sc.record,
+            false,
+        )?;
         let channels = hello
             .sensors
             .iter()
