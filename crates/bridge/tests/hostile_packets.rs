@@ -40,7 +40,13 @@ fn packet(kind: Kind, session: u32, seq: u32, time: f64, payload: Payload<'_>) -
 }
 
 fn hello_packet(session: u32, h: &Hello) -> Vec<u8> {
-    packet(Kind::Hello, session, 0, 0.0, Payload::Bytes(&h.to_payload()))
+    packet(
+        Kind::Hello,
+        session,
+        0,
+        0.0,
+        Payload::Bytes(&h.to_payload()),
+    )
 }
 
 fn good_hello() -> Hello {
@@ -82,7 +88,12 @@ enum Hostile {
     /// A hello whose counts disagree with its names.
     LyingHello { session: u32, n_s: u16, n_m: u16 },
     /// Sensors from a session the server does not serve, any length.
-    Sensors { session: u32, seq: u32, n: u8, v: f64 },
+    Sensors {
+        session: u32,
+        seq: u32,
+        n: u8,
+        v: f64,
+    },
     /// Sensors of the served session that repeat or go back (a replay).
     Replay { back: u32 },
     /// A parameter change, valid-looking, often past its bounds.
@@ -119,28 +130,32 @@ fn hostile() -> impl Strategy<Value = Hostile> {
             hz,
             n
         }),
-        (other_session(), 1u16..2000)
-            .prop_map(|(session, n)| Hostile::OtherRobot { session, n }),
+        (other_session(), 1u16..2000).prop_map(|(session, n)| Hostile::OtherRobot { session, n }),
         (other_session(), any::<u16>(), any::<u16>())
             .prop_map(|(session, n_s, n_m)| Hostile::LyingHello { session, n_s, n_m }),
-        (other_session(), any::<u32>(), any::<u8>(), any::<f64>()).prop_map(
-            |(session, seq, n, v)| Hostile::Sensors { session, seq, n, v }
-        ),
+        (other_session(), any::<u32>(), any::<u8>(), any::<f64>())
+            .prop_map(|(session, seq, n, v)| Hostile::Sensors { session, seq, n, v }),
         (0u32..5).prop_map(|back| Hostile::Replay { back }),
-        (0..KEYS.len(), prop_oneof![
-            Just(1e300),
-            Just(-1e300),
-            Just(f64::NAN),
-            Just(1e9),
-            Just(0.0),
-            Just(-1.0),
-            (-1e4f64..1e4)
-        ])
+        (
+            0..KEYS.len(),
+            prop_oneof![
+                Just(1e300),
+                Just(-1e300),
+                Just(f64::NAN),
+                Just(1e9),
+                Just(0.0),
+                Just(-1.0),
+                (-1e4f64..1e4)
+            ]
+        )
             .prop_map(|(key, value)| Hostile::Param { key, value }),
         other_session().prop_map(|session| Hostile::Bye { session }),
         proptest::collection::vec(any::<u8>(), 0..300).prop_map(Hostile::Bytes),
-        (any::<u16>(), 1u8..=255, any::<bool>())
-            .prop_map(|(at, flip, cut)| Hostile::Damaged { at, flip, cut }),
+        (any::<u16>(), 1u8..=255, any::<bool>()).prop_map(|(at, flip, cut)| Hostile::Damaged {
+            at,
+            flip,
+            cut
+        }),
     ]
 }
 
@@ -295,7 +310,10 @@ fn a_hello_at_an_absurd_rate_is_refused_and_the_next_robot_is_served() {
             "{hz}: {text}"
         );
         assert!(s.handle(&hello_packet(GOOD, &good_hello()), &FROM, Instant::now()));
-        assert!(decode(s.outgoing()).unwrap().payload.starts_with(b"ok brain"));
+        assert!(decode(s.outgoing())
+            .unwrap()
+            .payload
+            .starts_with(b"ok brain"));
     }
 }
 
@@ -314,7 +332,13 @@ fn a_hello_whose_brain_would_pass_the_memory_or_work_bound_is_refused() {
     };
     assert!(s.handle(&hello_packet(5, &h), &FROM, Instant::now()));
     let text = String::from_utf8_lossy(decode(s.outgoing()).unwrap().payload).into_owned();
-    assert!(text.starts_with("error:") && text.contains("past the bound"), "{text}");
+    assert!(
+        text.starts_with("error:") && text.contains("past the bound"),
+        "{text}"
+    );
     assert!(s.handle(&hello_packet(GOOD, &good_hello()), &FROM, Instant::now()));
-    assert!(decode(s.outgoing()).unwrap().payload.starts_with(b"ok brain"));
+    assert!(decode(s.outgoing())
+        .unwrap()
+        .payload
+        .starts_with(b"ok brain"));
 }

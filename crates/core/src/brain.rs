@@ -27,6 +27,11 @@ pub trait Brain: Inspect + Send {
     }
     /// Changes a parameter while running.
     fn set_param(&mut self, key: &str, value: &Value) -> Result<(), Error>;
+    /// Multiply-adds of an average tick over a run of `ticks` ticks, for the resource bound
+    /// ([`crate::limits::check_loop`]); by default one pass over an outputs × inputs matrix.
+    fn work_per_tick(&self, _ticks: f64) -> f64 {
+        self.n_inputs() as f64 * self.n_outputs() as f64
+    }
     /// The whole learned state, for store and recall.
     fn snapshot(&self) -> Snapshot;
     /// Restores a state from [`Brain::snapshot`]; shapes and kind must match.

@@ -18,7 +18,7 @@ pub const CONTROL_HZ_MAX: f64 = 1e4;
 pub const MEMORY_BYTES: f64 = 2.0 * GIB;
 /// Bytes one run may write (recorded matrices, snapshots), estimated from their sizes.
 pub const OUTPUT_BYTES: f64 = 2.0 * GIB;
-/// Multiply-adds of the brain per simulated minute (ticks per minute × motors × inputs, and
+/// Multiply-adds of the brain per simulated minute (ticks per minute × its work per tick, and
 /// the analyses' eigen-decompositions): about 20 s of one core at DEP's measured tick cost
 /// (0.22 ns per matrix entry, docs/performance.md), a few minutes for slower rules.
 pub const WORK_PER_SIM_MINUTE: f64 = 1e11;
@@ -137,7 +137,6 @@ pub fn check_loop(
 ) -> Result<(), Error> {
     let ticks = (duration * control_hz).round().max(1.0);
     let minutes = (duration / 60.0).max(1.0 / 60.0);
-    let (n_in, n_out) = (brain.n_inputs() as f64, brain.n_outputs() as f64);
     let snapshots = (ticks / record.matrix_every.max(1) as f64).floor() + 1.0;
     let mut matrix_values = 0.0;
     let mut decompose = 0.0;
@@ -150,10 +149,10 @@ pub fn check_loop(
             }
         }
     }
-    let work = ticks * n_in * n_out + decompose;
+    let work = ticks * brain.work_per_tick(ticks) + decompose;
     check(
         "the closed loop (the brain's ticks and the spectra of the recorded Ĉ)",
-        "run.control_hz, the number of the body's sensors and motors, or record.matrix_every (the eigen analyses decompose every recorded Ĉ)",
+        "run.control_hz, the number of the body's sensors and motors, the brain's window (brain.tau in DEP-RL mode), or record.matrix_every (the eigen analyses decompose every recorded Ĉ)",
         Measure::Work,
         work / minutes,
         WORK_PER_SIM_MINUTE,

@@ -599,3 +599,61 @@ pub fn timestamps() -> (String, String) {
         format!("{y:04}-{m:02}-{d:02}T{hh:02}:{mm:02}:{ss:02}Z"),
     )
 }
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("somalab-rundir-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    /// Issue 31, class 1: a partial directory named after this very process (a killed run
+    /// that had the same PID, as in a container) is left alone, and two runs of one process
+    /// write apart.
+    #[test]
+    fn class_1_a_partial_with_this_pid_is_never_touched_and_each_run_writes_apart() {
+        let d = scratch("same-pid");
+        let target = d.join("run");
+        let theirs = d.join(format!(".run.partial-{}", std::process::id()));
+        std::fs::create_dir(&theirs).unwrap();
+        std::fs::write(theirs.join("record.csv"), "t\n1\n").unwrap();
+        let a = PendingDir::start(target.clone()).unwrap();
+        let b = PendingDir::start(target.clone()).unwrap();
+        assert_ne!(a.tmp, b.tmp);
+        assert!(a.tmp != theirs && b.tmp != theirs);
+        drop((a, b));
+        assert_eq!(
+            std::fs::read_to_string(theirs.join("record.csv")).unwrap(),
+            "t\n1\n"
+        );
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    /// Issue 18, class 6: when the final rename fails, the error says where the run is, and an
+    /// earlier run that was moved aside is back in place.
+    #[test]
+    fn class_6_a_failed_final_rename_says_where_the_run_is_and_keeps_the_earlier_one() {
+        let d = scratch("rename");
+        let target = d.join("run");
+        let earlier = PendingDir::start(target.clone()).unwrap();
+        earlier
+            .write_manifest(&serde_json::json!({"somalab_version": "0", "files": {}}))
+            .unwrap();
+        earlier.commit().unwrap();
+        let pending = PendingDir::start(target.clone()).unwrap();
+        pending.write("record.csv", b"t\n0\n").unwrap();
+        // The rename cannot work: where the run was written has gone (as on a failing disk).
+        let tmp = pending.tmp.clone();
+        std::fs::remove_dir_all(&tmp).unwrap();
+        let e = pending.commit().unwrap_err().to_string();
+        assert!(e.contains(&tmp.display().to_string()), "{e}");
+        assert!(
+            target.join("manifest.json").is_file(),
+            "the earlier run must be back"
+        );
+        let _ = std::fs::remove_dir_all(&d);
+    }
+}

@@ -910,6 +910,24 @@ impl Brain for Dep {
         "dep"
     }
 
+    /// The EMA rule passes over C a few times a tick; DEP-RL's window rebuilds C from
+    /// min(t − θ, τ) products every tick, on average over `ticks` ticks (docs/model/dep.md §2.3).
+    fn work_per_tick(&self, ticks: f64) -> f64 {
+        let matrix = (self.n_m * self.n_s) as f64;
+        match self.cfg.memory {
+            Memory::Ema => 4.0 * matrix,
+            Memory::Window => {
+                let tau = self.cfg.tau as f64;
+                let mean_window = if ticks <= tau {
+                    0.5 * ticks
+                } else {
+                    tau - tau * tau / (2.0 * ticks)
+                };
+                matrix * (mean_window + 4.0)
+            }
+        }
+    }
+
     fn n_inputs(&self) -> usize {
         self.cfg.n_raw
     }
