@@ -49,12 +49,12 @@ pub fn response(c_hat: &[f64], m: &[f64], n_m: usize, n_s: usize) -> Vec<f64> {
     r
 }
 
+/// The eigenvalues of R at each snapshot time that had them: `(t, eigenvalues)`.
+pub type Spectra = Vec<(f64, Vec<(f64, f64)>)>;
+
 /// Eigenvalues of R for the snapshots of a `C_hat` stream: `(t, eigenvalues)` of each whose
 /// decomposition converged, and how many did not ([`eigenvalues`]).
-pub fn spectrum_over_time(
-    c_hat: &MatrixStream,
-    m: &MatrixStream,
-) -> (Vec<(f64, Vec<(f64, f64)>)>, usize) {
+pub fn spectrum_over_time(c_hat: &MatrixStream, m: &MatrixStream) -> (Spectra, usize) {
     let m = m.at(0);
     let mut out = Vec::with_capacity(c_hat.len());
     let mut failed = 0;

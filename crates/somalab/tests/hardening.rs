@@ -115,7 +115,8 @@ fn class_1_an_earlier_run_is_replaced_only_when_its_manifest_lists_every_entry()
     }
     // A file of the user's in snapshots/ (even one named like the run's), a directory named
     // like a snapshot, a link: each keeps the run from being replaced.
-    let user_things: [(&str, &dyn Fn(&Path)); 3] = [
+    type Make<'a> = &'a dyn Fn(&Path);
+    let user_things: [(&str, Make); 3] = [
         ("snapshots/mine.json", &|p| {
             std::fs::write(p, "{\"mine\": 1}").unwrap()
         }),
