@@ -2,7 +2,7 @@
 //! key of a closed-loop catalog scenario's `[run]`, `[body]`, `[brain]` and `[record]` at an
 //! end of its range (numbers at their bounds, choices at their first or last word, flags
 //! flipped), one to three at a time; the scenario is checked as `check` would, then run for
-//! 0.3 s. Each case must end in a clean input error, a reported simulation failure, or a
+//! 0.3 s (at least five ticks). Each case must end in a clean input error, a reported simulation failure, or a
 //! complete run whose metrics are finite or say why they have none: never a panic, an abort
 //! or a case past 60 s.
 //!
@@ -95,12 +95,18 @@ fn exercise(text: &str, file: &str, sets: &[String]) -> Result<Outcome, String> 
         return Ok(Outcome::Refused(e));
     }
     let mut short = sets.to_vec();
-    short.push(format!("run.duration={}", sc.duration().min(0.3)));
+    // 0.3 s, and at least five ticks at a slow rate.
+    let short_s = (5.0 / sc.run_params.control_hz).max(0.3);
+    short.push(format!("run.duration={}", sc.duration().min(short_s)));
+    // An analysis window past the shortened run is refused for the shortening alone.
+    let shortening = |e: &Error| e.to_string().contains("run.duration");
     let sc = match Scenario::parse(text, file, &short) {
         Ok(sc) => sc,
+        Err(e) if shortening(&e) => return Ok(Outcome::Refused(e)),
         Err(e) => return Err(format!("accepted at full length, refused short: {e}")),
     };
     match somalab_experiments::run(&sc, &mut NullSink, &mut Quiet) {
+        Err(e) if shortening(&e) => Ok(Outcome::Refused(e)),
         Err(e) if e.is_input_error() => Err(format!("check accepted what run refused: {e}")),
         Err(_) => Ok(Outcome::Failed),
         Ok(somalab_experiments::Report::Loop(r)) => {
