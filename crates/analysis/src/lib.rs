@@ -10,5 +10,6 @@ pub mod orbit;
 pub mod path;
 pub mod render;
 pub mod spectrum;
+pub mod spread_figure;
 pub mod stats;
 pub mod sweep_figures;

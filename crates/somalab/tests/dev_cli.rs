@@ -195,6 +195,9 @@ fn dev_robustness_reports_spreads_that_contain_the_single_runs() {
     assert_eq!(num(5), metric(&single, "fields.internal_final"));
     // 20 seeds × (base + η × 1.5) rows.
     assert_eq!(table.lines().count(), 1 + 40);
+    // Its spreads drawn: six panels (five quantities and the stage order) of two columns.
+    let png = image::open(d.join("r/figures/spreads.png")).unwrap();
+    assert_eq!(png.height(), 60 + 6 * 240);
     assert!(metric(&m, "eta_x1_5.stages_in_order") >= 0.0);
 }
 

@@ -185,6 +185,49 @@ pub(super) fn run(
         table.push(row)?;
     }
     sink.table("robustness", &table)?;
+    let names: Vec<String> = configs.iter().map(|c| c.0.clone()).collect();
+    let column = |c: usize, f: &dyn Fn(&Outcome) -> f64| -> Vec<f64> {
+        jobs.iter()
+            .zip(&outcomes)
+            .filter(|(j, _)| j.0 == c)
+            .map(|(_, o)| f(o))
+            .collect()
+    };
+    let mut panels: Vec<somalab_analysis::spread_figure::Spread> = COLUMNS
+        .iter()
+        .enumerate()
+        .map(|(k, (col, unit, _))| {
+            let label = if *unit == "1" {
+                col.to_string()
+            } else {
+                format!("{col} [{unit}]")
+            };
+            (
+                label,
+                (0..configs.len())
+                    .map(|c| column(c, &|o| o.values()[k]))
+                    .collect(),
+            )
+        })
+        .collect();
+    panels.push((
+        "stages in order (1 = yes)".into(),
+        (0..configs.len())
+            .map(|c| column(c, &|o| f64::from(u8::from(o.in_order))))
+            .collect(),
+    ));
+    crate::out::figure(
+        sink,
+        "spreads",
+        somalab_analysis::spread_figure::spreads(
+            &format!(
+                "dev-stages and dev-scales over {} seeds, per constant set (bar: median)",
+                seeds.len()
+            ),
+            &names,
+            &panels,
+        ),
+    )?;
     m.add(
         "seeds.count",
         seeds.len() as f64,
