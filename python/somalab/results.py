@@ -125,8 +125,13 @@ class RunResult:
         events, figures, tables, documents, snapshots). The directory is written under a hidden
         temporary name beside ``folder`` and renamed into place when complete; an existing
         ``folder`` is refused, so nothing of yours is overwritten."""
-        folder = os.path.abspath(os.fspath(folder))
-        if os.path.exists(folder):
+        given = os.fspath(folder)
+        last = os.path.basename(given.rstrip("/"))
+        if last in ("", ".", ".."):
+            raise ValueError(f"{given!r} names no directory of its own (not `.`, `..` or `/`); nothing was written")
+        folder = os.path.abspath(given)
+        # lexists: a link, even a dangling one, is the user's and is never replaced.
+        if os.path.lexists(folder):
             raise FileExistsError(f"{folder} exists; save into a new directory (nothing was written)")
         parent = os.path.dirname(folder)
         os.makedirs(parent, exist_ok=True)
@@ -181,6 +186,9 @@ class RunResult:
             "failure": self.failure,
             "analysis_error": self.analysis_error,
             "files": sorted(files) + ["manifest.json"],
+            # Every file written, as `somalab run --out` lists them: what lets a later run
+            # replace this directory (README.md, "Reliability").
+            "written": sorted(files + ["manifest.json"]),
         }
         put("manifest.json", json.dumps(manifest, indent=2) + "\n")
 

@@ -82,6 +82,29 @@ def test_save_writes_a_run_directory_atomically_and_never_overwrites(tmp_path):
         r.save(tmp_path / "mine")
     assert (tmp_path / "mine" / "notes.txt").read_text() == "keep"
     assert [p for p in os.listdir(tmp_path) if p.startswith(".")] == []
+    # A link, even a dangling one, is the user's: refused, left as it was.
+    os.symlink("nowhere", tmp_path / "dangling")
+    with pytest.raises(FileExistsError):
+        r.save(tmp_path / "dangling")
+    assert os.readlink(tmp_path / "dangling") == "nowhere"
+    with pytest.raises(ValueError):
+        r.save(str(tmp_path / "run") + "/..")
+    # The manifest lists what was written, so that `somalab run --out` may replace it.
+    assert set(manifest["written"]) == files
+
+
+def test_a_saved_run_is_replaced_by_the_command_line_only_while_it_holds_just_its_files(tmp_path, somalab_bin):
+    exe = somalab_bin
+    r = somalab.run("dep-oscillators", set={"run.duration": 1})
+    out = r.save(tmp_path / "run")
+    (tmp_path / "run" / "snapshots" / "mine.json").write_text("{}")
+    args = [exe, "run", "dep-oscillators", "--set", "run.duration=1", "--quiet", "--out", out]
+    refused = subprocess.run(args, capture_output=True, text=True)
+    assert refused.returncode == 2 and "snapshots/mine.json" in refused.stderr, refused.stderr
+    assert (tmp_path / "run" / "snapshots" / "mine.json").read_text() == "{}"
+    os.remove(tmp_path / "run" / "snapshots" / "mine.json")
+    replaced = subprocess.run(args, capture_output=True, text=True)
+    assert replaced.returncode == 0, replaced.stderr
 
 
 def test_the_catalog_and_kinds_are_listed():
