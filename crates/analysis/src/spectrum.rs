@@ -13,8 +13,8 @@ pub fn schur_iterations(n: usize) -> usize {
 
 /// Eigenvalues `(re, im)` of a square row-major matrix of size n, sorted by modulus (largest
 /// first), conjugate pairs kept together (positive imaginary part first); `None` when the
-/// matrix is not finite or its Schur decomposition does not converge within
-/// [`schur_iterations`].
+/// matrix or its eigenvalues are not finite, or its Schur decomposition does not converge
+/// within [`schur_iterations`].
 pub fn eigenvalues(data: &[f64], n: usize) -> Option<Vec<(f64, f64)>> {
     if data.iter().any(|v| !v.is_finite()) {
         return None;
@@ -26,6 +26,10 @@ pub fn eigenvalues(data: &[f64], n: usize) -> Option<Vec<(f64, f64)>> {
         .iter()
         .map(|z| (z.re, z.im))
         .collect();
+    // Entries near the largest float can give eigenvalues past it: no spectrum then either.
+    if ev.iter().any(|e| !(e.0.is_finite() && e.1.is_finite())) {
+        return None;
+    }
     ev.sort_by(|a, b| {
         let (ma, mb) = (a.0.hypot(a.1), b.0.hypot(b.1));
         // Moduli within rounding count as equal so that pairs stay adjacent.

@@ -260,7 +260,7 @@ fn good_tick(s: &mut Server, seq: u32) -> Result<(), TestCaseError> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(cases()))]
+    #![proptest_config(ProptestConfig { cases: cases(), failure_persistence: None, ..ProptestConfig::default() })]
 
     /// Hostile packets before any robot, then between a robot's ticks: the server never panics
     /// or aborts, refuses what it cannot serve, and answers the well-behaved robot every tick.

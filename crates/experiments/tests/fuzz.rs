@@ -259,3 +259,95 @@ proptest! {
         }
     }
 }
+
+/// Numbers as a user might type them into a sweep spec.
+fn spec_number() -> impl Strategy<Value = String> {
+    prop_oneof![
+        Just("0".to_string()),
+        Just("-0".to_string()),
+        Just("1e-300".to_string()),
+        Just("1e300".to_string()),
+        Just("5e-324".to_string()),
+        Just("nan".to_string()),
+        Just("inf".to_string()),
+        Just("".to_string()),
+        Just("1e-14".to_string()),
+        Just("0.1".to_string()),
+        (-1e6f64..1e6).prop_map(|v| v.to_string()),
+        (-20i32..20).prop_map(|e| format!("1e{e}")),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(), failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// Sweep specs (`--grid`, `--range`, `--seeds`): a clean input error, or an axis within its
+    /// bound whose values are told apart and read back as numbers; never a panic.
+    #[test]
+    fn sweep_specs_are_clean_errors_or_bounded_distinct_axes(
+        parts in proptest::collection::vec(spec_number(), 1..4),
+        sep in prop_oneof![Just(":"), Just(","), Just("..")],
+        seeds in "[0-9]{0,22}(\\.\\.|,)?[0-9]{0,22}",
+    ) {
+        use somalab_experiments::sweep;
+        let spec = parts.join(sep);
+        let outcome = catch_unwind(AssertUnwindSafe(|| {
+            (
+                sweep::parse_axis(&format!("brain.kappa={spec}")),
+                sweep::parse_range(&format!("brain.kappa={spec}")),
+                sweep::parse_seeds(&seeds),
+            )
+        }));
+        let Ok((axis, range, seeds)) = outcome else {
+            return Err(TestCaseError::fail(format!("panic on {spec:?} / {seeds:?}")));
+        };
+        match axis {
+            Ok(a) => {
+                prop_assert!(!a.values.is_empty() && a.values.len() <= sweep::MAX_AXIS_VALUES);
+                if sep == ":" && parts.len() == 3 {
+                    let mut seen = std::collections::BTreeSet::new();
+                    for v in &a.values {
+                        prop_assert!(v.parse::<f64>().is_ok_and(f64::is_finite), "{v} from {spec}");
+                        prop_assert!(seen.insert(v.clone()), "{v} twice from {spec}: {:?}", a.values);
+                    }
+                }
+            }
+            Err(e) => prop_assert!(e.is_input_error(), "{e:?}"),
+        }
+        if let Ok(r) = range {
+            prop_assert!(r.lo.is_finite() && r.hi.is_finite() && r.lo < r.hi, "{r:?}");
+        }
+        match seeds {
+            Ok(s) => prop_assert!(s.len() <= sweep::MAX_AXIS_VALUES),
+            Err(e) => prop_assert!(e.is_input_error()),
+        }
+    }
+
+    /// The analyses' numerics on any R: the spectrum of a matrix with entries from 1e-300 to
+    /// 1e300, NaN and infinity among them, ends at once, finite or without value.
+    #[test]
+    fn the_spectrum_of_any_matrix_ends_finite_or_without_value(
+        n in 1usize..12,
+        entries in proptest::collection::vec(prop_oneof![
+            4 => -1.0f64..1.0,
+            1 => Just(0.0),
+            1 => Just(1e-300),
+            1 => Just(1e300),
+            1 => Just(-1e300),
+            1 => Just(f64::NAN),
+            1 => Just(f64::INFINITY),
+            1 => (-1e-12f64..1e-12),
+        ], 144),
+    ) {
+        let r = &entries[..n * n];
+        let started = std::time::Instant::now();
+        match somalab_analysis::spectrum::eigenvalues(r, n) {
+            Some(ev) => {
+                prop_assert_eq!(ev.len(), n);
+                prop_assert!(ev.iter().all(|e| e.0.is_finite() && e.1.is_finite()), "{ev:?}");
+            }
+            None => {}
+        }
+        prop_assert!(started.elapsed().as_secs() < 5, "{:?}", started.elapsed());
+    }
+}

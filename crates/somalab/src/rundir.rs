@@ -122,7 +122,10 @@ pub fn check_out_dir(key: &str, target: &Path) -> Result<(), Error> {
             "a directory path that names the run's own directory (not `.`, `..` or `/`)".into(),
         ));
     }
-    let meta = match std::fs::symlink_metadata(target) {
+    // `a/` names `a`: looked up without the slash, so a file or link `a` is seen as itself.
+    let text = target.as_os_str().to_string_lossy();
+    let probe = Path::new(text.trim_end_matches('/'));
+    let meta = match std::fs::symlink_metadata(probe) {
         Ok(m) => m,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
         Err(e) => return Err(io(target, e)),
@@ -630,6 +633,149 @@ mod tests {
             "t\n1\n"
         );
         let _ = std::fs::remove_dir_all(&d);
+    }
+
+    /// Every entry under `dir` with a file's bytes, a link's target or a kind.
+    fn tree(dir: &Path) -> std::collections::BTreeMap<String, String> {
+        let mut out = std::collections::BTreeMap::new();
+        for (rel, meta) in walk(dir).unwrap_or_default() {
+            let p = dir.join(&rel);
+            let t = meta.file_type();
+            let what = if t.is_symlink() {
+                format!("link {:?}", std::fs::read_link(&p).ok())
+            } else if t.is_file() {
+                format!("file {:?}", std::fs::read(&p).ok())
+            } else if t.is_dir() {
+                "dir".into()
+            } else {
+                "special".into()
+            };
+            out.insert(rel, what);
+        }
+        out
+    }
+
+    /// What may stand at a run's target before it starts.
+    #[derive(Debug, Clone, Copy)]
+    enum Before {
+        Absent,
+        EmptyDir,
+        File,
+        Link,
+        Dangling,
+        Fifo,
+        ForeignDir,
+        EarlierRun,
+        EarlierRunAndUserFile,
+        EarlierRunAndUserDir,
+    }
+
+    fn make(target: &Path, before: Before) {
+        use std::os::unix::fs::symlink;
+        let run = |t: &Path| {
+            let p = PendingDir::start(t.to_path_buf()).unwrap();
+            p.write("record.csv", b"t\n0\n").unwrap();
+            p.write("snapshots/final.json", b"{}").unwrap();
+            p.write_manifest(&serde_json::json!({"somalab_version": "0"}))
+                .unwrap();
+            p.commit().unwrap();
+        };
+        match before {
+            Before::Absent => {}
+            Before::EmptyDir => std::fs::create_dir(target).unwrap(),
+            Before::File => std::fs::write(target, "mine").unwrap(),
+            Before::Link => {
+                std::fs::write(target.with_extension("real"), "mine").unwrap();
+                symlink(target.with_extension("real"), target).unwrap();
+            }
+            Before::Dangling => symlink("nowhere", target).unwrap(),
+            Before::Fifo => {
+                let ok = std::process::Command::new("mkfifo")
+                    .arg(target)
+                    .status()
+                    .is_ok_and(|s| s.success());
+                if !ok {
+                    std::fs::write(target, "no mkfifo").unwrap();
+                }
+            }
+            Before::ForeignDir => {
+                std::fs::create_dir(target).unwrap();
+                std::fs::write(target.join("notes.txt"), "mine").unwrap();
+            }
+            Before::EarlierRun => run(target),
+            Before::EarlierRunAndUserFile => {
+                run(target);
+                std::fs::write(target.join("snapshots/mine.json"), "{}").unwrap();
+            }
+            Before::EarlierRunAndUserDir => {
+                run(target);
+                std::fs::create_dir(target.join("figures/mine.png")).unwrap();
+            }
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig {
+            cases: 200,
+            failure_persistence: None,
+            ..proptest::prelude::ProptestConfig::default()
+        })]
+
+        /// Output paths (issue 31, class 1): whatever stands at the target, a run either is
+        /// refused as an input error with every entry as it was, or lands there; nothing
+        /// beside the target changes, and no partial or moved-aside directory is left.
+        #[test]
+        fn class_1_no_target_loses_a_user_s_entry(
+            case in 0usize..10,
+            name in "[a-z]{1,8}",
+            suffix in proptest::prop_oneof![
+                proptest::strategy::Just(""),
+                proptest::strategy::Just("/"),
+                proptest::strategy::Just("/."),
+                proptest::strategy::Just("/.."),
+            ],
+        ) {
+            let d = scratch(&format!("prop-{case}-{name}"));
+            let target = d.join(&name);
+            let before = [
+                Before::Absent, Before::EmptyDir, Before::File, Before::Link, Before::Dangling,
+                Before::Fifo, Before::ForeignDir, Before::EarlierRun,
+                Before::EarlierRunAndUserFile, Before::EarlierRunAndUserDir,
+            ][case];
+            make(&target, before);
+            let given = PathBuf::from(format!("{}{suffix}", target.display()));
+            let was = tree(&d);
+            match PendingDir::start(given.clone()) {
+                Err(e) => {
+                    proptest::prop_assert!(e.is_input_error(), "{e:?}");
+                    proptest::prop_assert_eq!(tree(&d), was);
+                }
+                Ok(p) => {
+                    let replaceable = matches!(
+                        before,
+                        Before::Absent | Before::EmptyDir | Before::EarlierRun
+                    );
+                    proptest::prop_assert!(replaceable && (suffix.is_empty() || suffix == "/"),
+                        "{before:?}{suffix} was accepted");
+                    p.write("record.csv", b"t\n1\n").unwrap();
+                    p.write_manifest(&serde_json::json!({"somalab_version": "0"})).unwrap();
+                    p.commit().unwrap();
+                    let now = tree(&d);
+                    let outside = |t: &std::collections::BTreeMap<String, String>| {
+                        t.iter()
+                            .filter(|(k, _)| *k != &name && !k.starts_with(&format!("{name}/")))
+                            .map(|(k, v)| (k.clone(), v.clone()))
+                            .collect::<Vec<_>>()
+                    };
+                    proptest::prop_assert_eq!(outside(&now), outside(&was));
+                    proptest::prop_assert_eq!(
+                        std::fs::read(target.join("record.csv")).unwrap(),
+                        b"t\n1\n".to_vec()
+                    );
+                }
+            }
+            let _ = std::fs::remove_dir_all(&d);
+        }
     }
 
     /// Issue 18, class 6: when the final rename fails, the error says where the run is, and an
