@@ -135,9 +135,14 @@ class RunResult:
             raise FileExistsError(f"{folder} exists; save into a new directory (nothing was written)")
         parent = os.path.dirname(folder)
         os.makedirs(parent, exist_ok=True)
-        tmp = tempfile.mkdtemp(prefix=f".{os.path.basename(folder)}.partial-", dir=parent)
+        # Named and owned as somalab's own partial directories (.NAME.partial-PID-NONCE with an
+        # owner file), so that `somalab clean` can tell whether its process is gone.
+        tmp = tempfile.mkdtemp(prefix=f".{os.path.basename(folder)}.partial-{os.getpid()}-", dir=parent)
         try:
+            with open(os.path.join(tmp, _OWNER_FILE), "w", encoding="utf-8") as f:
+                f.write(f"{_host_name()} {os.getpid()}\n")
             self._write(tmp)
+            os.remove(os.path.join(tmp, _OWNER_FILE))
             os.rename(tmp, folder)
         except BaseException:
             shutil.rmtree(tmp, ignore_errors=True)
@@ -191,6 +196,21 @@ class RunResult:
             "written": sorted(files + ["manifest.json"]),
         }
         put("manifest.json", json.dumps(manifest, indent=2) + "\n")
+
+
+_OWNER_FILE = ".somalab-partial"
+
+
+def _host_name():
+    """This host's name as somalab's owner files give it (/proc/sys/kernel/hostname first)."""
+    try:
+        with open("/proc/sys/kernel/hostname", encoding="utf-8") as f:
+            name = f.read().strip()
+        if name:
+            return name
+    except OSError:
+        pass
+    return os.environ.get("HOSTNAME") or "localhost"
 
 
 def _csv(columns, rows):

@@ -4,6 +4,7 @@ and RunResult.save writes a run directory atomically without overwriting anythin
 import json
 import os
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -105,6 +106,32 @@ def test_a_saved_run_is_replaced_by_the_command_line_only_while_it_holds_just_it
     os.remove(tmp_path / "run" / "snapshots" / "mine.json")
     replaced = subprocess.run(args, capture_output=True, text=True)
     assert replaced.returncode == 0, replaced.stderr
+
+
+def test_a_save_killed_midway_leaves_a_partial_that_somalab_clean_knows_as_its_own(tmp_path, somalab_bin):
+    # The process is killed after writing, before the rename: what it leaves must be
+    # recognisable as somalab's (owner file with host and PID), so clean removes it and only it.
+    code = (
+        "import os, signal, somalab\n"
+        "from somalab.results import RunResult\n"
+        "w = RunResult._write\n"
+        "def dying(self, d):\n"
+        "    w(self, d)\n"
+        "    os.kill(os.getpid(), signal.SIGKILL)\n"
+        "RunResult._write = dying\n"
+        f"somalab.run('dep-oscillators', set={{'run.duration': 1}}).save({str(tmp_path / 'run')!r})\n"
+    )
+    killed = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert killed.returncode == -9, killed.stderr
+    (tmp_path / ".notes.partial-1").mkdir()  # the user's, with no owner file
+    partials = sorted(p for p in os.listdir(tmp_path) if p.startswith(".run.partial-"))
+    assert len(partials) == 1 and not (tmp_path / "run").exists()
+    owner = (tmp_path / partials[0] / ".somalab-partial").read_text().split()
+    assert owner[1] == partials[0].split("-")[1]  # the PID in the name is the owner's
+    cleaned = subprocess.run([somalab_bin, "clean", str(tmp_path)], capture_output=True, text=True)
+    assert cleaned.returncode == 0, cleaned.stderr
+    assert partials[0] in cleaned.stdout + cleaned.stderr
+    assert sorted(os.listdir(tmp_path)) == [".notes.partial-1"]
 
 
 def test_the_catalog_and_kinds_are_listed():

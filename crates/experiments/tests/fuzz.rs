@@ -336,17 +336,14 @@ proptest! {
             1 => Just(-1e300),
             1 => Just(f64::NAN),
             1 => Just(f64::INFINITY),
-            1 => (-1e-12f64..1e-12),
+            1 => -1e-12f64..1e-12,
         ], 144),
     ) {
         let r = &entries[..n * n];
         let started = std::time::Instant::now();
-        match somalab_analysis::spectrum::eigenvalues(r, n) {
-            Some(ev) => {
-                prop_assert_eq!(ev.len(), n);
-                prop_assert!(ev.iter().all(|e| e.0.is_finite() && e.1.is_finite()), "{ev:?}");
-            }
-            None => {}
+        if let Some(ev) = somalab_analysis::spectrum::eigenvalues(r, n) {
+            prop_assert_eq!(ev.len(), n);
+            prop_assert!(ev.iter().all(|e| e.0.is_finite() && e.1.is_finite()), "{ev:?}");
         }
         prop_assert!(started.elapsed().as_secs() < 5, "{:?}", started.elapsed());
     }

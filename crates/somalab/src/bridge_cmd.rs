@@ -44,9 +44,16 @@ fn address(flag: &str, text: &str) -> Result<SocketAddr, Error> {
 
 fn pending(out: Option<PathBuf>, default_name: String) -> Result<PendingDir, Error> {
     let (stamp, _) = timestamps();
-    let target =
-        out.unwrap_or_else(|| PathBuf::from("runs").join(format!("{default_name}-{stamp}")));
-    let p = PendingDir::start(target)?;
+    let p = match out {
+        Some(out) => PendingDir::start(out)?,
+        None => {
+            crate::rundir::check_dir_name("scenario.name", &default_name)?;
+            PendingDir::start_as(
+                "scenario.name",
+                PathBuf::from("runs").join(format!("{default_name}-{stamp}")),
+            )?
+        }
+    };
     for s in &p.stale {
         eprintln!(
             "note: {} is left from an earlier run of this directory that was killed; \

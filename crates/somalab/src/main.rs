@@ -108,7 +108,7 @@ enum Command {
         /// Last shown time, s (default: the recording's end).
         #[arg(long)]
         to: Option<f64>,
-        /// Frame width in pixels.
+        /// Frame width in pixels, 64 … 4096 (an MP4 takes the even number at or below it).
         #[arg(long, default_value_t = 640)]
         width: u32,
         /// Frame height in pixels.

@@ -258,7 +258,13 @@ pub fn render(opts: &RenderOptions, mut say: impl FnMut(&str)) -> Result<Rendere
     } else {
         None
     };
-    let (w, h) = (opts.width & !1, opts.height & !1); // yuv420p wants even sizes
+    let (out, mp4, how) = destination(opts)?;
+    // yuv420p wants even sizes; a GIF takes the size asked for.
+    let (w, h) = if mp4 {
+        (opts.width & !1, opts.height & !1)
+    } else {
+        (opts.width, opts.height)
+    };
     let draw = |t: f64, row: &mut Vec<f64>, scene: &mut Scene| -> Result<Vec<u8>, Error> {
         probe_row(t, row);
         body.scene(row, scene);
@@ -281,7 +287,6 @@ pub fn render(opts: &RenderOptions, mut say: impl FnMut(&str)) -> Result<Rendere
         };
         Ok(frame(scene, &cam, &overlay, w, h)?)
     };
-    let (out, mp4, how) = destination(opts)?;
     say(&format!(
         "rendering {n_frames} frames of {w}×{h} at {} fps: {how}",
         opts.fps

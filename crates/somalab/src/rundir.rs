@@ -562,10 +562,18 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), Error> {
     check_out_file(&path.display().to_string(), path)?;
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
     let tmp = path.with_file_name(format!(".{name}{PARTIAL}{}", unique_suffix()));
-    if let Err(e) = std::fs::write(&tmp, contents) {
+    // create_new: a file that happens to stand at the temporary name is never truncated.
+    let mut file = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&tmp)
+        .map_err(|e| io(&tmp, e))?;
+    if let Err(e) = std::io::Write::write_all(&mut file, contents) {
+        drop(file);
         let _ = std::fs::remove_file(&tmp);
         return Err(io(&tmp, e));
     }
+    drop(file);
     std::fs::rename(&tmp, path).map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
         io(path, e)

@@ -530,23 +530,36 @@ fn heat_map(ui: &mut egui::Ui, rows: usize, cols: usize, values: &[f64]) {
 }
 
 /// Writes `bytes` to a new file at `path`, whole or not at all (a temporary file linked into
-/// place), refusing to replace an existing one.
+/// place), refusing to replace anything that stands there, a dangling link included.
 fn write_new(path: &str, bytes: &[u8]) -> std::io::Result<()> {
     use std::io::Write;
     let target = std::path::Path::new(path);
-    if target.exists() {
+    if target.symlink_metadata().is_ok() {
         return Err(std::io::Error::new(
             std::io::ErrorKind::AlreadyExists,
             format!("{path} exists; choose another name"),
         ));
     }
-    let tmp = target.with_extension(format!("partial-{}", std::process::id()));
+    let name = target
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "snapshot".into());
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.subsec_nanos())
+        .unwrap_or(0);
+    let tmp = target.with_file_name(format!(".{name}.partial-{}-{nanos:09}", std::process::id()));
+    // create_new: a file of the user's that happens to have the temporary name is left alone.
+    let mut f = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&tmp)?;
     let written = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
         f.sync_all()?;
         std::fs::hard_link(&tmp, target)
     })();
+    drop(f);
     let _ = std::fs::remove_file(&tmp);
     written
 }
@@ -554,5 +567,35 @@ fn write_new(path: &str, bytes: &[u8]) -> std::io::Result<()> {
 impl eframe::App for LabApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         self.show(ui);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::write_new;
+
+    #[test]
+    fn save_brain_writes_a_new_file_and_leaves_whatever_stands_at_the_name() {
+        let d = std::env::temp_dir().join(format!("somalab-write-new-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        let file = d.join("mine.json");
+        std::fs::write(&file, b"the user's").unwrap();
+        assert!(write_new(file.to_str().unwrap(), b"brain").is_err());
+        assert_eq!(std::fs::read(&file).unwrap(), b"the user's");
+        let link = d.join("dangling.json");
+        std::os::unix::fs::symlink(d.join("nowhere"), &link).unwrap();
+        assert!(write_new(link.to_str().unwrap(), b"brain").is_err());
+        assert!(!d.join("nowhere").exists());
+        let new = d.join("new.json");
+        write_new(new.to_str().unwrap(), b"brain").unwrap();
+        assert_eq!(std::fs::read(&new).unwrap(), b"brain");
+        let mut names: Vec<_> = std::fs::read_dir(&d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        names.sort();
+        assert_eq!(names, ["dangling.json", "mine.json", "new.json"]);
+        std::fs::remove_dir_all(&d).unwrap();
     }
 }

@@ -914,18 +914,24 @@ impl Brain for Dep {
     /// min(t − θ, τ) products every tick, on average over `ticks` ticks (docs/model/dep.md §2.3).
     fn work_per_tick(&self, ticks: f64) -> f64 {
         let matrix = (self.n_m * self.n_s) as f64;
-        match self.cfg.memory {
-            Memory::Ema => 4.0 * matrix,
-            Memory::Window => {
-                let tau = self.cfg.tau as f64;
-                let mean_window = if ticks <= tau {
-                    0.5 * ticks
-                } else {
-                    tau - tau * tau / (2.0 * ticks)
-                };
-                matrix * (mean_window + 4.0)
+        // The inspectables' eigen-decomposition, about 25 n³ every `eigen_every` ticks.
+        let eigen = match self.cfg.eigen_every {
+            0 => 0.0,
+            k => 25.0 * (self.n_m as f64).powi(3) / k as f64,
+        };
+        eigen
+            + match self.cfg.memory {
+                Memory::Ema => 4.0 * matrix,
+                Memory::Window => {
+                    let tau = self.cfg.tau as f64;
+                    let mean_window = if ticks <= tau {
+                        0.5 * ticks
+                    } else {
+                        tau - tau * tau / (2.0 * ticks)
+                    };
+                    matrix * (mean_window + 4.0)
+                }
             }
-        }
     }
 
     fn n_inputs(&self) -> usize {
