@@ -23,6 +23,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<brain::PyBrain>()?;
     m.add_class::<body::PyBody>()?;
     m.add_class::<som::PySom>()?;
+    m.add_function(wrap_pyfunction!(som::minisom_train, m)?)?;
+    m.add_function(wrap_pyfunction!(som::minisom_train_batch_offline, m)?)?;
     m.add_class::<deprl::PyDepRl>()?;
     m.add_function(wrap_pyfunction!(run::run_scenario, m)?)?;
     Ok(())

@@ -2,8 +2,11 @@
 //! `i·cols + j`, kernels and schedules by MiniSom's names); `somalab.som.MiniSom` wraps it with
 //! MiniSom's interface.
 
-use numpy::{PyArray1, PyReadonlyArray1};
+use numpy::{
+    PyArray1, PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray3, PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
+use somalab_brains::som::minisom::{self, Distance};
 use somalab_brains::som::{metrics, Lattice, Neighborhood, Schedule, Som, SomConfig, Topology};
 
 use crate::convert::{self, vector};
@@ -213,4 +216,172 @@ impl PySom {
             .collect();
         Ok(PyArray1::from_vec(py, h))
     }
+}
+
+/// The map MiniSom's arguments describe, holding `weights` (`(x, y, d)` C-ordered).
+#[allow(clippy::too_many_arguments)]
+fn minisom_map(
+    weights: &[f64],
+    shape: &[usize],
+    sigma: f64,
+    learning_rate: f64,
+    neighborhood: &str,
+    topology: &str,
+    decay: &str,
+    sigma_decay: &str,
+) -> PyResult<Som> {
+    let topo = match topology {
+        "rectangular" => Topology::Rectangular,
+        "hexagonal" => Topology::Hexagonal,
+        other => {
+            return Err(bad(format!(
+                "bad value for `topology`: \"{other}\"; expected rectangular or hexagonal"
+            )))
+        }
+    };
+    let mut som = Som::new(SomConfig {
+        lattice: Lattice::new(shape[0], shape[1], topo, false).or_py()?,
+        dim: shape[2],
+        learning_rate,
+        sigma,
+        neighborhood: Neighborhood::from_name(neighborhood).or_py()?,
+        eta_schedule: Schedule::from_name(decay).or_py()?,
+        sigma_schedule: Schedule::from_name(sigma_decay).or_py()?,
+    })
+    .or_py()?;
+    som.set_weights(weights).or_py()?;
+    Ok(som)
+}
+
+fn finite_rows(what: &str, data: &PyReadonlyArray2<'_, f64>, dim: usize) -> PyResult<Vec<f64>> {
+    let shape = data.shape();
+    if shape[1] != dim {
+        return Err(bad(format!(
+            "Received {} features, expected {dim}.",
+            shape[1]
+        )));
+    }
+    let x: Vec<f64> = data.as_array().iter().copied().collect();
+    if let Some((i, v)) = convert::first_non_finite(&x) {
+        return Err(bad(format!(
+            "{what}[{}, {}] is {v}: training data must be finite",
+            i / dim,
+            i % dim
+        )));
+    }
+    Ok(x)
+}
+
+/// MiniSom's `train` on the codebook `weights` (`(x, y, d)` float64, C-ordered, changed in
+/// place): update `k` uses row `order[k]` of `data` at decay time `times[k]` of `t_max`, its
+/// winner the flat node `fixed[row]` where that is ≥ 0. The interpreter lock is released.
+#[pyfunction]
+#[pyo3(signature = (weights, data, order, times, t_max, fixed, sigma, learning_rate,
+    neighborhood, topology, decay, sigma_decay, distance))]
+#[allow(clippy::too_many_arguments)]
+pub fn minisom_train(
+    py: Python<'_>,
+    mut weights: PyReadwriteArray3<'_, f64>,
+    data: PyReadonlyArray2<'_, f64>,
+    order: PyReadonlyArray1<'_, i64>,
+    times: PyReadonlyArray1<'_, f64>,
+    t_max: f64,
+    fixed: PyReadonlyArray1<'_, i64>,
+    sigma: f64,
+    learning_rate: f64,
+    neighborhood: &str,
+    topology: &str,
+    decay: &str,
+    sigma_decay: &str,
+    distance: &str,
+) -> PyResult<()> {
+    let shape = weights.shape().to_vec();
+    let w = weights
+        .as_slice_mut()
+        .map_err(|_| bad("weights: expected a C-ordered float64 array"))?;
+    let mut som = minisom_map(
+        w,
+        &shape,
+        sigma,
+        learning_rate,
+        neighborhood,
+        topology,
+        decay,
+        sigma_decay,
+    )?;
+    let distance = Distance::from_name(distance).or_py()?;
+    let x = finite_rows("data", &data, shape[2])?;
+    let rows = x.len() / shape[2];
+    let order: Vec<usize> = order
+        .as_array()
+        .iter()
+        .enumerate()
+        .map(|(k, &i)| {
+            usize::try_from(i)
+                .ok()
+                .filter(|&i| i < rows)
+                .ok_or_else(|| {
+                    bad(format!(
+                        "order[{k}] = {i}: expected a row index in 0 … {}",
+                        rows.saturating_sub(1)
+                    ))
+                })
+        })
+        .collect::<PyResult<_>>()?;
+    let times: Vec<f64> = times.as_array().iter().copied().collect();
+    if times.len() != order.len() {
+        return Err(bad(format!(
+            "order and times must have one entry per update ({} and {})",
+            order.len(),
+            times.len()
+        )));
+    }
+    let nodes = shape[0] * shape[1];
+    let fixed: Vec<Option<usize>> = fixed
+        .as_array()
+        .iter()
+        .map(|&c| usize::try_from(c).ok().filter(|&c| c < nodes))
+        .collect();
+    py.detach(|| minisom::train(&mut som, &x, &order, &times, t_max, &fixed, distance));
+    w.copy_from_slice(som.weights());
+    Ok(())
+}
+
+/// MiniSom's `train_batch_offline` on the codebook `weights` (changed in place).
+#[pyfunction]
+#[pyo3(signature = (weights, data, iterations, sigma, learning_rate, neighborhood, topology,
+    decay, sigma_decay, distance))]
+#[allow(clippy::too_many_arguments)]
+pub fn minisom_train_batch_offline(
+    py: Python<'_>,
+    mut weights: PyReadwriteArray3<'_, f64>,
+    data: PyReadonlyArray2<'_, f64>,
+    iterations: usize,
+    sigma: f64,
+    learning_rate: f64,
+    neighborhood: &str,
+    topology: &str,
+    decay: &str,
+    sigma_decay: &str,
+    distance: &str,
+) -> PyResult<()> {
+    let shape = weights.shape().to_vec();
+    let w = weights
+        .as_slice_mut()
+        .map_err(|_| bad("weights: expected a C-ordered float64 array"))?;
+    let mut som = minisom_map(
+        w,
+        &shape,
+        sigma,
+        learning_rate,
+        neighborhood,
+        topology,
+        decay,
+        sigma_decay,
+    )?;
+    let distance = Distance::from_name(distance).or_py()?;
+    let x = finite_rows("data", &data, shape[2])?;
+    py.detach(|| minisom::train_batch_offline(&mut som, &x, iterations, distance));
+    w.copy_from_slice(som.weights());
+    Ok(())
 }

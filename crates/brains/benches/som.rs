@@ -2,6 +2,7 @@
 //! and the update across map sizes.
 
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
+use somalab_brains::som::minisom::{self, Distance};
 use somalab_brains::som::{Lattice, Neighborhood, Schedule, Som, SomConfig, Topology};
 use somalab_core::Rng;
 
@@ -35,6 +36,35 @@ fn som(c: &mut Criterion) {
         b.iter(|| {
             k = (k + 1) % 1000;
             black_box(som.update(&data[k * 4..k * 4 + 4], 100.0, 1000.0))
+        })
+    });
+    // MiniSom's winner (distances summed as NumPy sums them) and its whole update, as
+    // Python's somalab.som.MiniSom trains.
+    let mut act = vec![0.0; 400];
+    c.bench_function("minisom_winner_20x20_d4", |b| {
+        b.iter(|| {
+            k = (k + 1) % 1000;
+            black_box(minisom::winner(
+                &som,
+                &data[k * 4..k * 4 + 4],
+                Distance::Euclidean,
+                &mut act,
+            ))
+        })
+    });
+    let order: Vec<usize> = (0..1000).collect();
+    let times: Vec<f64> = (0..1000).map(|t| t as f64).collect();
+    c.bench_function("minisom_train_1000_updates_20x20_d4", |b| {
+        b.iter(|| {
+            minisom::train(
+                &mut som,
+                &data,
+                &order,
+                &times,
+                1000.0,
+                &[],
+                Distance::Euclidean,
+            );
         })
     });
     let mut group = c.benchmark_group("som_update_by_size_d4");

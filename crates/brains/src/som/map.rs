@@ -238,6 +238,12 @@ impl Som {
         c
     }
 
+    /// The SOM step towards `x` around a winner `c` chosen by the caller (MiniSom's `update`
+    /// with its `win`): `w_i += η(t) h(i, c; σ(t)) (x − w_i)`.
+    pub fn update_at(&mut self, x: &[f64], c: usize, t: f64, t_max: f64) {
+        self.adapt(x, c, t, t_max);
+    }
+
     /// The SOM step towards `x` around winner `c`.
     fn adapt(&mut self, x: &[f64], c: usize, t: f64, t_max: f64) {
         let eta = self

@@ -14,6 +14,7 @@ pub mod lattice;
 pub mod llm;
 pub mod map;
 pub mod metrics;
+pub mod minisom;
 pub mod neighborhood;
 pub mod psom;
 pub mod pulses;

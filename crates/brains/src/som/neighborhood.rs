@@ -122,11 +122,21 @@ impl Neighborhood {
                     (-p / d).exp() * (1.0 - 2.0 / d * p)
                 }
                 Neighborhood::Bubble => {
-                    let (da, db) = lattice.index_delta(i, c);
                     let dl = lattice.layer_delta(i, c);
-                    f64::from(u8::from(
-                        da.abs() < sigma && db.abs() < sigma && dl.abs() < sigma,
-                    ))
+                    let inside = if lattice.toroidal {
+                        let (da, db) = lattice.index_delta(i, c);
+                        da.abs() < sigma && db.abs() < sigma
+                    } else {
+                        // MiniSom's comparison, c − σ < a < c + σ, rounded as it rounds (a
+                        // neighbour at |Δ| = 1 < σ can fall outside when c ± σ rounds to c ± 1).
+                        let ((a, b), (ca, cb)) = (lattice.index(i), lattice.index(c));
+                        let within = |p: usize, q: usize| {
+                            let (p, q) = (p as f64, q as f64);
+                            p > q - sigma && p < q + sigma
+                        };
+                        within(a, ca) && within(b, cb)
+                    };
+                    f64::from(u8::from(inside && dl.abs() < sigma))
                 }
                 Neighborhood::Triangle => {
                     let (da, db) = lattice.index_delta(i, c);
@@ -162,6 +172,19 @@ mod tests {
         assert_eq!(h.iter().sum::<f64>(), 9.0);
         Neighborhood::MexicanHat.weights(&l, 24, 1.0, &mut h);
         assert!(h[26] < 0.0, "the hat dips below zero beyond σ");
+    }
+
+    #[test]
+    fn the_bubble_s_edge_rounds_as_minisom_s() {
+        // σ = 1 + 2⁻⁵²: |Δ| = 1 < σ, but 12 − σ rounds to 11 and 12 + σ to 13, 1 + σ to 2, so
+        // MiniSom (NumPy 2.4: (n > c − σ) & (n < c + σ)) leaves those neighbours out.
+        let l = Lattice::new(1, 16, Topology::Rectangular, false).unwrap();
+        let mut h = vec![0.0; 16];
+        let sigma = 1.0 + f64::EPSILON;
+        Neighborhood::Bubble.weights(&l, 12, sigma, &mut h);
+        assert_eq!((h[11], h[12], h[13]), (0.0, 1.0, 0.0));
+        Neighborhood::Bubble.weights(&l, 1, sigma, &mut h);
+        assert_eq!((h[0], h[1], h[2]), (1.0, 1.0, 0.0));
     }
 
     #[test]
