@@ -30,6 +30,54 @@ fn count(key: &str, v: i64) -> PyResult<usize> {
     Ok(v as usize)
 }
 
+/// DEP-RL's parameters by its keys, checked for their names.
+#[allow(clippy::too_many_arguments)]
+fn deprl_params(
+    kappa: f64,
+    tau: i64,
+    time_dist: i64,
+    buffer_size: i64,
+    s4avg: f64,
+    bias_rate: f64,
+    normalization: &str,
+    q_norm_selector: &str,
+    regularization: f64,
+    with_learning: bool,
+) -> PyResult<DepRlParams> {
+    let normalization = match normalization {
+        "independent" => DepRlNorm::Independent,
+        "global" => DepRlNorm::Global,
+        "none" => DepRlNorm::None,
+        other => {
+            return Err(bad(format!(
+                "bad value for `normalization`: \"{other}\"; expected independent, global or none"
+            )))
+        }
+    };
+    let q_norm = match q_norm_selector {
+        "l2" => QNorm::L2,
+        "max" => QNorm::Max,
+        "none" => QNorm::None,
+        other => {
+            return Err(bad(format!(
+                "bad value for `q_norm_selector`: \"{other}\"; expected l2, max or none"
+            )))
+        }
+    };
+    Ok(DepRlParams {
+        kappa,
+        tau: count("tau", tau)?,
+        time_dist: count("time_dist", time_dist)?,
+        buffer_size: count("buffer_size", buffer_size)?,
+        s4avg,
+        bias_rate,
+        normalization,
+        q_norm,
+        regularization,
+        with_learning,
+    })
+}
+
 #[pymethods]
 impl PyDepRl {
     #[new]
@@ -51,38 +99,18 @@ impl PyDepRl {
         regularization: f64,
         with_learning: bool,
     ) -> PyResult<Self> {
-        let normalization = match normalization {
-            "independent" => DepRlNorm::Independent,
-            "global" => DepRlNorm::Global,
-            "none" => DepRlNorm::None,
-            other => {
-                return Err(bad(format!(
-                "bad value for `normalization`: \"{other}\"; expected independent, global or none"
-            )))
-            }
-        };
-        let q_norm = match q_norm_selector {
-            "l2" => QNorm::L2,
-            "max" => QNorm::Max,
-            "none" => QNorm::None,
-            other => {
-                return Err(bad(format!(
-                    "bad value for `q_norm_selector`: \"{other}\"; expected l2, max or none"
-                )))
-            }
-        };
-        let params = DepRlParams {
+        let params = deprl_params(
             kappa,
-            tau: count("tau", tau)?,
-            time_dist: count("time_dist", time_dist)?,
-            buffer_size: count("buffer_size", buffer_size)?,
+            tau,
+            time_dist,
+            buffer_size,
             s4avg,
             bias_rate,
             normalization,
-            q_norm,
+            q_norm_selector,
             regularization,
             with_learning,
-        };
+        )?;
         Ok(PyDepRl {
             inner: DepRl::new(params, n_motors, n_env).or_py()?,
         })
@@ -178,6 +206,39 @@ impl PyDepRl {
         }
         self.inner.set_kappa(kappa);
         Ok(())
+    }
+
+    /// Every parameter but `buffer_size` (which must stay as it is) changed mid-run, the
+    /// buffer, matrices and step count kept, as DEP-RL's attribute assignments act.
+    #[pyo3(signature = (kappa, tau, time_dist, buffer_size, s4avg, bias_rate, normalization,
+        q_norm_selector, regularization, with_learning))]
+    #[allow(clippy::too_many_arguments)]
+    fn set_live(
+        &mut self,
+        kappa: f64,
+        tau: i64,
+        time_dist: i64,
+        buffer_size: i64,
+        s4avg: f64,
+        bias_rate: f64,
+        normalization: &str,
+        q_norm_selector: &str,
+        regularization: f64,
+        with_learning: bool,
+    ) -> PyResult<()> {
+        let params = deprl_params(
+            kappa,
+            tau,
+            time_dist,
+            buffer_size,
+            s4avg,
+            bias_rate,
+            normalization,
+            q_norm_selector,
+            regularization,
+            with_learning,
+        )?;
+        self.inner.set_live(params).or_py()
     }
 
     /// `C`, flat `(n_env·n·n,)`.

@@ -21,7 +21,7 @@ deprl = pytest.importorskip(
 gym = pytest.importorskip("gym", reason="SKIPPED LOUDLY: DEP-RL imports `gym`")
 
 import somalab  # noqa: E402
-from somalab.deprl import DEFAULT_PARAMS, DEP, OSTRICH_PARAMS  # noqa: E402
+from somalab.deprl import DEPRL_0_3_2_PARAMS as DEFAULT_PARAMS, DEP, OSTRICH_PARAMS  # noqa: E402
 
 U = 2.0 ** -24  # float32 unit roundoff
 
@@ -135,7 +135,9 @@ class Bound:
 def test_actions_match_deprl_within_float32_rounding(sensors, name, n_env):
     params = SETS[name]
     obs_space, act_space = gym.spaces.Box(-1, 1, (9,)), gym.spaces.Box(-1, 1, (9,))
-    ref, ours = deprl.DEP(), DEP()
+    # deprl 0.3.2's defaults; the exact float64 actions, compared with the float32 bound.
+    ref, ours = deprl.DEP(), DEP("deprl-0.3.2")
+    ours.dtype = np.float64
     ref.initialize(obs_space, act_space)
     ours.initialize(obs_space, act_space)
     ref.set_params(dict(params))

@@ -243,6 +243,27 @@ impl DepRl {
         self.params.kappa = kappa;
     }
 
+    /// Changes every parameter but the buffer's length mid-run, keeping the buffer, the
+    /// matrices and the step count, as an assignment to a DEP-RL controller's attribute does
+    /// (DEP-RL reads them on every step; its deque keeps its length until a reset). The new
+    /// values are checked as at construction; on a refusal nothing changes.
+    pub fn set_live(&mut self, mut params: DepRlParams) -> Result<(), Error> {
+        if params.buffer_size != self.params.buffer_size {
+            return Err(Error::BadValue {
+                key: "buffer_size".into(),
+                value: params.buffer_size.to_string(),
+                expected: format!(
+                    "{} while the controller runs: the buffer's length changes at a reset                      (set_params)",
+                    self.params.buffer_size
+                ),
+            });
+        }
+        params.buffer_size = self.params.buffer_size;
+        params.check()?;
+        self.params = params;
+        Ok(())
+    }
+
     /// The buffer entry `k` steps back (1 = newest), as DEP-RL's `buffer[-k]`.
     fn back(&self, k: usize) -> usize {
         let cap = self.params.buffer_size;
@@ -518,6 +539,52 @@ mod tests {
             }
         }
         assert!(y.iter().any(|v| *v != 0.0), "learning never started");
+    }
+
+    #[test]
+    fn a_live_change_keeps_the_buffer_and_acts_from_the_next_step() {
+        // Two controllers fed alike; one's τ changes at t = 60, keeping its buffer and step
+        // count: up to then they agree, from the next step on they differ.
+        let (n, p) = (3, params());
+        let (mut a, mut b) = (
+            DepRl::new(p.clone(), n, 1).unwrap(),
+            DepRl::new(p.clone(), n, 1).unwrap(),
+        );
+        let (mut ya, mut yb) = (vec![0.0; n], vec![0.0; n]);
+        for t in 0..60 {
+            a.step(&signal(t, 0, n), &mut ya).unwrap();
+            b.step(&signal(t, 0, n), &mut yb).unwrap();
+        }
+        assert_eq!(ya, yb);
+        let before = b.state();
+        b.set_live(DepRlParams {
+            tau: 20,
+            ..p.clone()
+        })
+        .unwrap();
+        assert_eq!(b.t(), 60);
+        assert_eq!(b.state().obs_buffer, before.obs_buffer);
+        a.step(&signal(60, 0, n), &mut ya).unwrap();
+        b.step(&signal(60, 0, n), &mut yb).unwrap();
+        assert_ne!(ya, yb);
+        // A refused change (the window past the buffer) leaves everything as it was.
+        let err = b
+            .set_live(DepRlParams {
+                tau: 90,
+                ..p.clone()
+            })
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("buffer_size"), "{err}");
+        assert_eq!(b.params().tau, 20);
+        let err = b
+            .set_live(DepRlParams {
+                buffer_size: 120,
+                ..p
+            })
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("reset"), "{err}");
     }
 
     #[test]
