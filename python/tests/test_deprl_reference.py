@@ -10,6 +10,9 @@ theorem. Each step's bound is checked element by element; the bound is also requ
 (a median below 1e-3, 95 % of steps below 1e-2), so that a wrong operation, whose error is of order 0.1, cannot pass.
 """
 
+import json
+import pathlib
+
 import numpy as np
 import pytest
 
@@ -31,6 +34,11 @@ SETS = {
     "smoothed-global": dict(DEFAULT_PARAMS, normalization="global", kappa=5, s4avg=2, tau=40,
                             time_dist=10, buffer_size=200, bias_rate=0.002),
 }
+# Every distinct DEP entry of DEP-RL's experiments/ (data/deprl_experiments.json).
+_FIXTURE = json.loads((pathlib.Path(__file__).parent / "data" / "deprl_experiments.json").read_text())
+for _name, _entry in sorted(_FIXTURE["files"].items()):
+    if _entry["DEP"] not in SETS.values():
+        SETS["experiments/" + _name] = _entry["DEP"]
 
 
 @pytest.fixture(scope="module")

@@ -30,7 +30,7 @@ def test_sac_with_dep_exploration_stores_the_actions_taken_and_trains():
         return out
 
     env.step = recording
-    model = sb3_with_dep(sb3.SAC)("MlpPolicy", env, learning_starts=150, train_freq=16, buffer_size=5000,
+    model = sb3_with_dep(sb3.SAC)("MlpPolicy", env, learning_starts=150, train_freq=20, buffer_size=5000,
                                   gradient_steps=4, batch_size=64, seed=0, verbose=0)
     model.learn(total_timesteps=600)
     stored = model.replay_buffer.actions[: model.replay_buffer.pos, 0]
