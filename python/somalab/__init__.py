@@ -9,6 +9,7 @@ import. See docs/python.md.
 
 from ._native import (
     Body,
+    allow_large,
     Brain,
     SimulationError,
     SomalabError,
@@ -21,6 +22,7 @@ from .results import RunResult, run
 
 __all__ = [
     "Body",
+    "allow_large",
     "Brain",
     "DEP",
     "RunResult",

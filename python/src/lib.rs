@@ -27,5 +27,17 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(som::minisom_train_batch_offline, m)?)?;
     m.add_class::<deprl::PyDepRl>()?;
     m.add_function(wrap_pyfunction!(run::run_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(allow_large, m)?)?;
     Ok(())
+}
+
+/// Raises every resource bound 64× (or restores them), as `--allow-large` does for the command
+/// line (README.md, "Reliability"): memory, work per simulated minute, output, sweep points,
+/// video frames. Returns the previous setting.
+#[pyfunction]
+#[pyo3(signature = (on=true))]
+fn allow_large(on: bool) -> bool {
+    let was = somalab_core::limits::allow_large();
+    somalab_core::limits::set_allow_large(on);
+    was
 }

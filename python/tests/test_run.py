@@ -141,3 +141,14 @@ def test_the_catalog_and_kinds_are_listed():
     assert {"muscle_arm", "soft_arm", "dev_arm", "oscillators"} <= set(somalab.kinds("body"))
     with pytest.raises(somalab.SomalabError, match="section"):
         somalab.kinds("bodies")
+
+
+def test_sizes_past_the_resource_bounds_are_refused_naming_the_key_until_allowed():
+    with pytest.raises(somalab.SomalabError, match=r"number of sensors.*somalab\.allow_large"):
+        somalab.Brain("dep", 20000)  # 20 000² matrices: 19 GiB of buffers
+    was = somalab.allow_large()
+    try:
+        with pytest.raises(somalab.SomalabError, match="raised bound"):
+            somalab.Brain("dep", 200000)  # past even 64 × 2 GiB
+    finally:
+        assert somalab.allow_large(was) is True

@@ -106,8 +106,8 @@ pub fn check(what: &str, keys: &str, measure: Measure, need: f64, base: f64) -> 
         format!("lower {keys}: the raised bound ({LARGE_FACTOR}× the default) is the last one")
     } else {
         format!(
-            "lower {keys}, or raise every bound {LARGE_FACTOR}× explicitly (`--allow-large`), \
-             which lets it take what it needs"
+            "lower {keys}, or raise every bound {LARGE_FACTOR}× explicitly (`--allow-large`; \
+             `somalab.allow_large()` in Python), which lets it take what it needs"
         )
     };
     Err(Error::TooLarge {

@@ -304,9 +304,9 @@ impl DepConfig {
         let deprl = v.mode.as_str() == "deprl";
         // The buffers' sizes before they are rounded to ticks (which would saturate).
         let keys = if deprl {
-            "brain.tau, brain.time_dist or brain.delay (× run.control_hz)"
+            "the number of sensors, brain.tau, brain.time_dist or brain.delay (× run.control_hz)"
         } else {
-            "brain.time_dist or brain.delay (× run.control_hz)"
+            "the number of sensors, brain.time_dist or brain.delay (× run.control_hz)"
         };
         let hist =
             (v.time_dist / dt).round() + 2.0 + if deprl { (tau_s / dt).round() } else { 0.0 };

@@ -178,7 +178,7 @@ impl Dep {
             cfg.delay > 0,
             xcap as f64,
             cfg.delay as f64,
-            "brain.tau, brain.time_dist or brain.delay (in ticks)",
+            "the number of sensors, brain.tau, brain.time_dist or brain.delay (in ticks)",
         )?;
         let col_w: Vec<f64> = (0..n_s)
             .map(|j| {
