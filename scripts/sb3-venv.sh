@@ -6,6 +6,6 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 venv="${1:-target/sb3-venv}"
 [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
-"$venv/bin/pip" install -q "stable-baselines3>=2.3" pytest
+"$venv/bin/pip" install -q "stable-baselines3>=2.3" matplotlib pytest
 "$venv/bin/pip" install -q ./python
 "$venv/bin/python" -m pytest -q -rs python/tests/test_rl_sb3.py
