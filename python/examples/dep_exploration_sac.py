@@ -36,6 +36,9 @@ def make_env(seed, episode):
 
 
 def train(seed, steps, dep, learning_starts, episode):
+    import torch
+
+    torch.set_num_threads(1)  # one core per run; --jobs runs several
     from stable_baselines3 import SAC
     from stable_baselines3.common.monitor import Monitor
 
@@ -66,18 +69,26 @@ def main():
     ap.add_argument("--steps", type=int, default=100_000)
     ap.add_argument("--learning-starts", type=int, default=5_000)
     ap.add_argument("--episode", type=int, default=1000, help="control ticks per episode")
+    ap.add_argument("--jobs", type=int, default=1, help="runs trained at once, one core each")
     ap.add_argument("--out", default="target/dep-exploration-sac")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     rows = []
     curves = {False: [], True: []}
-    for seed in range(1, a.seeds + 1):
-        for dep in (False, True):
-            ends, means = train(seed, a.steps, dep, a.learning_starts, a.episode)
-            curves[dep].append((ends, means))
-            rows += [(seed, int(dep), int(e), float(m)) for e, m in zip(ends, means)]
-            print(f"seed {seed} {'SAC + DEP' if dep else 'SAC'}: last episode's mean reward "
-                  f"{means[-1] if len(means) else float('nan'):.4f} per tick")
+    runs = [(seed, dep) for seed in range(1, a.seeds + 1) for dep in (False, True)]
+    args = [(seed, a.steps, dep, a.learning_starts, a.episode) for seed, dep in runs]
+    if a.jobs > 1:
+        import multiprocessing
+
+        with multiprocessing.get_context("spawn").Pool(a.jobs) as pool:
+            results = pool.starmap(train, args)
+    else:
+        results = [train(*x) for x in args]
+    for (seed, dep), (ends, means) in zip(runs, results):
+        curves[dep].append((ends, means))
+        rows += [(seed, int(dep), int(e), float(m)) for e, m in zip(ends, means)]
+        print(f"seed {seed} {'SAC + DEP' if dep else 'SAC'}: last episode's mean reward "
+              f"{means[-1] if len(means) else float('nan'):.4f} per tick")
     with open(os.path.join(a.out, "curves.csv"), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["seed", "dep", "step", "mean_reward_per_tick"])
