@@ -272,6 +272,40 @@ fn finite_rows(what: &str, data: &PyReadonlyArray2<'_, f64>, dim: usize) -> PyRe
     Ok(x)
 }
 
+/// The codebook of `weights` as a mutable slice, the map it describes under MiniSom's named
+/// functions, the training rows (finite, `input_len` columns) and the distance: what both
+/// training paths start from.
+#[allow(clippy::too_many_arguments)]
+fn minisom_setup<'a>(
+    weights: &'a mut PyReadwriteArray3<'_, f64>,
+    data: &PyReadonlyArray2<'_, f64>,
+    sigma: f64,
+    learning_rate: f64,
+    neighborhood: &str,
+    topology: &str,
+    decay: &str,
+    sigma_decay: &str,
+    distance: &str,
+) -> PyResult<(&'a mut [f64], Som, Vec<f64>, Distance)> {
+    let shape = weights.shape().to_vec();
+    let w = weights
+        .as_slice_mut()
+        .map_err(|_| bad("weights: expected a C-ordered float64 array"))?;
+    let som = minisom_map(
+        w,
+        &shape,
+        sigma,
+        learning_rate,
+        neighborhood,
+        topology,
+        decay,
+        sigma_decay,
+    )?;
+    let distance = Distance::from_name(distance).or_py()?;
+    let x = finite_rows("data", data, shape[2])?;
+    Ok((w, som, x, distance))
+}
+
 /// MiniSom's `train` on the codebook `weights` (`(x, y, d)` float64, C-ordered, changed in
 /// place): update `k` uses row `order[k]` of `data` at decay time `times[k]` of `t_max`, its
 /// winner the flat node `fixed[row]` where that is ≥ 0. The interpreter lock is released.
@@ -296,21 +330,17 @@ pub fn minisom_train(
     distance: &str,
 ) -> PyResult<()> {
     let shape = weights.shape().to_vec();
-    let w = weights
-        .as_slice_mut()
-        .map_err(|_| bad("weights: expected a C-ordered float64 array"))?;
-    let mut som = minisom_map(
-        w,
-        &shape,
+    let (w, mut som, x, distance) = minisom_setup(
+        &mut weights,
+        &data,
         sigma,
         learning_rate,
         neighborhood,
         topology,
         decay,
         sigma_decay,
+        distance,
     )?;
-    let distance = Distance::from_name(distance).or_py()?;
-    let x = finite_rows("data", &data, shape[2])?;
     let rows = x.len() / shape[2];
     let order: Vec<usize> = order
         .as_array()
@@ -365,22 +395,17 @@ pub fn minisom_train_batch_offline(
     sigma_decay: &str,
     distance: &str,
 ) -> PyResult<()> {
-    let shape = weights.shape().to_vec();
-    let w = weights
-        .as_slice_mut()
-        .map_err(|_| bad("weights: expected a C-ordered float64 array"))?;
-    let mut som = minisom_map(
-        w,
-        &shape,
+    let (w, mut som, x, distance) = minisom_setup(
+        &mut weights,
+        &data,
         sigma,
         learning_rate,
         neighborhood,
         topology,
         decay,
         sigma_decay,
+        distance,
     )?;
-    let distance = Distance::from_name(distance).or_py()?;
-    let x = finite_rows("data", &data, shape[2])?;
     py.detach(|| minisom::train_batch_offline(&mut som, &x, iterations, distance));
     w.copy_from_slice(som.weights());
     Ok(())
